@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.18)
+project(slamlens LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
+
+# Eigen comes from the cmeel-eigen wheel in pip's build environment (see DESIGN.md, Build);
+# a system Eigen found by CMake works as well.
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c
+          "import cmeel, os; print(os.path.join(os.path.dirname(os.path.dirname(cmeel.__file__)), 'cmeel.prefix'))"
+  OUTPUT_VARIABLE SLAMLENS_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(SLAMLENS_CMEEL_PREFIX)
+  list(APPEND CMAKE_PREFIX_PATH "${SLAMLENS_CMEEL_PREFIX}")
+endif()
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+  OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE)
+find_package(nanobind CONFIG REQUIRED)
+
+# The C++ core: one folder per layer of DESIGN.md (lie, manifold, models, cost, solve, estimators).
+file(GLOB_RECURSE SLAMLENS_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/slamlens/*.cpp")
+add_library(slamlens_core STATIC ${SLAMLENS_CORE_SOURCES})
+target_include_directories(slamlens_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/cpp")
+target_link_libraries(slamlens_core PUBLIC Eigen3::Eigen)
+target_compile_options(slamlens_core PRIVATE -Wall -Wextra)
+
+# One Python module; each layer binds itself in its own file (cpp/bindings/bind_<layer>.cpp).
+file(GLOB SLAMLENS_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp")
+nanobind_add_module(_core NB_STATIC ${SLAMLENS_BINDING_SOURCES})
+target_link_libraries(_core PRIVATE slamlens_core)
+
+install(TARGETS _core LIBRARY DESTINATION slamlens)

@@ -1,0 +1,34 @@
+# The two quick-start commands (README): `make demo` and `make test`.
+# Each creates the virtual environment, builds the C++ core and installs the package on its own,
+# and is safe to run again (the build folder makes a second run an incremental rebuild).
+
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+SOURCES := $(shell find cpp src -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.py' \)) CMakeLists.txt pyproject.toml
+
+.PHONY: demo test install install-test clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+# Build requirements are installed once into the venv so rebuilds need no isolated build env.
+$(VENV)/.build-deps: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet "scikit-build-core>=0.10" "nanobind>=2.4" "cmeel-eigen>=3.4.0"
+	touch $@
+
+$(VENV)/.installed: $(VENV)/.build-deps $(SOURCES)
+	$(BIN)/python -m pip install --quiet --no-build-isolation ".[test]"
+	touch $@
+
+install: $(VENV)/.installed
+
+demo: install
+	$(BIN)/slamlens demo
+
+test: install
+	$(BIN)/python -m pytest -q
+
+clean:
+	rm -rf build $(VENV)

@@ -1,0 +1,11 @@
+#include "bindings.hpp"
+
+NB_MODULE(_core, m) {
+  m.doc() = "slamlens C++ core";
+  auto lie = m.def_submodule("lie", "SO(3), SE(3), SE_2(3)");
+  slamlens::bindings::bind_lie(lie);
+  auto manifold = m.def_submodule("manifold", "charts: traditional and right-invariant");
+  slamlens::bindings::bind_manifold(manifold);
+  auto models = m.def_submodule("models", "camera, IMU and landmark models");
+  slamlens::bindings::bind_models(models);
+}

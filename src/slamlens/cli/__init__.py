@@ -1,0 +1,1 @@
+"""The ``slamlens`` command: one module per subcommand, each with ``register(subparsers)``."""

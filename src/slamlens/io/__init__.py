@@ -1,0 +1,1 @@
+"""File formats: calibration YAML, TUM trajectories, the measurement stream."""
