@@ -1,0 +1,25 @@
+#pragma once
+// Views between a variable's raw storage (variable_kind.hpp) and the manifold value types.
+#include "slamlens/manifold/nav_state.hpp"
+#include "slamlens/manifold/pose.hpp"
+
+namespace slamlens::cost {
+
+inline manifold::NavState load_nav_state(const double* s) {
+  return {Eigen::Map<const Mat3>(s), Eigen::Map<const Vec3>(s + 9), Eigen::Map<const Vec3>(s + 12)};
+}
+
+inline void store_nav_state(const manifold::NavState& x, double* s) {
+  Eigen::Map<Mat3>(s) = x.R;
+  Eigen::Map<Vec3>(s + 9) = x.v;
+  Eigen::Map<Vec3>(s + 12) = x.p;
+}
+
+inline manifold::Pose load_pose(const double* s) { return {Eigen::Map<const Mat3>(s), Eigen::Map<const Vec3>(s + 9)}; }
+
+inline void store_pose(const manifold::Pose& x, double* s) {
+  Eigen::Map<Mat3>(s) = x.R;
+  Eigen::Map<Vec3>(s + 9) = x.p;
+}
+
+}  // namespace slamlens::cost

@@ -1,0 +1,1 @@
+"""Datasets: EuRoC ASL folders and where the shared data lives."""
