@@ -10,16 +10,16 @@ inline manifold::NavState load_nav_state(const double* s) {
 }
 
 inline void store_nav_state(const manifold::NavState& x, double* s) {
-  Eigen::Map<Mat3>(s) = x.R;
-  Eigen::Map<Vec3>(s + 9) = x.v;
-  Eigen::Map<Vec3>(s + 12) = x.p;
+  Eigen::Map<Mat3>{s} = x.R;
+  Eigen::Map<Vec3>{s + 9} = x.v;
+  Eigen::Map<Vec3>{s + 12} = x.p;
 }
 
 inline manifold::Pose load_pose(const double* s) { return {Eigen::Map<const Mat3>(s), Eigen::Map<const Vec3>(s + 9)}; }
 
 inline void store_pose(const manifold::Pose& x, double* s) {
-  Eigen::Map<Mat3>(s) = x.R;
-  Eigen::Map<Vec3>(s + 9) = x.p;
+  Eigen::Map<Mat3>{s} = x.R;
+  Eigen::Map<Vec3>{s + 9} = x.p;
 }
 
 }  // namespace slamlens::cost

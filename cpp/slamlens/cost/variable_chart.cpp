@@ -41,12 +41,12 @@ void storage_minus(VariableKind kind, manifold::ChartKind chart, const double* a
   switch (kind) {
     case VariableKind::NavState: {
       const manifold::NavStateChart c{chart};
-      Eigen::Map<Vec9>(delta) = c.minus(load_nav_state(a), load_nav_state(b));
+      Eigen::Map<Vec9>{delta} = c.minus(load_nav_state(a), load_nav_state(b));
       return;
     }
     case VariableKind::Pose: {
       const manifold::PoseChart c{chart};
-      Eigen::Map<Vec6>(delta) = c.minus(load_pose(a), load_pose(b));
+      Eigen::Map<Vec6>{delta} = c.minus(load_pose(a), load_pose(b));
       return;
     }
     case VariableKind::Pose2:
