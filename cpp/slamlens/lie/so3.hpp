@@ -2,9 +2,10 @@
 // SO(3): hat/vee, exponential and logarithm, left and right Jacobians and their inverses
 // (Barfoot & Furgale 2014; Barfoot, "State Estimation for Robotics", Sec. 7.1).
 //
-// Every map switches to a Taylor series below kSmallAngle so that it stays finite and accurate
-// at theta -> 0; the logarithm goes through the unit quaternion so that it is also stable at
-// theta -> pi, where the trace formula loses all precision.
+// Coefficients are written in cancellation-free forms ((1 - cos t)/t^2 = sin^2(t/2) / (t^2/2)), and the
+// ones that still cancel switch to a Taylor series below kSeriesAngle, so every map stays finite and
+// accurate to round-off as theta -> 0 (small inter-frame rotations are the common case). The logarithm
+// goes through the unit quaternion so that it is also stable at theta -> pi.
 #include <cmath>
 
 #include "slamlens/lie/quaternion.hpp"
@@ -13,6 +14,14 @@
 namespace slamlens::so3 {
 
 inline constexpr double kSmallAngle = 1e-5;
+inline constexpr double kSeriesAngle = 1e-2;
+
+// (1 - cos t) / t^2 without cancellation.
+inline double one_minus_cos_over_t2(double t) {
+  if (t < kSmallAngle) return 0.5 - t * t / 24.0;
+  const double s = std::sin(0.5 * t) / t;
+  return 2.0 * s * s;
+}
 
 inline Mat3 hat(const Vec3& w) {
   Mat3 W;
@@ -29,15 +38,8 @@ inline Mat3 exp(const Vec3& w) {
   const double t2 = w.squaredNorm();
   const double t = std::sqrt(t2);
   const Mat3 W = hat(w);
-  double a, b;
-  if (t < kSmallAngle) {
-    a = 1.0 - t2 / 6.0;
-    b = 0.5 - t2 / 24.0;
-  } else {
-    a = std::sin(t) / t;
-    b = (1.0 - std::cos(t)) / t2;
-  }
-  return Mat3::Identity() + a * W + b * W * W;
+  const double a = t < kSmallAngle ? 1.0 - t2 / 6.0 : std::sin(t) / t;
+  return Mat3::Identity() + a * W + one_minus_cos_over_t2(t) * W * W;
 }
 
 // Log(R) in [0, pi], via the Hamilton quaternion with w >= 0:
@@ -62,15 +64,8 @@ inline Mat3 left_jacobian(const Vec3& w) {
   const double t2 = w.squaredNorm();
   const double t = std::sqrt(t2);
   const Mat3 W = hat(w);
-  double a, b;
-  if (t < kSmallAngle) {
-    a = 0.5 - t2 / 24.0;
-    b = 1.0 / 6.0 - t2 / 120.0;
-  } else {
-    a = (1.0 - std::cos(t)) / t2;
-    b = (t - std::sin(t)) / (t2 * t);
-  }
-  return Mat3::Identity() + a * W + b * W * W;
+  const double b = t < kSeriesAngle ? 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0 : (t - std::sin(t)) / (t2 * t);
+  return Mat3::Identity() + one_minus_cos_over_t2(t) * W + b * W * W;
 }
 
 // J_l^{-1}(w) = I - W/2 + (1/t^2 - cot(t/2)/(2t)) W^2; the cot form stays finite at t = pi.
@@ -78,12 +73,8 @@ inline Mat3 left_jacobian_inv(const Vec3& w) {
   const double t2 = w.squaredNorm();
   const double t = std::sqrt(t2);
   const Mat3 W = hat(w);
-  double c;
-  if (t < kSmallAngle) {
-    c = 1.0 / 12.0 + t2 / 720.0;
-  } else {
-    c = 1.0 / t2 - std::cos(0.5 * t) / (2.0 * t * std::sin(0.5 * t));
-  }
+  const double c = t < kSeriesAngle ? 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
+                                     : 1.0 / t2 - std::cos(0.5 * t) / (2.0 * t * std::sin(0.5 * t));
   return Mat3::Identity() - 0.5 * W + c * W * W;
 }
 
