@@ -1,0 +1,109 @@
+"""The named estimators of P1 Table I and P2 as settings of one engine (DESIGN.md Sec. 1).
+
+A preset is nothing but a configuration: which states are kept, when Gauss-Newton steps are taken, what is
+marginalized and which chart each navigation state uses. ``slamlens presets`` prints this table and
+``--set key=value`` overrides any entry.
+"""
+
+from dataclasses import asdict, dataclass, fields, replace
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Engine settings. Every preset below fills in these fields."""
+
+    window: int = 1  # navigation states kept (EKF = SWF with n = 1, P1 Sec. VI); clones for the MSCKF
+    max_window: int = 0  # MSCKF N_max: when reached, a third of the clones is dropped (P1 Alg. 2); 0 = window
+    horizon_s: float = 0.0  # fixed-lag horizon in seconds (FLS); 0 = use `window`
+    keyframes: int = 0  # OKVIS keyframe window k (0 = no keyframes)
+    landmarks: str = "state"  # state | msckf | smart: kept as variables, used-then-marginalized, eliminated per update
+    marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
+    gauss_newton: str = "one"  # one | converged
+    max_iterations: int = 10  # cap for "converged"
+    solver: str = "gn"  # gn | lm
+    chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
+    imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
+    fej: bool = False  # first-estimate Jacobians for the variables of marginalization priors
+    stereo: bool = True
+    robust_loss: str = "none"  # none | huber | cauchy
+    robust_scale: float = 1.0  # pixels
+    gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
+    batch: bool = False  # keep everything: full smoothing
+
+
+# Allowed values of the string settings.
+CHOICES = {
+    "landmarks": ("state", "msckf", "smart"),
+    "marginalize": ("oldest", "msckf_third", "okvis", "none"),
+    "gauss_newton": ("one", "converged"),
+    "solver": ("gn", "lm"),
+    "chart": ("traditional_global", "traditional_local", "right_invariant"),
+    "imu_jacobians": ("exact", "identity"),
+    "robust_loss": ("none", "huber", "cauchy"),
+}
+
+PRESETS = {
+    "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
+    "iekf": Settings(window=1, landmarks="state", gauss_newton="converged"),
+    "msckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", gauss_newton="one"),
+    "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third",
+                       gauss_newton="converged"),  # fmt: skip
+    "swf": Settings(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
+    "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged"),
+    "fls": Settings(horizon_s=1.0, window=0, landmarks="state", marginalize="oldest", gauss_newton="converged",
+                    solver="lm"),  # fmt: skip
+    "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", marginalize="oldest", gauss_newton="converged",
+                       solver="lm", chart="right_invariant", imu_jacobians="identity"),  # fmt: skip
+    "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="converged", batch=True),
+}
+
+DESCRIPTIONS = {
+    "ekf": "EKF: window of 1 state, landmarks in the state, one GN step per update (P1 Sec. VI)",
+    "iekf": "iterated EKF: the EKF with GN until convergence",
+    "msckf": "MSCKF: IMU state + clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
+    "imsckf": "iterated MSCKF: the MSCKF with GN until convergence",
+    "swf": "sliding-window filter: n states with their landmarks; the oldest state is marginalized",
+    "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",
+    "fls": "fixed-lag smoother: 1 s horizon, GN/LM until converged, traditional chart",
+    "ri-fls": "right-invariant FLS (P2): right-invariant chart, identity-approximated IMU Jacobians (eq. 25)",
+    "batch": "batch: nothing marginalized, full smoothing (offline accuracy reference)",
+}
+
+
+def _parse_value(field, text):
+    if field.type in (bool, "bool"):
+        lowered = text.lower()
+        if lowered in ("1", "true", "yes", "on"):
+            return True
+        if lowered in ("0", "false", "no", "off"):
+            return False
+        raise ValueError(f"--set {field.name}={text}: expected true or false")
+    caster = {"int": int, "float": float, "str": str}.get(field.type if isinstance(field.type, str) else
+                                                          field.type.__name__)  # fmt: skip
+    try:
+        value = caster(text)
+    except ValueError as exc:
+        raise ValueError(f"--set {field.name}={text}: expected a {caster.__name__}") from exc
+    if field.name in CHOICES and value not in CHOICES[field.name]:
+        raise ValueError(f"--set {field.name}={text}: expected one of {', '.join(CHOICES[field.name])}")
+    return value
+
+
+def resolve(preset, overrides=()):
+    """Settings of a preset with ``key=value`` overrides applied; unknown names are clear errors."""
+    if preset not in PRESETS:
+        raise ValueError(f"unknown estimator preset '{preset}': expected one of {', '.join(PRESETS)}")
+    by_name = {f.name: f for f in fields(Settings)}
+    changes = {}
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--set {item}: expected key=value")
+        if key not in by_name:
+            raise ValueError(f"--set {item}: unknown setting '{key}' (known: {', '.join(by_name)})")
+        changes[key] = _parse_value(by_name[key], value)
+    return replace(PRESETS[preset], **changes)
+
+
+def as_dict(settings):
+    return asdict(settings)
