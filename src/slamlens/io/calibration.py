@@ -59,13 +59,13 @@ def read_yaml(path):
     return data
 
 
-def _field(data, key, path):
-    if key not in data:
-        raise InputFileError(path, f"missing field '{key}'")
+def yaml_field(data, key, path, where=""):
+    if not isinstance(data, dict) or key not in data:
+        raise InputFileError(path, f"missing field '{where}{key}'")
     return data[key]
 
 
-def _floats(value, key, path, count):
+def yaml_floats(value, key, path, count):
     try:
         arr = np.asarray(value, dtype=float).reshape(-1)
     except (TypeError, ValueError) as exc:
@@ -75,45 +75,83 @@ def _floats(value, key, path, count):
     return arr
 
 
-def _matrix4(data, key, path):
-    block = _field(data, key, path)
+def _matrix4(data, key, path, where=""):
+    block = yaml_field(data, key, path, where)
     values = block.get("data") if isinstance(block, dict) else block
-    T = _floats(values, key, path, 16).reshape(4, 4)
+    T = yaml_floats(values, f"{where}{key}", path, 16).reshape(4, 4)
     R = T[:3, :3]
     if not np.allclose(R @ R.T, np.eye(3), atol=1e-5) or not np.allclose(T[3], [0, 0, 0, 1]):
-        raise InputFileError(path, f"field '{key}' is not a rigid transform (rotation not orthonormal)")
+        raise InputFileError(path, f"field '{where}{key}' is not a rigid transform (rotation not orthonormal)")
     return T
 
 
-def read_euroc_camera_yaml(path):
-    """Read an EuRoC ``camX/sensor.yaml``."""
-    data = read_yaml(path)
-    model = _field(data, "camera_model", path)
+def camera_from_dict(data, path, where=""):
+    """A CameraCalibration from EuRoC ``sensor.yaml`` fields (also the stream's ``cameras`` entries).
+
+    ``where`` prefixes field names in error messages (e.g. ``cameras[1].``) for nested entries.
+    """
+    model = yaml_field(data, "camera_model", path, where)
     if model != "pinhole":
-        raise InputFileError(path, f"camera_model '{model}' is not supported (expected 'pinhole')")
-    resolution = _floats(_field(data, "resolution", path), "resolution", path, 2)
+        raise InputFileError(path, f"{where}camera_model '{model}' is not supported (expected 'pinhole')")
+    resolution = yaml_floats(yaml_field(data, "resolution", path, where), f"{where}resolution", path, 2)
     return CameraCalibration(
-        intrinsics=_floats(_field(data, "intrinsics", path), "intrinsics", path, 4),
-        distortion_model=str(_field(data, "distortion_model", path)),
-        distortion=_floats(_field(data, "distortion_coefficients", path), "distortion_coefficients", path, 4),
+        intrinsics=yaml_floats(yaml_field(data, "intrinsics", path, where), f"{where}intrinsics", path, 4),
+        distortion_model=str(yaml_field(data, "distortion_model", path, where)),
+        distortion=yaml_floats(yaml_field(data, "distortion_coefficients", path, where), f"{where}distortion_coefficients",
+                           path, 4),  # fmt: skip
         width=int(resolution[0]),
         height=int(resolution[1]),
-        T_BC=_matrix4(data, "T_BS", path),
+        T_BC=_matrix4(data, "T_BS", path, where),
         rate_hz=float(data.get("rate_hz", 0.0)),
     )
 
 
-def read_euroc_imu_yaml(path):
-    """Read an EuRoC ``imu0/sensor.yaml`` (noise densities and random walks)."""
-    data = read_yaml(path)
+def camera_to_dict(camera):
+    """The EuRoC ``sensor.yaml`` fields of a camera (inverse of :func:`camera_from_dict`)."""
+    return {
+        "camera_model": "pinhole",
+        "rate_hz": float(camera.rate_hz),
+        "resolution": [int(camera.width), int(camera.height)],
+        "intrinsics": [float(x) for x in camera.intrinsics],
+        "distortion_model": str(camera.distortion_model),
+        "distortion_coefficients": [float(x) for x in camera.distortion],
+        "T_BS": {"rows": 4, "cols": 4, "data": [float(x) for x in np.asarray(camera.T_BC).reshape(-1)]},
+    }
+
+
+def read_euroc_camera_yaml(path):
+    """Read an EuRoC ``camX/sensor.yaml``."""
+    return camera_from_dict(read_yaml(path), path)
+
+
+IMU_NOISE_FIELDS = ("gyroscope_noise_density", "gyroscope_random_walk", "accelerometer_noise_density",
+                    "accelerometer_random_walk")  # fmt: skip
+
+
+def imu_noise_from_dict(data, path, where="", allow_zero=False):
+    """ImuNoise from EuRoC ``imu0/sensor.yaml`` fields (also the stream's ``imu`` entry).
+
+    ``allow_zero`` accepts zero densities (noise-free simulations write them).
+    """
     values = {}
-    for key in ("gyroscope_noise_density", "gyroscope_random_walk", "accelerometer_noise_density",
-                "accelerometer_random_walk"):  # fmt: skip
-        value = _field(data, key, path)
+    for key in IMU_NOISE_FIELDS:
+        value = yaml_field(data, key, path, where)
         try:
             values[key] = float(value)
         except (TypeError, ValueError) as exc:
-            raise InputFileError(path, f"field '{key}' must be a number, got {value!r}") from exc
-        if not (values[key] > 0 and np.isfinite(values[key])):
-            raise InputFileError(path, f"field '{key}' must be a positive number, got {value!r}")
+            raise InputFileError(path, f"field '{where}{key}' must be a number, got {value!r}") from exc
+        ok = values[key] >= 0 if allow_zero else values[key] > 0
+        if not (ok and np.isfinite(values[key])):
+            kind = "non-negative" if allow_zero else "positive"
+            raise InputFileError(path, f"field '{where}{key}' must be a {kind} number, got {value!r}")
     return ImuNoise(**values, rate_hz=float(data.get("rate_hz", 200.0)))
+
+
+def imu_noise_to_dict(noise):
+    """The EuRoC ``imu0/sensor.yaml`` fields of an ImuNoise."""
+    return {"rate_hz": float(noise.rate_hz), **{key: float(getattr(noise, key)) for key in IMU_NOISE_FIELDS}}
+
+
+def read_euroc_imu_yaml(path):
+    """Read an EuRoC ``imu0/sensor.yaml`` (noise densities and random walks)."""
+    return imu_noise_from_dict(read_yaml(path), path)

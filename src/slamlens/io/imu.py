@@ -1,0 +1,56 @@
+"""IMU sample tables: ``t_ns, wx, wy, wz, ax, ay, az`` (EuRoC ``imu0/data.csv`` layout; the stream's imu.csv)."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from slamlens.io.csv_table import TableSpec, append_rows, columns, read_table, write_table
+
+IMU_COLUMNS = tuple(columns("t_ns:int,wx,wy,wz,ax,ay,az"))
+IMU_FORMATS = ["%d"] + ["%.10g"] * 6
+
+
+@dataclass
+class ImuSamples:
+    """Gyroscope ``omega`` (N, 3) rad/s and accelerometer ``accel`` (N, 3) m/s^2 at ``t_ns`` (N,) int64 ns."""
+
+    t_ns: np.ndarray
+    omega: np.ndarray
+    accel: np.ndarray
+
+    def __len__(self):
+        return self.t_ns.size
+
+    def slice(self, start, stop):
+        """Samples ``start:stop`` (indices) as a new ImuSamples sharing memory."""
+        return ImuSamples(self.t_ns[start:stop], self.omega[start:stop], self.accel[start:stop])
+
+    def between(self, t0_ns, t1_ns):
+        """Samples with ``t0_ns < t <= t1_ns``."""
+        lo, hi = np.searchsorted(self.t_ns, [t0_ns, t1_ns], side="right")
+        return self.slice(lo, hi)
+
+    def rate_hz(self):
+        """Median sampling rate, 0 with fewer than two samples."""
+        return 1e9 / float(np.median(np.diff(self.t_ns))) if len(self) > 1 else 0.0
+
+
+def read_imu_csv(path, euroc=False):
+    """Read an IMU table; ``euroc=True`` accepts EuRoC's header names (checked by count) and any final newline."""
+    spec = TableSpec(IMU_COLUMNS, header="count" if euroc else "names", order=(("t_ns", "strict"),),
+                     require_newline=not euroc)  # fmt: skip
+    table = read_table(path, spec)
+    return ImuSamples(
+        t_ns=table["t_ns"],
+        omega=np.column_stack([table["wx"], table["wy"], table["wz"]]),
+        accel=np.column_stack([table["ax"], table["ay"], table["az"]]),
+    )
+
+
+def write_imu_rows(handle, samples, header=True):
+    """Write samples (and the header line) to an open text file."""
+    arrays = [samples.t_ns, *samples.omega.T, *samples.accel.T]
+    if header:
+        write_table(handle, [c.name for c in IMU_COLUMNS], arrays, IMU_FORMATS)
+    else:
+        append_rows(handle, arrays, IMU_FORMATS)

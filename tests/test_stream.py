@@ -1,0 +1,142 @@
+"""The measurement stream: write/read round trip, frame-by-frame iteration, and malformed-file errors."""
+
+import numpy as np
+import pytest
+
+from slamlens.io.calibration import CameraCalibration, ImuNoise
+from slamlens.io.errors import InputFileError
+from slamlens.io.initial_state import InitialState
+from slamlens.io.states import NavStates
+from slamlens.io.stream import Stream, StreamWriter
+from slamlens.io.stream_calibration import StreamCalibration
+
+T0 = 1_403_715_273_262_142_976  # a EuRoC-like epoch: beyond float64's integer range, so ns must stay int64
+
+
+def calibration(stereo=True):
+    cam = CameraCalibration(np.array([458.0, 457.0, 367.0, 248.0]), "radial-tangential",
+                            np.array([-0.28, 0.07, 2e-4, 2e-5]), 752, 480, np.eye(4), 20.0)  # fmt: skip
+    cams = [cam, CameraCalibration(cam.intrinsics, "none", np.zeros(4), 752, 480, np.eye(4), 20.0)]
+    imu = ImuNoise(1.7e-4, 1.9e-5, 2e-3, 3e-3, 200.0)
+    return StreamCalibration(cameras=cams if stereo else cams[:1], imu=imu, pixel_sigma=0.5)
+
+
+def write_example(path, frames=12, per_frame=7, block=None):
+    """A small stream: 200 Hz IMU, 20 Hz frames; frame k sees landmarks k..k+per_frame-1, odd ids mono."""
+    rng = np.random.default_rng(3)
+    imu_t = T0 + np.arange(0, frames * 10 + 5) * 5_000_000
+    truth = NavStates(imu_t[::10], rng.normal(size=(len(imu_t[::10]), 3)), np.tile([1.0, 0, 0, 0], (len(imu_t[::10]), 1)),
+                      rng.normal(size=(len(imu_t[::10]), 3)), np.zeros((len(imu_t[::10]), 3)), np.ones((len(imu_t[::10]), 3)))  # fmt: skip
+    written = []
+    with StreamWriter(path, calibration(), source="unit test", meta={"seed": 3}) as w:
+        w.add_imu(imu_t, rng.normal(size=(imu_t.size, 3)), rng.normal(size=(imu_t.size, 3)))
+        for k in range(frames):
+            ids = np.arange(k, k + per_frame)
+            left = rng.uniform(0, 700, size=(per_frame, 2))
+            right = rng.uniform(0, 700, size=(per_frame, 2))
+            right[ids % 2 == 1] = np.nan
+            t = T0 + 2_000_000 + k * 50_000_000
+            w.add_frame(t, ids, left, right)
+            written.append((t, ids, left, right))
+        w.set_groundtruth(truth)
+        w.set_initial_state(InitialState(int(T0), np.zeros(3), np.array([1.0, 0, 0, 0]), np.ones(3), np.zeros(3),
+                                         np.zeros(3), np.full(15, 0.05)))  # fmt: skip
+        w.set_landmarks(np.arange(frames + per_frame), rng.normal(size=(frames + per_frame, 3)))
+    return written, truth
+
+
+def test_round_trip_frame_by_frame(tmp_path):
+    written, truth = write_example(tmp_path)
+    stream = Stream.open(tmp_path)
+    assert stream.t0_ns == T0 and len(stream) == 12 and stream.source == "unit test" and stream.meta == {"seed": 3}
+    assert stream.calibration.stereo and stream.calibration.pixel_sigma == 0.5
+    np.testing.assert_array_equal(stream.calibration.cameras[0].distortion, [-0.28, 0.07, 2e-4, 2e-5])
+    imu_seen = 0
+    # Small blocks force frames to straddle block boundaries.
+    for frame, (t, ids, left, right) in zip(stream.frames(block_rows=5), written, strict=True):
+        assert frame.t_ns == t and frame.t == pytest.approx((t - T0) * 1e-9, abs=1e-12)
+        np.testing.assert_array_equal(frame.landmark_ids, ids)
+        np.testing.assert_allclose(frame.uv_left, left, atol=5e-7)  # written with 6 decimals
+        np.testing.assert_allclose(frame.uv_right, right, atol=5e-7)
+        np.testing.assert_array_equal(frame.stereo_mask, ids % 2 == 0)
+        assert np.all(frame.imu.t_ns <= t) and (frame.index == 0 or frame.imu.t_ns[0] > written[frame.index - 1][0])
+        imu_seen += len(frame.imu)
+    assert imu_seen == np.searchsorted(stream.imu.t_ns, written[-1][0], side="right")
+    states = stream.groundtruth_states
+    np.testing.assert_array_equal(states.t_ns, truth.t_ns)
+    np.testing.assert_allclose(states.v, truth.v, atol=1e-9)
+    gt = stream.groundtruth
+    np.testing.assert_allclose(gt.t, (truth.t_ns - T0) * 1e-9, atol=1e-6)  # TUM keeps microseconds here
+    assert stream.initial_state.sigma[3] == 0.05
+    assert stream.landmarks[1].shape == (19, 3)
+
+
+def test_mono_stream_has_nan_right_pixels(tmp_path):
+    with StreamWriter(tmp_path, calibration(stereo=False)) as w:
+        w.add_imu([T0], [[0, 0, 0]], [[0, 0, 9.81]])
+        w.add_frame(T0 + 1, [4, 5], [[1, 2], [3, 4]])
+        w.add_frame(T0 + 2, [], np.empty((0, 2)))
+    frames = list(Stream.open(tmp_path))
+    assert not Stream.open(tmp_path).calibration.stereo
+    assert np.isnan(frames[0].uv_right).all() and len(frames[1]) == 0
+
+
+def test_writer_rejects_bad_input_and_leaves_no_stream(tmp_path):
+    with pytest.raises(ValueError, match="does not increase"):
+        with StreamWriter(tmp_path, calibration()) as w:
+            w.add_frame(T0 + 5, [1], [[1, 1]])
+            w.add_frame(T0 + 5, [1], [[1, 1]])
+    assert not (tmp_path / "stream.yaml").exists() and not (tmp_path / "observations.csv").exists()
+    with pytest.raises(InputFileError, match="no stream.yaml"):
+        Stream.open(tmp_path)
+    w = StreamWriter(tmp_path / "b", calibration())
+    with pytest.raises(ValueError, match="repeats"):
+        w.add_frame(T0, [1, 1], [[1, 1], [2, 2]])
+    with pytest.raises(ValueError, match="increase strictly"):
+        w.add_imu([T0 + 2, T0 + 1], np.zeros((2, 3)), np.zeros((2, 3)))
+
+
+def corrupt(path, name, edit):
+    target = path / name
+    target.write_text(edit(target.read_text()))
+
+
+def replace_line(n, text):
+    def edit(content):
+        lines = content.splitlines(keepends=True)
+        lines[n - 1] = text
+        return "".join(lines)
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    "name, edit, message",
+    [
+        ("imu.csv", lambda s: s.replace("#t_ns,wx,wy,wz,ax,ay,az", "#t_ns,wx,wy,wz,ax,ay"), r"imu.csv:1: .*missing az"),
+        ("imu.csv", replace_line(4, "1403715273262142976,1,2,3,4,5,6\n"), r"imu.csv:4: column 't_ns' goes backwards"),
+        ("imu.csv", lambda s: s.replace(s.splitlines()[2], s.splitlines()[1]), r"imu.csv:3: column 't_ns' repeats"),
+        ("imu.csv", replace_line(5, "1403715273282142976,1,nan,3,4,5,6\n"), r"imu.csv:5: column 'wy' is nan"),
+        ("imu.csv", lambda s: s[:-10], r"imu.csv:\d+: truncated last line"),
+        ("imu.csv", replace_line(6, "1403715273287142976,1,2,3,4,5\n"), r"imu.csv:6: expected 7 fields"),
+        ("imu.csv", replace_line(6, "1403715273287142976,1,2,x,4,5,6\n"), r"imu.csv:6: column 'wz' is not a number"),
+        ("frames.csv", replace_line(3, "0,1403715273314142976\n"), r"frames.csv:3: column 'frame' repeats"),
+        ("frames.csv", replace_line(3, "1,1403715273264142976\n"), r"frames.csv:3: column 't_ns' repeats"),
+        ("observations.csv", replace_line(3, "0,0,1,2,3,nan\n"), r"observations.csv:3: u1 and v1"),
+        ("observations.csv", replace_line(3, "0,0,1,2,nan,nan\n"), r"observations.csv:3: landmark 0 observed twice"),
+        ("observations.csv", lambda s: s + "99,1,1,1,1,1\n", r"observations.csv:\d+: frame 99 is not in frames"),
+        ("observations.csv", replace_line(2, "0,0,nan,1,1,1\n"), r"observations.csv:2: column 'u0' is nan"),
+        ("calibration.yaml", lambda s: s.replace("intrinsics:", "intrinsix:", 1), r"missing field 'cameras\[0\]\.intrinsics'"),
+        ("calibration.yaml", lambda s: s.replace("gyroscope_random_walk", "gyro_rw"), r"missing field 'imu\.gyroscope_random_walk'"),
+        ("calibration.yaml", lambda s: s.replace("pixel_sigma", "px_sigma"), r"missing field 'pixel_sigma'"),
+        ("stream.yaml", lambda s: s.replace("t0_ns", "t_zero"), r"stream.yaml: missing field 't0_ns'"),
+        ("groundtruth_states.csv", replace_line(3, "1,2\n"), r"groundtruth_states.csv:3: expected 17 fields"),
+    ],
+)  # fmt: skip
+def test_malformed_files_name_file_line_and_problem(tmp_path, name, edit, message):
+    write_example(tmp_path)
+    corrupt(tmp_path, name, edit)
+    with pytest.raises(InputFileError, match=message):
+        stream = Stream.open(tmp_path)
+        list(stream)
+        stream.groundtruth_states  # noqa: B018 - the read is the test
