@@ -1,0 +1,32 @@
+"""Evaluation: association, Umeyama alignment, ATE, RPE, drift vs distance, NEES and Monte Carlo RMSE,
+and the run-output folder every estimator writes. One module per job; the names below are the public API."""
+
+from slamlens.eval.alignment import ALIGNMENTS, Alignment, align, umeyama, yaw_alignment
+from slamlens.eval.association import associate, associate_indices, match_timestamps
+from slamlens.eval.ate import AteResult, PoseErrors, absolute_trajectory_error, pose_errors
+from slamlens.eval.drift import DriftResult, drift_vs_distance
+from slamlens.eval.monte_carlo import MonteCarloResult, RunErrors, monte_carlo, monte_carlo_from_dirs, run_errors
+from slamlens.eval.nees import average_last, average_nees, nees, nees_band, rmse_over_runs, rmse_per_axis
+from slamlens.eval.rpe import RpeResult, relative_pose_error
+from slamlens.eval.run_output import (
+    CovarianceSeries,
+    RunInfo,
+    RunOutput,
+    read_run_output,
+    write_run_output,
+)
+from slamlens.eval.state_error import state_errors
+from slamlens.eval.states_csv import StateSeries, read_states_csv, seconds_to_ns, write_states_csv
+
+__all__ = [
+    "ALIGNMENTS", "Alignment", "align", "umeyama", "yaw_alignment",
+    "associate", "associate_indices", "match_timestamps",
+    "AteResult", "PoseErrors", "absolute_trajectory_error", "pose_errors",
+    "DriftResult", "drift_vs_distance",
+    "MonteCarloResult", "RunErrors", "monte_carlo", "monte_carlo_from_dirs", "run_errors",
+    "average_last", "average_nees", "nees", "nees_band", "rmse_over_runs", "rmse_per_axis",
+    "RpeResult", "relative_pose_error",
+    "CovarianceSeries", "RunInfo", "RunOutput", "read_run_output", "write_run_output",
+    "state_errors",
+    "StateSeries", "read_states_csv", "seconds_to_ns", "write_states_csv",
+]  # fmt: skip
