@@ -43,6 +43,19 @@ constexpr int tangent_dim(VariableKind kind) {
   return 0;
 }
 
+inline const char* to_string(VariableKind kind) {
+  switch (kind) {
+    case VariableKind::NavState: return "nav_state";
+    case VariableKind::Bias: return "bias";
+    case VariableKind::Pose: return "pose";
+    case VariableKind::Point3: return "point3";
+    case VariableKind::InverseDepth: return "inverse_depth";
+    case VariableKind::Pose2: return "pose2";
+    case VariableKind::Point2: return "point2";
+  }
+  return "?";
+}
+
 inline VariableKind parse_variable_kind(const std::string& name) {
   if (name == "nav_state") return VariableKind::NavState;
   if (name == "bias") return VariableKind::Bias;

@@ -1,0 +1,145 @@
+// Solver::marginalize: P1 Alg. 4 / Thm 4.2. With H = J^T J and b = J^T C of the residuals touching x_M,
+// linearized at the current values x*,
+//     H' = H_KK - H_KM H_MM^{-1} H_MK = J_K^T (I - J_M (J_M^T J_M)^{-1} J_M^T) J_K      (eq. 9)
+//     b' = b_K  - H_KM H_MM^{-1} b_M  = J_K^T (I - J_M (J_M^T J_M)^{-1} J_M^T) C(x*),
+// so min_{x_M} ||C||^2 = ||R (x_K [-] x_K*) + r0||^2 + const with R^T R = H', R^T r0 = b'. The mean of that prior
+// alone is x_K* [+] (-H'^{-1} b') (eq. 10) when H' is invertible. Landmarks in x_M are eliminated block by block.
+#include <algorithm>
+#include <memory>
+#include <set>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "slamlens/cost/linear_prior.hpp"
+#include "slamlens/cost/variable_chart.hpp"
+#include "slamlens/solve/checked_cholesky.hpp"
+#include "slamlens/solve/errors.hpp"
+#include "slamlens/solve/solver.hpp"
+
+namespace slamlens::solve {
+
+namespace {
+
+// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else its positive eigenpairs.
+void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
+                 const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R, Eigen::VectorXd& r0) {
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(H);
+  bool definite = llt.info() == Eigen::Success;
+  for (Eigen::Index i = 0; i < H.rows() && definite; ++i) {
+    definite = llt.matrixU()(i, i) * llt.matrixU()(i, i) > pivot_tolerance * H(i, i);
+  }
+  if (definite) {
+    R = llt.matrixU();
+    r0 = llt.matrixL().solve(b);
+    return;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+  const Eigen::VectorXd& lambda = eig.eigenvalues();
+  const double top = std::max(lambda.cwiseAbs().maxCoeff(), 1e-300);
+  // Round-off leaves eigenvalues of a PSD Schur complement at about -1e-16 top; clearly negative ones mean the
+  // linearization (e.g. robust weights) produced an indefinite system.
+  if (lambda.minCoeff() < -1e-9 * top) {
+    throw RankDeficientError("marginalization: the blanket's information is indefinite",
+                             null_space_variables(H, row_owner, rank_tolerance));
+  }
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) {
+    if (lambda(k) > rank_tolerance * top) kept.push_back(k);
+  }
+  R.resize(static_cast<Eigen::Index>(kept.size()), H.cols());
+  r0.resize(static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const double s = std::sqrt(lambda(kept[i]));
+    R.row(i) = s * eig.eigenvectors().col(kept[i]).transpose();
+    r0(i) = eig.eigenvectors().col(kept[i]).dot(b) / s;
+  }
+}
+
+}  // namespace
+
+MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vector<cost::VariableId>& ids,
+                                          const MarginalizationOptions& opts) {
+  const std::set<cost::VariableId> M(ids.begin(), ids.end());
+  if (M.size() != ids.size()) throw std::invalid_argument("marginalize: a variable id is listed twice");
+  for (cost::VariableId id : ids) problem.variable(id);  // throws for unknown ids
+
+  MarginalizationResult result;
+  result.marginalized = ids;
+  result.removed_residuals = problem.residuals_touching(ids);
+  const Ordering o = make_ordering(
+      problem, result.removed_residuals,
+      [&](const cost::Variable& v) { return M.count(v.id) ? (v.fixed ? -1 : 1) : 0; },
+      [&](const cost::Variable& v) { return M.count(v.id) != 0; });
+  int dK = 0;
+  for (std::size_t i = 0; i < o.reduced.size(); ++i) {
+    if (M.count(o.reduced[i])) break;
+    result.blanket.push_back(o.reduced[i]);
+    result.blanket_offsets.push_back(o.reduced_offset[i]);
+    dK += o.reduced_dim[i];
+  }
+
+  equations_.reset(problem, o, /*dense=*/true);
+  equations_.accumulate(problem, o, linearizer_, &active_);
+  result.inactive_residuals = static_cast<int>(result.removed_residuals.size() - active_.size());
+  if (opts.regularization > 0.0) equations_.add_identity(o, ids, opts.regularization);
+  equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
+  const Eigen::MatrixXd H = equations_.reduced_H_full();
+  const Eigen::VectorXd& b = equations_.reduced_b();
+  const int dM = o.reduced_size - dK;
+  const std::vector<cost::VariableId> owner = o.reduced_row_owner();
+  if (dM > 0) {
+    Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
+    const Eigen::MatrixXd H_MM = H.bottomRightCorner(dM, dM);
+    checked_llt(H_MM, std::vector<cost::VariableId>(owner.begin() + dK, owner.end()), options_.rank_tolerance,
+                "marginalization: the marginalized variables' information H_MM", llt);
+    const Eigen::MatrixXd X = llt.solve(H.bottomLeftCorner(dM, dK));  // H_MM^{-1} H_MK
+    result.information = H.topLeftCorner(dK, dK) - H.topRightCorner(dK, dM) * X;
+    result.gradient = b.head(dK) - X.transpose() * b.tail(dM);
+  } else {
+    result.information = H.topLeftCorner(dK, dK);
+    result.gradient = b.head(dK);
+  }
+  result.information = 0.5 * (result.information + result.information.transpose()).eval();
+
+  if (dK > 0) {
+    square_root(result.information, result.gradient, options_.rank_tolerance, opts.prior_rank_tolerance,
+                std::vector<cost::VariableId>(owner.begin(), owner.begin() + dK), result.sqrt_information,
+                result.r0);
+  }
+  result.rank = static_cast<int>(result.sqrt_information.rows());
+
+  // Linearization point x_K*: the first estimate where one exists (the prior's Jacobian R then stays the one
+  // every other residual uses for that variable), the current value otherwise; r0 moves with it to first order.
+  std::vector<cost::VariableKind> kinds;
+  std::vector<std::vector<double>> x_star;
+  Eigen::VectorXd r0 = result.r0;
+  for (std::size_t k = 0; k < result.blanket.size(); ++k) {
+    const cost::Variable& v = problem.variable(result.blanket[k]);
+    kinds.push_back(v.kind);
+    if (v.has_first_estimate) {
+      x_star.emplace_back(v.first_estimate.begin(), v.first_estimate.begin() + v.storage());
+      double d[cost::kMaxTangentDim];
+      cost::storage_minus(v.kind, v.chart, v.value.data(), v.first_estimate.data(), d);
+      if (result.rank > 0) {
+        r0 -= result.sqrt_information.middleCols(result.blanket_offsets[k], v.tangent()) *
+              Eigen::Map<const Eigen::VectorXd>(d, v.tangent());
+      }
+    } else {
+      x_star.emplace_back(v.value.begin(), v.value.begin() + v.storage());
+      if (opts.first_estimate_jacobians) problem.set_first_estimate(v.id, v.value.data());
+    }
+  }
+
+  for (cost::ResidualId rid : result.removed_residuals) problem.remove_residual(rid);
+  for (cost::VariableId id : ids) problem.remove_variable(id);
+  if (result.rank > 0) {
+    result.prior = problem.add_residual(std::make_unique<cost::LinearPriorResidual>(
+                                            std::move(kinds), std::move(x_star), result.sqrt_information, r0),
+                                        result.blanket);
+  }
+  return result;
+}
+
+}  // namespace slamlens::solve

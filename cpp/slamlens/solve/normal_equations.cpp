@@ -1,0 +1,228 @@
+#include "slamlens/solve/normal_equations.hpp"
+
+#include <string>
+
+#include "slamlens/solve/checked_cholesky.hpp"
+#include "slamlens/solve/errors.hpp"
+
+namespace slamlens::solve {
+
+namespace {
+using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
+}
+
+void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, bool dense) {
+  dense_ = dense;
+  n_ = o.reduced_size;
+  b_.setZero(n_);
+  if (dense_) {
+    H_.setZero(n_, n_);
+  } else {
+    H_.resize(0, 0);
+    triplets_.clear();
+  }
+  const std::size_t L = o.landmarks.size();
+  H_ll_.assign(L, Mat3::Zero());
+  H_ll_inv_.resize(L);
+  b_l_.assign(L, Vec3::Zero());
+  couplings_.resize(L);
+  for (auto& c : couplings_) c.clear();
+  int pool = 0;
+  for (cost::ResidualId rid : o.residuals) {
+    const cost::Residual& r = problem.residual(rid);
+    for (cost::VariableId a : r.variables) {
+      const int sa = o.find(a);
+      if (sa >= 0 || sa == Ordering::kNoColumn) continue;
+      const int l = -sa - 1;
+      for (cost::VariableId b : r.variables) {
+        const int sb = o.find(b);
+        if (sb < 0 || sb == Ordering::kNoColumn) continue;
+        bool known = false;
+        for (const Coupling& c : couplings_[l]) known = known || c.reduced_index == sb;
+        if (!known) {
+          couplings_[l].push_back({sb, pool});
+          pool += 3 * o.reduced_dim[sb];
+        }
+      }
+    }
+  }
+  pool_.assign(pool, 0.0);
+}
+
+double* NormalEquations::coupling(int landmark, int reduced_index) {
+  for (const Coupling& c : couplings_[landmark]) {
+    if (c.reduced_index == reduced_index) return pool_.data() + c.pool_offset;
+  }
+  return nullptr;  // unreachable when reset() saw the same residuals
+}
+
+void NormalEquations::add_reduced_block(int i, int j, const Eigen::Ref<const Eigen::MatrixXd>& block,
+                                        const Ordering& o) {
+  // Upper triangle only: (i, j) with i <= j in reduced order.
+  const int oi = o.reduced_offset[i], oj = o.reduced_offset[j];
+  if (dense_) {
+    H_.block(oi, oj, block.rows(), block.cols()) += block;
+    return;
+  }
+  for (Eigen::Index c = 0; c < block.cols(); ++c) {
+    for (Eigen::Index r = 0; r < block.rows(); ++r) {
+      if (i == j && r > c) continue;
+      triplets_.emplace_back(oi + static_cast<int>(r), oj + static_cast<int>(c), block(r, c));
+    }
+  }
+}
+
+void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& o) {
+  const int m = lin.dim();
+  const std::size_t n = residual.variables.size();
+  block_of_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) block_of_[k] = o.find(residual.variables[k]);
+  const Eigen::Map<const Eigen::VectorXd> r(lin.residual(), m);
+  for (std::size_t a = 0; a < n; ++a) {
+    const int sa = block_of_[a];
+    if (sa == Ordering::kNoColumn) continue;
+    const int da = cost::tangent_dim(residual.block->variable_kind(static_cast<int>(a)));
+    const ConstMap Ja(lin.jacobian(static_cast<int>(a)), m, da);
+    if (sa < 0) {
+      const int l = -sa - 1;
+      H_ll_[l].noalias() += Ja.transpose() * Ja;
+      b_l_[l].noalias() += Ja.transpose() * r;
+      continue;
+    }
+    b_.segment(o.reduced_offset[sa], da).noalias() += Ja.transpose() * r;
+    for (std::size_t c = 0; c < n; ++c) {
+      const int sc = block_of_[c];
+      if (sc == Ordering::kNoColumn) continue;
+      const int dc = cost::tangent_dim(residual.block->variable_kind(static_cast<int>(c)));
+      const ConstMap Jc(lin.jacobian(static_cast<int>(c)), m, dc);
+      if (sc < 0) {
+        Eigen::Map<Eigen::MatrixXd> W(coupling(-sc - 1, sa), da, 3);
+        W.noalias() += Ja.transpose() * Jc;
+      } else if (sa <= sc) {
+        if (dense_) {
+          H_.block(o.reduced_offset[sa], o.reduced_offset[sc], da, dc).noalias() += Ja.transpose() * Jc;
+        } else {
+          scratch_.noalias() = Ja.transpose() * Jc;
+          add_reduced_block(sa, sc, scratch_, o);
+        }
+      }
+    }
+  }
+}
+
+double NormalEquations::accumulate(const cost::Problem& problem, const Ordering& o, cost::ResidualLinearizer& lin,
+                                   std::vector<cost::ResidualId>* active) {
+  double cost = 0.0;
+  if (active) active->clear();
+  for (cost::ResidualId rid : o.residuals) {
+    const cost::Residual& r = problem.residual(rid);
+    if (!lin.linearize(problem, r)) continue;
+    cost += lin.cost();
+    add(r, lin, o);
+    if (active) active->push_back(rid);
+  }
+  return cost;
+}
+
+void NormalEquations::add_damping(double lambda, double min_diagonal) {
+  if (dense_) {
+    for (int i = 0; i < n_; ++i) H_(i, i) += lambda * std::max(H_(i, i), min_diagonal);
+  } else {
+    // Diagonal entries are spread over triplets; sum them first.
+    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n_);
+    for (const auto& t : triplets_) {
+      if (t.row() == t.col()) diag(t.row()) += t.value();
+    }
+    for (int i = 0; i < n_; ++i) triplets_.emplace_back(i, i, lambda * std::max(diag(i), min_diagonal));
+  }
+  for (Mat3& H : H_ll_) {
+    for (int i = 0; i < 3; ++i) H(i, i) += lambda * std::max(H(i, i), min_diagonal);
+  }
+}
+
+void NormalEquations::add_identity(const Ordering& o, const std::vector<cost::VariableId>& ids, double lambda) {
+  for (cost::VariableId id : ids) {
+    const int s = o.find(id);
+    if (s == Ordering::kNoColumn) continue;
+    if (s < 0) {
+      H_ll_[-s - 1].diagonal().array() += lambda;
+      continue;
+    }
+    for (int k = 0; k < o.reduced_dim[s]; ++k) {
+      const int i = o.reduced_offset[s] + k;
+      if (dense_) {
+        H_(i, i) += lambda;
+      } else {
+        triplets_.emplace_back(i, i, lambda);
+      }
+    }
+  }
+}
+
+void NormalEquations::schur_eliminate_landmarks(const Ordering& o, double rank_tolerance) {
+  for (std::size_t l = 0; l < o.landmarks.size(); ++l) {
+    const Eigen::LLT<Mat3> llt(H_ll_[l]);
+    bool ok = llt.info() == Eigen::Success;
+    for (int i = 0; i < 3 && ok; ++i) {
+      const double pivot = llt.matrixL()(i, i) * llt.matrixL()(i, i);
+      ok = std::isfinite(pivot) && pivot > rank_tolerance * H_ll_[l](i, i);
+    }
+    if (!ok) throw RankDeficientError("landmark elimination (Schur complement)", {o.landmarks[l]});
+    H_ll_inv_[l] = llt.solve(Mat3::Identity());
+    const Mat3& Hinv = H_ll_inv_[l];
+    for (const Coupling& ca : couplings_[l]) {
+      const int da = o.reduced_dim[ca.reduced_index];
+      const ConstMap Wa(pool_.data() + ca.pool_offset, da, 3);
+      b_.segment(o.reduced_offset[ca.reduced_index], da).noalias() -= Wa * (Hinv * b_l_[l]);
+      for (const Coupling& cb : couplings_[l]) {
+        if (ca.reduced_index > cb.reduced_index) continue;
+        const int db = o.reduced_dim[cb.reduced_index];
+        const ConstMap Wb(pool_.data() + cb.pool_offset, db, 3);
+        const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = Wa * Hinv;
+        scratch_.noalias() = -WaHinv * Wb.transpose();
+        add_reduced_block(ca.reduced_index, cb.reduced_index, scratch_, o);
+      }
+    }
+  }
+}
+
+void NormalEquations::solve(const Ordering& o, double rank_tolerance, Eigen::VectorXd& delta) {
+  delta.resize(o.total_size());
+  if (n_ > 0) {
+    const std::vector<cost::VariableId> owner = o.reduced_row_owner();
+    if (dense_) {
+      Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
+      checked_llt(H_, owner, rank_tolerance, "Gauss-Newton reduced system (dense Cholesky)", llt);
+      delta.head(n_) = -llt.solve(b_);
+    } else {
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
+      checked_ldlt(reduced_H_sparse(), owner, rank_tolerance, "Gauss-Newton reduced system (sparse LDLT)", ldlt);
+      delta.head(n_) = -ldlt.solve(b_);
+    }
+  }
+  // Back-substitution: d_l = -H_ll^{-1} (b_l + sum_i H_li d_i).
+  for (std::size_t l = 0; l < o.landmarks.size(); ++l) {
+    Vec3 rhs = b_l_[l];
+    for (const Coupling& c : couplings_[l]) {
+      const int d = o.reduced_dim[c.reduced_index];
+      const ConstMap W(pool_.data() + c.pool_offset, d, 3);
+      rhs.noalias() += W.transpose() * delta.segment(o.reduced_offset[c.reduced_index], d);
+    }
+    delta.segment<3>(n_ + 3 * static_cast<int>(l)) = -H_ll_inv_[l] * rhs;
+  }
+}
+
+const Eigen::SparseMatrix<double>& NormalEquations::reduced_H_sparse() {
+  H_sparse_.resize(n_, n_);
+  H_sparse_.setFromTriplets(triplets_.begin(), triplets_.end());
+  return H_sparse_;
+}
+
+Eigen::MatrixXd NormalEquations::reduced_H_full() const {
+  if (dense_) return H_.selfadjointView<Eigen::Upper>();
+  Eigen::SparseMatrix<double> S(n_, n_);
+  S.setFromTriplets(triplets_.begin(), triplets_.end());
+  return Eigen::MatrixXd(S).selfadjointView<Eigen::Upper>();
+}
+
+}  // namespace slamlens::solve

@@ -1,0 +1,70 @@
+#pragma once
+// Block-sparse Gauss-Newton normal equations H d = -b, H = sum J_i^T J_i, b = sum J_i^T r_i (P1 Alg. 3),
+// in the layout of an Ordering: a reduced system (dense, or sparse above `dense_limit` unknowns) plus 3x3
+// landmark blocks and their couplings, which schur_eliminate_landmarks() folds into the reduced system:
+//     H_rr <- H_rr - sum_l H_rl H_ll^{-1} H_lr,   b_r <- b_r - sum_l H_rl H_ll^{-1} b_l.
+// Buffers are kept between calls; accumulation allocates nothing per residual.
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "slamlens/cost/residual_linearizer.hpp"
+#include "slamlens/lie/types.hpp"
+#include "slamlens/solve/ordering.hpp"
+
+namespace slamlens::solve {
+
+class NormalEquations {
+ public:
+  // Sizes and zeroes every block for this ordering (its residuals define the landmark couplings).
+  void reset(const cost::Problem& problem, const Ordering& ordering, bool dense);
+  // Adds one linearized residual (ordering must be the one given to reset()).
+  void add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& ordering);
+  // Linearizes every residual of the ordering at the current values and adds it; returns the cost
+  // sum rho(||r||^2) there and the ids of the residuals that could be evaluated.
+  double accumulate(const cost::Problem& problem, const Ordering& ordering, cost::ResidualLinearizer& lin,
+                    std::vector<cost::ResidualId>* active = nullptr);
+  // Levenberg-Marquardt: H_ii += lambda * max(H_ii, min_diagonal) on every diagonal entry.
+  void add_damping(double lambda, double min_diagonal = 1e-6);
+  // Adds lambda to the diagonal of the given variables' blocks (explicit regularization).
+  void add_identity(const Ordering& ordering, const std::vector<cost::VariableId>& ids, double lambda);
+
+  // Folds the landmarks into the reduced system; throws RankDeficientError naming an undetermined landmark.
+  void schur_eliminate_landmarks(const Ordering& ordering, double rank_tolerance);
+  // Solves the reduced system (after elimination) for d_r = -H_rr^{-1} b_r and back-substitutes the landmarks;
+  // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...].
+  void solve(const Ordering& ordering, double rank_tolerance, Eigen::VectorXd& delta);
+
+  bool dense() const { return dense_; }
+  // The reduced H (upper triangle valid; dense mode) and b.
+  const Eigen::MatrixXd& reduced_H() const { return H_; }
+  Eigen::MatrixXd reduced_H_full() const;
+  const Eigen::VectorXd& reduced_b() const { return b_; }
+  // Sparse mode: the reduced H (upper triangle), assembled from the accumulated blocks.
+  const Eigen::SparseMatrix<double>& reduced_H_sparse();
+
+ private:
+  struct Coupling {
+    int reduced_index;
+    int pool_offset;  // d_i x 3 block H_il, column-major
+  };
+  double* coupling(int landmark, int reduced_index);
+  void add_reduced_block(int i, int j, const Eigen::Ref<const Eigen::MatrixXd>& block, const Ordering& o);
+
+  bool dense_ = true;
+  int n_ = 0;
+  Eigen::MatrixXd H_;
+  Eigen::VectorXd b_;
+  std::vector<Eigen::Triplet<double>> triplets_;
+  Eigen::SparseMatrix<double> H_sparse_;
+  std::vector<Mat3> H_ll_, H_ll_inv_;
+  std::vector<Vec3> b_l_;
+  std::vector<std::vector<Coupling>> couplings_;
+  std::vector<double> pool_;
+  std::vector<int> block_of_;  // scratch: residual variable k -> slot
+  // At most 9 x 9 (largest tangent): fixed-capacity storage, never on the heap.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, cost::kMaxTangentDim, cost::kMaxTangentDim> scratch_;
+};
+
+}  // namespace slamlens::solve

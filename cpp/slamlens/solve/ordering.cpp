@@ -1,0 +1,74 @@
+#include "slamlens/solve/ordering.hpp"
+
+#include <algorithm>
+#include <set>
+#include <utility>
+
+namespace slamlens::solve {
+
+std::vector<cost::VariableId> Ordering::reduced_row_owner() const {
+  std::vector<cost::VariableId> owner(reduced_size);
+  for (std::size_t i = 0; i < reduced.size(); ++i) {
+    std::fill_n(owner.begin() + reduced_offset[i], reduced_dim[i], reduced[i]);
+  }
+  return owner;
+}
+
+Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualId> residuals,
+                       const std::function<int(const cost::Variable&)>& group,
+                       const std::function<bool(const cost::Variable&)>& eliminate) {
+  Ordering o;
+  o.residuals = std::move(residuals);
+  std::set<cost::VariableId> touched;
+  for (cost::ResidualId rid : o.residuals) {
+    for (cost::VariableId vid : problem.residual(rid).variables) touched.insert(vid);
+  }
+  // Landmarks first (greedy independent set in the residual graph restricted to `residuals`).
+  std::set<cost::ResidualId> in_subset(o.residuals.begin(), o.residuals.end());
+  std::set<cost::VariableId> eliminated;
+  for (cost::VariableId vid : touched) {
+    const cost::Variable& v = problem.variable(vid);
+    if (group(v) < 0 || !eliminate(v)) continue;
+    if (v.kind != cost::VariableKind::Point3 && v.kind != cost::VariableKind::InverseDepth) continue;
+    bool independent = true;
+    for (cost::ResidualId rid : v.residuals) {
+      if (!in_subset.count(rid)) continue;
+      for (cost::VariableId other : problem.residual(rid).variables) {
+        if (other != vid && eliminated.count(other)) independent = false;
+      }
+    }
+    if (independent) eliminated.insert(vid);
+  }
+  std::vector<std::pair<int, cost::VariableId>> reduced;
+  for (cost::VariableId vid : touched) {
+    const cost::Variable& v = problem.variable(vid);
+    const int g = group(v);
+    if (g < 0) continue;
+    if (eliminated.count(vid)) {
+      o.slot[vid] = -static_cast<int>(o.landmarks.size()) - 1;
+      o.landmarks.push_back(vid);
+    } else {
+      reduced.emplace_back(g, vid);
+    }
+  }
+  std::sort(reduced.begin(), reduced.end());
+  for (const auto& [g, vid] : reduced) {
+    o.slot[vid] = static_cast<int>(o.reduced.size());
+    o.reduced.push_back(vid);
+    o.reduced_offset.push_back(o.reduced_size);
+    o.reduced_dim.push_back(problem.variable(vid).tangent());
+    o.reduced_size += problem.variable(vid).tangent();
+  }
+  return o;
+}
+
+Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks) {
+  std::vector<cost::ResidualId> all;
+  all.reserve(problem.num_residuals());
+  for (const auto& [rid, r] : problem.residuals()) all.push_back(rid);
+  return make_ordering(
+      problem, std::move(all), [](const cost::Variable& v) { return v.fixed ? -1 : 0; },
+      [schur_landmarks](const cost::Variable&) { return schur_landmarks; });
+}
+
+}  // namespace slamlens::solve

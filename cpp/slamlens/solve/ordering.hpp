@@ -1,0 +1,45 @@
+#pragma once
+// Column layout of a linearization: which variables get columns, in which order, and which 3-dof landmark
+// blocks (Point3, InverseDepth) are eliminated by the Schur complement before the reduced system is solved.
+#include <functional>
+#include <unordered_map>
+#include <vector>
+
+#include "slamlens/cost/problem.hpp"
+
+namespace slamlens::solve {
+
+struct Ordering {
+  // The reduced system: variables solved together, with their offsets and tangent dims.
+  std::vector<cost::VariableId> reduced;
+  std::vector<int> reduced_offset, reduced_dim;
+  int reduced_size = 0;
+  // Landmarks eliminated block by block (3x3 each) by the Schur complement.
+  std::vector<cost::VariableId> landmarks;
+  // The residuals the linearization runs over.
+  std::vector<cost::ResidualId> residuals;
+
+  // slot >= 0: reduced index; slot < 0: landmark index -slot-1; absent: no columns (held constant).
+  std::unordered_map<cost::VariableId, int> slot;
+  int find(cost::VariableId id, int absent = kNoColumn) const {
+    const auto it = slot.find(id);
+    return it == slot.end() ? absent : it->second;
+  }
+  static constexpr int kNoColumn = 1 << 30;
+
+  // Scalar row of the reduced system -> variable (for naming variables in errors).
+  std::vector<cost::VariableId> reduced_row_owner() const;
+  int total_size() const { return reduced_size + 3 * static_cast<int>(landmarks.size()); }
+};
+
+// group(v): < 0 -> no columns; otherwise the reduced variables are ordered by (group, id).
+// eliminate(v): whether v may be Schur-eliminated (only Point3/InverseDepth are, and only when no residual links
+// it to another eliminated landmark, so that the landmark block stays block-diagonal).
+Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualId> residuals,
+                       const std::function<int(const cost::Variable&)>& group,
+                       const std::function<bool(const cost::Variable&)>& eliminate);
+
+// All residuals; free variables get columns, every free landmark may be eliminated if `schur_landmarks`.
+Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks);
+
+}  // namespace slamlens::solve

@@ -1,0 +1,128 @@
+#pragma once
+// The two moves of P1 on a cost::Problem, with buffers reused between calls:
+//   gauss_newton_step       P1 Alg. 3 / Thm 4.1 (on manifolds, App. B4 eq. 14): linearize at x*, solve
+//                           (J^T J) d = -J^T C, x <- x* [+] d; J^T J at x* is the information.
+//   levenberg_marquardt_step  the same with H + lambda diag(H), accepted only if the cost decreases.
+//   solve                   steps until converged (criteria below).
+//   marginalize             P1 Alg. 4 / Thm 4.2: linearize the residuals touching x_M, eliminate x_M, replace
+//                           them by one LinearPriorResidual on the Markov blanket x_K.
+//   covariance              joint covariance of chosen variables, (J^T J)^{-1} blocks at the current values.
+// Landmarks (Point3, InverseDepth) are Schur-eliminated first; the reduced system is solved by dense Cholesky up
+// to `dense_limit` unknowns and by sparse LDLT (Eigen SimplicialLDLT) above.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "slamlens/cost/problem.hpp"
+#include "slamlens/cost/residual_linearizer.hpp"
+#include "slamlens/solve/normal_equations.hpp"
+#include "slamlens/solve/ordering.hpp"
+
+namespace slamlens::solve {
+
+struct SolverOptions {
+  bool schur_landmarks = true;
+  int dense_limit = 1000;         // reduced unknowns above which the sparse factorization is used
+  double rank_tolerance = 1e-12;  // pivot test of checked_cholesky.hpp
+};
+
+struct StepOptions {
+  // Return the information J^T J at x* over all free variables (landmarks not eliminated), in `ids` order.
+  bool want_information = false;
+  // P1 Alg. 1 / Thm 4.1, eq. (15): after the step the linearized residuals are replaced by one linear prior
+  // ||R (x [-] mu)||^2 with R^T R = J^T J and mu the new estimate (what an EKF update keeps).
+  bool replace_with_prior = false;
+};
+
+struct StepResult {
+  double cost_before = 0.0;  // at x*
+  double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM)
+  double step_norm = 0.0;    // ||d||
+  bool accepted = true;      // LM only: false if the step was rejected and the values restored
+  double lambda = 0.0;       // LM: the damping used
+  std::vector<cost::VariableId> ids;  // the solved variables, in the order of `information`
+  std::vector<int> offsets;
+  Eigen::MatrixXd information;         // empty unless want_information
+  cost::ResidualId prior = -1;         // the linear prior added by replace_with_prior
+};
+
+struct ConvergenceCriteria {
+  int max_iterations = 50;
+  double step_tolerance = 1e-10;            // stop when ||d|| <= step_tolerance
+  double relative_cost_tolerance = 1e-12;   // or when (c_before - c_after) <= tol * c_before
+  bool levenberg_marquardt = false;
+};
+
+struct SolveSummary {
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  bool converged = false;
+  std::string reason;  // "step", "cost", "max_iterations", "cost_increased", "lambda_overflow", "empty"
+};
+
+struct MarginalizationOptions {
+  // Keep the blanket's Jacobians at their current values from now on (sets their first estimates) and store
+  // the linear prior about the first estimate where one exists.
+  bool first_estimate_jacobians = false;
+  // Explicit Tikhonov term added to the diagonal of the marginalized block before elimination (0: none).
+  double regularization = 0.0;
+  // Relative eigenvalue below which a direction of the blanket's information counts as uninformed.
+  double prior_rank_tolerance = 1e-12;
+};
+
+struct MarginalizationResult {
+  std::vector<cost::VariableId> marginalized;
+  std::vector<cost::VariableId> blanket;  // the prior's variables, in its column order
+  std::vector<int> blanket_offsets;
+  std::vector<cost::ResidualId> removed_residuals;
+  int inactive_residuals = 0;             // residuals that could not be evaluated and were dropped
+  cost::ResidualId prior = -1;            // -1 if the blanket is empty or uninformed
+  Eigen::MatrixXd information;            // H' = J_K^T (I - P_M) J_K  (P1 eq. 9)
+  Eigen::VectorXd gradient;               // b' = J_K^T (I - P_M) C(x*)
+  Eigen::MatrixXd sqrt_information;       // R, rank x dim K, R^T R = H'
+  Eigen::VectorXd r0;                     // R^T r0 = b'
+  int rank = 0;
+};
+
+class Solver {
+ public:
+  explicit Solver(SolverOptions options = {}) : options_(options) {}
+
+  StepResult gauss_newton_step(cost::Problem& problem, const StepOptions& step = {});
+  StepResult levenberg_marquardt_step(cost::Problem& problem, const StepOptions& step = {});
+  SolveSummary solve(cost::Problem& problem, const ConvergenceCriteria& criteria = {});
+  MarginalizationResult marginalize(cost::Problem& problem, const std::vector<cost::VariableId>& ids,
+                                    const MarginalizationOptions& options = {});
+  // Joint covariance of `ids` (free variables) in their order, from J^T J over all free variables.
+  Eigen::MatrixXd covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
+  // J^T J over all free variables at the current values, in the returned ids/offsets order.
+  Eigen::MatrixXd information(const cost::Problem& problem, std::vector<cost::VariableId>* ids,
+                              std::vector<int>* offsets);
+
+  double lambda() const { return lambda_; }
+  void set_lambda(double lambda) { lambda_ = lambda; }
+  const SolverOptions& options() const { return options_; }
+  SolverOptions& options() { return options_; }
+
+ private:
+  StepResult step(cost::Problem& problem, const StepOptions& step, double lambda);
+  const Ordering& free_ordering(const cost::Problem& problem, bool schur);
+  void apply(cost::Problem& problem, const Ordering& o, const Eigen::VectorXd& delta);
+  void restore(cost::Problem& problem, const Ordering& o);  // back to the values saved before apply()
+
+  SolverOptions options_;
+  double lambda_ = 1e-4;
+  NormalEquations equations_;
+  cost::ResidualLinearizer linearizer_;
+  Ordering ordering_;
+  std::uint64_t cached_problem_ = 0;
+  std::uint64_t cached_version_ = ~0ull;
+  bool cached_schur_ = false;
+  Eigen::VectorXd delta_;
+  std::vector<double> backup_;
+  std::vector<cost::ResidualId> active_;
+};
+
+}  // namespace slamlens::solve
