@@ -16,6 +16,9 @@ using RowMatrixX3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using RowMatrixX2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 using BoolVector = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
 
+// The rest of the models submodule, one file per job.
+void bind_models_imu(nb::module_& m);
+
 void bind_models(nb::module_& m) {
   nb::class_<models::Camera>(m, "Camera",
                              "Pinhole camera with 'none', 'radial-tangential' (k1 k2 p1 p2) or 'equidistant' (k1..k4) "
@@ -69,6 +72,7 @@ void bind_models(nb::module_& m) {
           },
           "uv"_a, "N x 2 pixels -> N x 3 rays (x, y, 1) in the camera frame")
       .def("in_image", &models::Camera::in_image, "uv"_a, "border"_a = 0.0);
+  bind_models_imu(m);
 }
 
 }  // namespace slamlens::bindings
