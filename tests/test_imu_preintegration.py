@@ -1,0 +1,132 @@
+"""Forster preintegration: GTSAM cross-check, bias Jacobians, reintegration, exactness on analytic motion."""
+
+import gtsam
+import numpy as np
+import pytest
+
+from imu_motion import ConstantRateMotion
+from slamlens.datasets.paths import shared_data_dir
+from slamlens.io.calibration import read_euroc_imu_yaml
+from slamlens.lie import so3_log
+from slamlens.models import preintegrate
+
+EUROC_IMU_YAML = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0" / "imu0" / "sensor.yaml"
+# P2 Table 1 (consumer-grade IMU of the simulation).
+P2_TABLE1 = dict(gyro=1.2e-3, accel=8e-3, gyro_rw=2e-5, accel_rw=5.5e-5)
+
+
+def random_samples(rng, n):
+    gyro = rng.normal(0.0, 0.6, (n, 3))
+    accel = rng.normal(0.0, 1.5, (n, 3)) + [0.0, 0.0, 9.81]
+    return gyro, accel
+
+
+def gtsam_preintegration(dt, gyro, accel, bg, ba, sigma_g, sigma_a):
+    params = gtsam.PreintegrationParams.MakeSharedU(9.81)
+    params.setGyroscopeCovariance(sigma_g**2 * np.eye(3))
+    params.setAccelerometerCovariance(sigma_a**2 * np.eye(3))
+    params.setIntegrationCovariance(np.zeros((3, 3)))
+    pim = gtsam.PreintegratedImuMeasurementsManifold(params, gtsam.imuBias.ConstantBias(ba, bg))
+    for k in range(len(gyro)):
+        pim.integrateMeasurement(accel[k], gyro[k], dt[k])
+    return pim
+
+
+def gtsam_covariance_in_forster_order(pim_gtsam, delta_R):
+    """GTSAM's preintMeasCov is (theta, p, v) with dp, dv in the frame of Delta R; ours is (theta, v, p) in frame i."""
+    order = [0, 1, 2, 6, 7, 8, 3, 4, 5]
+    C = pim_gtsam.preintMeasCov()[np.ix_(order, order)]
+    rot = np.eye(9)
+    rot[3:6, 3:6] = delta_R
+    rot[6:9, 6:9] = delta_R
+    return rot @ C @ rot.T
+
+
+@pytest.mark.parametrize("noise_source", ["euroc", "p2_table1"])
+@pytest.mark.parametrize("variable_dt", [False, True])
+def test_matches_gtsam_manifold_preintegration(noise_source, variable_dt):
+    if noise_source == "euroc":
+        noise = read_euroc_imu_yaml(EUROC_IMU_YAML)
+        sigma_g, sigma_a = noise.gyroscope_noise_density, noise.accelerometer_noise_density
+    else:
+        sigma_g, sigma_a = P2_TABLE1["gyro"], P2_TABLE1["accel"]
+    rng = np.random.default_rng(7)
+    n = 40
+    gyro, accel = random_samples(rng, n)
+    dt = rng.uniform(0.003, 0.007, n) if variable_dt else 0.005
+    bg, ba = np.array([0.01, -0.02, 0.03]), np.array([0.1, 0.05, -0.1])
+    ours = preintegrate(dt, gyro, accel, bg, ba, sigma_g, sigma_a)
+    theirs = gtsam_preintegration(np.broadcast_to(dt, (n,)), gyro, accel, bg, ba, sigma_g, sigma_a)
+
+    assert ours.delta_t == pytest.approx(theirs.deltaTij(), rel=1e-12)
+    np.testing.assert_allclose(ours.delta_R, theirs.deltaRij().matrix(), rtol=0, atol=1e-12)
+    for a, b in ((ours.delta_v, theirs.deltaVij()), (ours.delta_p, theirs.deltaPij())):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+    C_theirs = gtsam_covariance_in_forster_order(theirs, ours.delta_R)
+    # 1e-6 relative to the largest entry: both sides do the same O(n) first-order recursion, so the observed gap
+    # is round-off (about 1e-15); the bound leaves room for GTSAM's different operation order.
+    assert np.abs(ours.covariance - C_theirs).max() <= 1e-6 * np.abs(C_theirs).max()
+    np.testing.assert_allclose(ours.covariance, ours.covariance.T, atol=0)
+
+
+def test_bias_jacobians_match_reintegration():
+    """The first-order bias Jacobians equal central differences of full re-integration."""
+    rng = np.random.default_rng(3)
+    gyro, accel = random_samples(rng, 30)
+    bg, ba = np.array([0.02, 0.0, -0.01]), np.array([0.05, -0.05, 0.1])
+    base = preintegrate(0.005, gyro, accel, bg, ba, 1e-3, 1e-2)
+    eps = 1e-6
+    for which in ("gyro", "accel"):
+        for axis in range(3):
+            d = np.zeros(3)
+            d[axis] = eps
+            args = [(bg + d, ba), (bg - d, ba)] if which == "gyro" else [(bg, ba + d), (bg, ba - d)]
+            plus, minus = (preintegrate(0.005, gyro, accel, b1, b2, 1e-3, 1e-2) for b1, b2 in args)
+            dv = (plus.delta_v - minus.delta_v) / (2 * eps)
+            dp = (plus.delta_p - minus.delta_p) / (2 * eps)
+            jv = base.d_v_d_bg if which == "gyro" else base.d_v_d_ba
+            jp = base.d_p_d_bg if which == "gyro" else base.d_p_d_ba
+            np.testing.assert_allclose(dv, jv[:, axis], atol=1e-7)
+            np.testing.assert_allclose(dp, jp[:, axis], atol=1e-7)
+            if which == "gyro":
+                dtheta = (so3_log(base.delta_R.T @ plus.delta_R) - so3_log(base.delta_R.T @ minus.delta_R)) / (2 * eps)
+                np.testing.assert_allclose(dtheta, base.d_R_d_bg[:, axis], atol=1e-7)
+
+
+def test_reintegration_replaces_first_order_correction():
+    rng = np.random.default_rng(5)
+    gyro, accel = random_samples(rng, 40)
+    b0g, b0a = np.zeros(3), np.zeros(3)
+    b1g, b1a = np.array([0.05, -0.04, 0.03]), np.array([0.3, 0.2, -0.2])
+    pim = preintegrate(0.005, gyro, accel, b0g, b0a, 1e-3, 1e-2)
+    exact = preintegrate(0.005, gyro, accel, b1g, b1a, 1e-3, 1e-2)
+    first_order_error = np.abs(pim.corrected_delta_v(b1g, b1a) - exact.delta_v).max()
+    assert first_order_error > 1e-6  # the correction is only first order
+    assert not pim.reintegrate_if_far(b1g, b1a, 1.0, 1.0)
+    assert pim.reintegrate_if_far(b1g, b1a, 0.01, 0.1)
+    np.testing.assert_allclose(pim.delta_v, exact.delta_v, atol=1e-14)
+    np.testing.assert_allclose(pim.delta_p, exact.delta_p, atol=1e-14)
+    np.testing.assert_allclose(pim.covariance, exact.covariance, atol=1e-18)
+
+
+def test_exact_on_constant_rate_motion():
+    motion = ConstantRateMotion()
+    bg, ba = np.array([0.01, 0.02, -0.01]), np.array([-0.1, 0.05, 0.2])
+    dt, gyro, accel = motion.samples(0.0, 0.5, 0.005, bg, ba)
+    pim = preintegrate(dt, gyro, accel, bg, ba, 1e-3, 1e-2)
+    R0 = motion.R(0.0)
+    g = np.array([0.0, 0.0, -9.81])
+    T = pim.delta_t
+    np.testing.assert_allclose(pim.delta_R, R0.T @ motion.R(T), atol=1e-12)
+    np.testing.assert_allclose(pim.delta_v, R0.T @ (motion.v(T) - motion.v(0) - g * T), atol=1e-12)
+    np.testing.assert_allclose(pim.delta_p, R0.T @ (motion.p(T) - motion.p(0) - motion.v(0) * T - 0.5 * g * T * T),
+                               atol=1e-12)
+
+
+def test_rejects_bad_input():
+    with pytest.raises(ValueError):
+        preintegrate(0.005, np.zeros((3, 3)), np.zeros((2, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)
+    with pytest.raises(ValueError):
+        preintegrate([0.005, 0.005], np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)
+    with pytest.raises(ValueError):
+        preintegrate(-0.005, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)

@@ -1,0 +1,127 @@
+"""IMU residual block: Jacobians vs central differences for every convention x chart combination, zero on
+noise-free motion in both conventions, and P2 eq. 24's state-independent right-invariant transition."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from imu_motion import ConstantRateMotion
+from slamlens.lie import so3_exp, so3_hat
+from slamlens.models import ImuResidual, nav_state_storage, preintegrate
+
+CONVENTIONS = ["traditional", "right_invariant"]
+CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
+BIAS = "traditional_global"  # biases are additive whatever the name
+
+
+def random_nav_state(rng):
+    return nav_state_storage(so3_exp(rng.normal(0, 1.0, 3)), rng.normal(0, 2.0, 3), rng.normal(0, 5.0, 3))
+
+
+def relative_gap(a, b):
+    return np.abs(a - b).max() / max(np.abs(b).max(), 1.0)
+
+
+@pytest.fixture(scope="module")
+def window():
+    rng = np.random.default_rng(11)
+    gyro = rng.normal(0, 0.5, (40, 3))
+    accel = rng.normal(0, 1.0, (40, 3)) + [0, 0, 9.81]
+    bg, ba = np.array([0.01, -0.02, 0.005]), np.array([0.05, 0.02, -0.03])
+    pim = preintegrate(0.005, gyro, accel, bg, ba, 1.7e-3, 2e-2, 2e-5, 3e-3)
+    x_i, x_j = random_nav_state(rng), random_nav_state(rng)
+    b_i = np.concatenate([bg, ba]) + rng.normal(0, 0.01, 6)  # away from the linearization point
+    b_j = b_i + rng.normal(0, 0.01, 6)
+    return pim, [x_i, b_i, x_j, b_j]
+
+
+@pytest.mark.parametrize("convention", CONVENTIONS)
+@pytest.mark.parametrize("chart_i,chart_j", list(itertools.product(CHARTS, CHARTS)))
+def test_exact_jacobians_match_numerical(window, convention, chart_i, chart_j):
+    pim, values = window
+    block = ImuResidual(pim, convention, "exact", values[0])
+    charts = [chart_i, BIAS, chart_j, BIAS]
+    r, analytic = block.evaluate(values, charts)
+    assert r.shape == (15,) and np.linalg.norm(r) > 1.0  # far from zero: the exact A_j, A_{j|i} matter
+    numerical = block.numerical_jacobians(values, charts, 1e-6)
+    for k, (a, n) in enumerate(zip(analytic, numerical)):
+        # Central differences with eps = 1e-6 on whitened residuals of size ~1e3: truncation ~ eps^2 and
+        # round-off ~ 1e-16 |r| / eps stay below 1e-7 of the largest entry; observed ~1e-9.
+        assert relative_gap(a, n) < 1e-6, f"variable {k}"
+
+
+@pytest.mark.parametrize("convention", CONVENTIONS)
+@pytest.mark.parametrize("chart", CHARTS)
+def test_identity_approximation_is_exact_at_zero_residual(window, convention, chart):
+    """P2 eq. 25 replaces A_j, A_{j|i} by +-I; that is exact where the residual vanishes, and only there."""
+    pim, values = window
+    x_i, b_i, _, _ = values
+    x_j = pim.predict(x_i, b_i[:3], b_i[3:])
+    at_zero = [x_i, b_i, x_j, b_i]
+    charts = [chart, BIAS, chart, BIAS]
+    approx = ImuResidual(pim, convention, "identity", x_i)
+    r, J_approx = approx.evaluate(at_zero, charts)
+    assert np.abs(r).max() < 1e-9
+    for a, n in zip(J_approx, approx.numerical_jacobians(at_zero, charts, 1e-6)):
+        assert relative_gap(a, n) < 1e-6
+    _, J_far = approx.evaluate(values, charts)
+    _, J_exact_far = ImuResidual(pim, convention, "exact", x_i).evaluate(values, charts)
+    assert relative_gap(J_far[2], J_exact_far[2]) > 1e-3
+
+
+@pytest.mark.parametrize("convention", CONVENTIONS)
+def test_zero_on_noise_free_motion(convention):
+    motion = ConstantRateMotion(R0=so3_exp([0.2, -0.1, 0.7]), p0=[1.0, 2.0, 3.0])
+    bg, ba = np.array([0.01, 0.02, -0.01]), np.array([-0.1, 0.05, 0.2])
+    b = np.concatenate([bg, ba])
+    t_i, t_j = 0.3, 0.8
+    dt, gyro, accel = motion.samples(t_i, t_j, 0.005, bg, ba)
+    pim = preintegrate(dt, gyro, accel, bg, ba, 1.7e-4, 2e-3, 2e-5, 3e-3)
+    x_i, x_j = motion.nav_state(t_i), motion.nav_state(t_j)
+    block = ImuResidual(pim, convention, "exact", x_i)
+    r, _ = block.evaluate([x_i, b, x_j, b], ["traditional_global", BIAS, "right_invariant", BIAS])
+    # Whitened (sqrt information ~ 1e4 here): 1e-7 whitened is ~1e-11 in metres, round-off of the sums.
+    assert np.abs(r).max() < 1e-7
+
+    # A bias estimate off the linearization point: first-order correction leaves an O(db^2) residual,
+    # re-integration at the new point removes it.
+    pim_off = preintegrate(dt, gyro, accel, bg + 0.02, ba - 0.1, 1.7e-4, 2e-3, 2e-5, 3e-3)
+    off = ImuResidual(pim_off, convention, "exact", x_i)
+    r_off, _ = off.evaluate([x_i, b, x_j, b], ["traditional_global", BIAS, "traditional_global", BIAS])
+    assert np.abs(r_off).max() > 1e-6
+    assert off.reintegrate_if_far(b, 1e-3, 1e-3)
+    r_re, _ = off.evaluate([x_i, b, x_j, b], ["traditional_global", BIAS, "traditional_global", BIAS])
+    assert np.abs(r_re).max() < 1e-7
+
+
+def test_right_invariant_transition_is_state_independent(window):
+    """With the RI chart, d x_{j|i} / d x_i = A_{j|i}^{-1} J_i is P2 eq. 24's Phi_pi for any state."""
+    pim, _ = window
+    rng = np.random.default_rng(2)
+    b = np.concatenate([pim.bias_gyro, pim.bias_accel])
+    T = pim.delta_t
+    g = np.array([0.0, 0.0, -9.81])
+    expected = np.eye(9)
+    expected[3:6, 0:3] = so3_hat(g) * T
+    expected[6:9, 0:3] = so3_hat(g) * T * T / 2
+    expected[6:9, 3:6] = np.eye(3) * T
+    for _ in range(3):
+        x_i = random_nav_state(rng)
+        x_j = pim.predict(x_i, b[:3], b[3:])
+        block = ImuResidual(pim, "right_invariant", "identity", x_i)
+        _, J = block.evaluate([x_i, b, x_j, b], ["right_invariant", BIAS, "right_invariant", BIAS])
+        Phi = -np.linalg.solve(block.sqrt_information_nav, J[0][:9])
+        np.testing.assert_allclose(Phi, expected, atol=1e-9)
+
+
+def test_weight_is_inverse_covariance(window):
+    pim, values = window
+    block = ImuResidual(pim, "traditional", "exact", values[0])
+    L = block.sqrt_information_nav
+    R_i = values[0][:9].reshape(3, 3, order="F")
+    R_pred = R_i @ pim.delta_R
+    G = np.zeros((9, 9))
+    G[0:3, 0:3], G[3:6, 3:6], G[6:9, 6:9] = R_pred, R_i, R_i
+    np.testing.assert_allclose(L.T @ L @ (G @ pim.covariance @ G.T), np.eye(9), atol=1e-8)
+    np.testing.assert_allclose(block.sqrt_information_bias**-2, np.diag(pim.bias_random_walk_covariance), rtol=1e-12)
