@@ -18,6 +18,7 @@ using BoolVector = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
 
 // The rest of the models submodule, one file per job.
 void bind_models_imu(nb::module_& m);
+void bind_models_vision(nb::module_& m);
 
 void bind_models(nb::module_& m) {
   nb::class_<models::Camera>(m, "Camera",
@@ -73,6 +74,7 @@ void bind_models(nb::module_& m) {
           "uv"_a, "N x 2 pixels -> N x 3 rays (x, y, 1) in the camera frame")
       .def("in_image", &models::Camera::in_image, "uv"_a, "border"_a = 0.0);
   bind_models_imu(m);
+  bind_models_vision(m);
 }
 
 }  // namespace slamlens::bindings

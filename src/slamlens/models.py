@@ -13,6 +13,10 @@ Camera = _core.models.Camera
 ImuNoise = _core.models.ImuNoise
 ImuPreintegration = _core.models.ImuPreintegration
 ImuResidual = _core.models.ImuResidual
+StereoRig = _core.models.StereoRig
+ReprojectionResidual = _core.models.ReprojectionResidual
+TriangulationGate = _core.models.TriangulationGate
+TriangulationResult = _core.models.TriangulationResult
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
@@ -59,3 +63,35 @@ def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, acc
                             np.asarray(gravity, float), max(len(gyro), 1))
     pim.integrate_samples(dt, gyro, accel)
     return pim
+
+
+def stereo_rig_from_euroc(cam0_yaml, cam1_yaml):
+    """The stereo rig of two EuRoC ``camX/sensor.yaml`` files (intrinsics, distortion, T_BS as T_BC)."""
+    from slamlens.io.calibration import read_euroc_camera_yaml
+
+    left, right = read_euroc_camera_yaml(cam0_yaml), read_euroc_camera_yaml(cam1_yaml)
+    return StereoRig(left.camera(), left.T_BC, right.camera(), right.T_BC)
+
+
+def make_gate(min_parallax_deg=1.0, min_depth=0.1, max_depth=100.0, max_reprojection_px=2.0, max_iterations=10):
+    """A ``TriangulationGate`` with the given thresholds."""
+    gate = TriangulationGate()
+    gate.min_parallax_deg, gate.min_depth, gate.max_depth = min_parallax_deg, min_depth, max_depth
+    gate.max_reprojection_px, gate.max_iterations = max_reprojection_px, max_iterations
+    return gate
+
+
+def triangulate(cameras, T_WC, uv, **gate):
+    """Multi-view triangulation (DLT, Gauss-Newton, gating); ``cameras`` is one Camera or one per view,
+    ``T_WC`` the camera-to-world 4x4 poses, ``uv`` N x 2 pixels. Returns a ``TriangulationResult`` whose
+    ``status`` is 'ok' or why the track was rejected; gate thresholds as keyword arguments (see ``make_gate``)."""
+    T_WC = [np.asarray(T, dtype=float) for T in T_WC]
+    if isinstance(cameras, Camera):
+        cameras = [cameras] * len(T_WC)
+    return _core.models.triangulate(list(cameras), T_WC, np.asarray(uv, dtype=float), make_gate(**gate))
+
+
+def triangulate_stereo(rig, uv_left, uv_right, **gate):
+    """Stereo triangulation of one match; the point is in the left camera frame."""
+    return _core.models.triangulate_stereo(rig, np.asarray(uv_left, float), np.asarray(uv_right, float),
+                                           make_gate(**gate))

@@ -1,0 +1,107 @@
+// Stereo rig, reprojection residual blocks and triangulation, into slamlens._core.models (from bind_models.cpp).
+#include <nanobind/eigen/dense.h>
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "residual_block_methods.hpp"
+#include "slamlens/cost/reprojection_residual.hpp"
+#include "slamlens/models/stereo_rig.hpp"
+#include "slamlens/models/triangulation.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace slamlens::bindings {
+
+namespace {
+
+using RowMatrixX2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+manifold::Pose pose_from_matrix(const Mat4& T) { return {T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()}; }
+
+}  // namespace
+
+void bind_models_vision(nb::module_& m) {
+  nb::class_<models::StereoRig>(m, "StereoRig", "Two cameras with their T_BC (camera to body) extrinsics")
+      .def(
+          "__init__",
+          [](models::StereoRig* self, const models::Camera& left, const Mat4& T_BC_left, const models::Camera& right,
+             const Mat4& T_BC_right) {
+            new (self) models::StereoRig(left, pose_from_matrix(T_BC_left), right, pose_from_matrix(T_BC_right));
+          },
+          "left"_a, "T_BC_left"_a, "right"_a, "T_BC_right"_a)
+      .def_ro("left", &models::StereoRig::left)
+      .def_ro("right", &models::StereoRig::right)
+      .def_prop_ro("T_BC_left", [](const models::StereoRig& r) { return manifold::to_matrix(r.T_B_left); })
+      .def_prop_ro("T_BC_right", [](const models::StereoRig& r) { return manifold::to_matrix(r.T_B_right); })
+      .def_prop_ro("T_left_right", [](const models::StereoRig& r) { return manifold::to_matrix(r.T_left_right()); })
+      .def_prop_ro("baseline", &models::StereoRig::baseline);
+
+  auto rep = nb::class_<cost::ReprojectionResidual>(
+      m, "ReprojectionResidual",
+      "Mono (1 camera) or stereo (2 cameras) reprojection residual; landmark 'world_point' (variables body, point3), "
+      "'inverse_depth' (body, anchor body, inverse_depth) or 'inverse_depth_anchor_body' (inverse_depth)");
+  rep.def(
+         "__init__",
+         [](cost::ReprojectionResidual* self, const std::string& landmark, const std::string& body_kind,
+            const std::vector<models::Camera>& cameras, const std::vector<Mat4>& T_BC, const RowMatrixX2& uv,
+            double sigma_px, const Mat4& T_B_anchor) {
+           const std::size_t n = cameras.size();
+           if (T_BC.size() != n || static_cast<std::size_t>(uv.rows()) != n || n < 1 || n > 2) {
+             throw std::invalid_argument("ReprojectionResidual: give 1 or 2 cameras, as many T_BC and uv rows");
+           }
+           cost::CameraObservation obs[2];
+           for (std::size_t k = 0; k < n; ++k) obs[k] = {cameras[k], pose_from_matrix(T_BC[k]), uv.row(k).transpose()};
+           new (self) cost::ReprojectionResidual(cost::parse_landmark_model(landmark),
+                                                 cost::parse_variable_kind(body_kind), obs, static_cast<int>(n),
+                                                 sigma_px, pose_from_matrix(T_B_anchor));
+         },
+         "landmark"_a, "body_kind"_a, "cameras"_a, "T_BC"_a, "uv"_a, "sigma_px"_a = 1.0,
+         "T_B_anchor"_a = Mat4::Identity().eval());
+  add_residual_block_methods(rep);
+
+  nb::class_<models::TriangulationGate>(m, "TriangulationGate")
+      .def(nb::init<>())
+      .def_rw("min_parallax_deg", &models::TriangulationGate::min_parallax_deg)
+      .def_rw("min_depth", &models::TriangulationGate::min_depth)
+      .def_rw("max_depth", &models::TriangulationGate::max_depth)
+      .def_rw("max_reprojection_px", &models::TriangulationGate::max_reprojection_px)
+      .def_rw("max_iterations", &models::TriangulationGate::max_iterations);
+
+  nb::class_<models::TriangulationResult>(m, "TriangulationResult")
+      .def_prop_ro("status", [](const models::TriangulationResult& r) { return std::string(to_string(r.status)); })
+      .def_prop_ro("ok", [](const models::TriangulationResult& r) { return r.status == models::TriangulationStatus::Ok; })
+      .def_ro("point", &models::TriangulationResult::point)
+      .def_ro("parallax_deg", &models::TriangulationResult::parallax_deg)
+      .def_ro("max_reprojection_px", &models::TriangulationResult::max_reprojection_px)
+      .def_ro("iterations", &models::TriangulationResult::iterations);
+
+  m.def(
+      "triangulate",
+      [](const std::vector<models::Camera>& cameras, const std::vector<Mat4>& T_WC, const RowMatrixX2& uv,
+         const models::TriangulationGate& gate) {
+        if (T_WC.size() != cameras.size() || static_cast<std::size_t>(uv.rows()) != cameras.size()) {
+          throw std::invalid_argument("triangulate: cameras, T_WC and uv rows must be as many as the views");
+        }
+        std::vector<models::TriangulationView> views;
+        for (std::size_t k = 0; k < cameras.size(); ++k) {
+          views.push_back({&cameras[k], pose_from_matrix(T_WC[k]), uv.row(k).transpose()});
+        }
+        return models::triangulate(views, gate);
+      },
+      "cameras"_a, "T_WC"_a, "uv"_a, "gate"_a,
+      "multi-view triangulation: one camera, camera-to-world pose and pixel per view; point in the world frame");
+  m.def(
+      "triangulate_stereo",
+      [](const models::StereoRig& rig, const Vec2& uv_left, const Vec2& uv_right, const models::TriangulationGate& gate) {
+        return models::triangulate_stereo(rig, uv_left, uv_right, gate);
+      },
+      "rig"_a, "uv_left"_a, "uv_right"_a, "gate"_a, "stereo triangulation; point in the left camera frame");
+}
+
+}  // namespace slamlens::bindings
