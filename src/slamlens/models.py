@@ -1,4 +1,9 @@
-"""Sensor models (C++ ``cpp/slamlens/models``): cameras; IMU preintegration and landmarks as they land."""
+"""Sensor models (C++ ``cpp/slamlens/models`` and the residual blocks of ``cpp/slamlens/cost``).
+
+Cameras, stereo rig, Forster IMU preintegration, IMU and reprojection residual blocks, triangulation.
+Variables are passed to residual blocks as their raw storage (``cost/variable_kind.hpp``); ``nav_state_storage``
+and friends build it from matrices.
+"""
 
 import numpy as np
 
@@ -23,3 +28,90 @@ class Camera(_core.models.Camera):
 
     def project_jacobian(self, point_C):
         return super().project_jacobian(np.asarray(point_C, dtype=float))
+
+
+ImuNoise = _core.models.ImuNoise
+ImuPreintegration = _core.models.ImuPreintegration
+ImuResidual = _core.models.ImuResidual
+StereoRig = _core.models.StereoRig
+ReprojectionResidual = _core.models.ReprojectionResidual
+TriangulationGate = _core.models.TriangulationGate
+TriangulationResult = _core.models.TriangulationResult
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def nav_state_storage(R, v, p):
+    """NavState storage (15): R column-major, v, p."""
+    R = np.asarray(R, dtype=float).reshape(3, 3)
+    return np.concatenate([R.flatten(order="F"), np.asarray(v, float).reshape(3), np.asarray(p, float).reshape(3)])
+
+
+def pose_storage(R, p):
+    """Pose storage (12): R column-major, p."""
+    R = np.asarray(R, dtype=float).reshape(3, 3)
+    return np.concatenate([R.flatten(order="F"), np.asarray(p, float).reshape(3)])
+
+
+def split_nav_state(x):
+    """(R, v, p) of a NavState storage vector."""
+    x = np.asarray(x, dtype=float)
+    return x[:9].reshape(3, 3, order="F"), x[9:12].copy(), x[12:15].copy()
+
+
+def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, accel_noise_density,
+                 gyro_random_walk=0.0, accel_random_walk=0.0, gravity=GRAVITY):
+    """Forster on-manifold preintegration of N raw samples.
+
+    ``dt`` is a scalar (every sample held that long) or one step per sample; ``gyro`` and ``accel`` are N x 3.
+    Returns an ``ImuPreintegration`` with ``delta_R`` (3x3), ``delta_v``, ``delta_p``, ``delta_t``, ``covariance``
+    (9x9, order dtheta, dv, dp, in the frame of the first sample) and the bias Jacobians ``d_R_d_bg``,
+    ``d_v_d_bg``, ``d_v_d_ba``, ``d_p_d_bg``, ``d_p_d_ba``.
+    """
+    gyro = np.atleast_2d(np.asarray(gyro, dtype=float))
+    accel = np.atleast_2d(np.asarray(accel, dtype=float))
+    if gyro.ndim != 2 or gyro.shape[1] != 3 or accel.shape != gyro.shape:
+        raise ValueError(f"gyro and accel must both be N x 3, got {gyro.shape} and {accel.shape}")
+    dt = np.asarray(dt, dtype=float)
+    if dt.ndim == 0:
+        dt = np.full(len(gyro), float(dt))
+    if dt.shape != (len(gyro),):
+        raise ValueError(f"dt must be a scalar or hold one step per sample ({len(gyro)}), got shape {dt.shape}")
+    noise = ImuNoise(float(gyro_noise_density), float(accel_noise_density), float(gyro_random_walk),
+                     float(accel_random_walk))
+    pim = ImuPreintegration(noise, np.asarray(bias_gyro, float), np.asarray(bias_accel, float),
+                            np.asarray(gravity, float), max(len(gyro), 1))
+    pim.integrate_samples(dt, gyro, accel)
+    return pim
+
+
+def stereo_rig_from_euroc(cam0_yaml, cam1_yaml):
+    """The stereo rig of two EuRoC ``camX/sensor.yaml`` files (intrinsics, distortion, T_BS as T_BC)."""
+    from slamlens.io.calibration import read_euroc_camera_yaml
+
+    left, right = read_euroc_camera_yaml(cam0_yaml), read_euroc_camera_yaml(cam1_yaml)
+    return StereoRig(left.camera(), left.T_BC, right.camera(), right.T_BC)
+
+
+def make_gate(min_parallax_deg=1.0, min_depth=0.1, max_depth=100.0, max_reprojection_px=2.0, max_iterations=10):
+    """A ``TriangulationGate`` with the given thresholds."""
+    gate = TriangulationGate()
+    gate.min_parallax_deg, gate.min_depth, gate.max_depth = min_parallax_deg, min_depth, max_depth
+    gate.max_reprojection_px, gate.max_iterations = max_reprojection_px, max_iterations
+    return gate
+
+
+def triangulate(cameras, T_WC, uv, **gate):
+    """Multi-view triangulation (DLT, Gauss-Newton, gating); ``cameras`` is one Camera or one per view,
+    ``T_WC`` the camera-to-world 4x4 poses, ``uv`` N x 2 pixels. Returns a ``TriangulationResult`` whose
+    ``status`` is 'ok' or why the track was rejected; gate thresholds as keyword arguments (see ``make_gate``)."""
+    T_WC = [np.asarray(T, dtype=float) for T in T_WC]
+    if isinstance(cameras, _core.models.Camera):
+        cameras = [cameras] * len(T_WC)
+    return _core.models.triangulate(list(cameras), T_WC, np.asarray(uv, dtype=float), make_gate(**gate))
+
+
+def triangulate_stereo(rig, uv_left, uv_right, **gate):
+    """Stereo triangulation of one match; the point is in the left camera frame."""
+    return _core.models.triangulate_stereo(rig, np.asarray(uv_left, float), np.asarray(uv_right, float),
+                                           make_gate(**gate))
