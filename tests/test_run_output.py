@@ -1,0 +1,125 @@
+"""The run-output folder: written atomically by one call, read back exactly, bad files named with their line."""
+
+import json
+
+import numpy as np
+import pytest
+from eval_samples import smooth_trajectory, states_of
+
+from slamlens.datasets.paths import shared_data_dir
+from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, read_states_csv, seconds_to_ns, write_run_output
+from slamlens.io.errors import InputFileError
+
+
+@pytest.fixture
+def run(tmp_path):
+    rng = np.random.default_rng(0)
+    states = states_of(smooth_trajectory(n=20), seed=1)
+    A = rng.normal(size=(20, 15, 15))
+    P = A @ A.transpose(0, 2, 1) + np.eye(15)
+    cov = CovarianceSeries(states.t_ns[::2], P[::2], "right_invariant")
+    truth = states_of(smooth_trajectory(n=20), seed=2)
+    info = RunInfo(estimator="ri-fls", settings={"horizon_s": 1.0}, input="stream/", seed=3, t0_ns=int(states.t_ns[0]))
+    write_run_output(tmp_path / "run", info, states, cov, {"frames": 20, "total_seconds": 0.5}, truth)
+    return tmp_path / "run", states, cov, truth
+
+
+def test_round_trip(run):
+    folder, states, cov, truth = run
+    out = read_run_output(folder)
+    np.testing.assert_array_equal(out.states.t_ns, states.t_ns)
+    for name in ("p", "q_wxyz", "v", "b_g", "b_a"):
+        np.testing.assert_allclose(getattr(out.states, name), getattr(states, name), rtol=1e-11, atol=1e-13)
+        np.testing.assert_allclose(getattr(out.groundtruth, name), getattr(truth, name), rtol=1e-11, atol=1e-13)
+    np.testing.assert_array_equal(out.covariance.covariance, cov.covariance)
+    np.testing.assert_array_equal(out.covariance.t_ns, cov.t_ns)
+    assert out.covariance.chart == "right_invariant"
+    assert out.info["estimator"] == "ri-fls" and out.info["seed"] == 3 and out.info["settings"] == {"horizon_s": 1.0}
+    assert out.timing == {"frames": 20, "total_seconds": 0.5}
+    np.testing.assert_allclose(out.trajectory.t, states.t, atol=1e-6)  # TUM seconds: 9 decimals of ~1.4e9 s
+    np.testing.assert_allclose(out.trajectory.p, states.p, atol=1e-9)
+    assert not list(folder.glob(".*.tmp"))  # atomic writes leave no temporary files
+
+
+def test_rewrite_removes_stale_files(run):
+    folder, states, _, _ = run
+    write_run_output(folder, RunInfo(estimator="ekf"), states)
+    out = read_run_output(folder)
+    assert out.covariance is None and out.groundtruth is None
+    assert not (folder / "covariance.npz").exists() and not (folder / "groundtruth_states.csv").exists()
+
+
+def test_seconds_to_ns_is_exact_on_large_clocks():
+    np.testing.assert_array_equal(seconds_to_ns([0.0, 0.05, 1.000000001], t0_ns=1_403_715_273_262_142_976),
+                                  [1_403_715_273_262_142_976, 1_403_715_273_312_142_976, 1_403_715_274_262_142_977])
+
+
+def test_bad_states_line_is_named(run):
+    folder = run[0]
+    lines = (folder / "states.csv").read_text().splitlines()
+    lines[4] = lines[4].replace(",", ";", 1)
+    (folder / "states.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputFileError, match=r"states\.csv:5: expected 17 columns"):
+        read_run_output(folder)
+
+
+def test_non_increasing_timestamp_is_named(tmp_path):
+    path = tmp_path / "s.csv"
+    row = ",0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0"
+    path.write_text(f"#header\n100{row}\n200{row}\n200{row}\n")
+    with pytest.raises(InputFileError, match=r"s\.csv:4: timestamp 200 does not increase"):
+        read_states_csv(path)
+
+
+def test_bad_json_line_is_named(run):
+    folder = run[0]
+    (folder / "timing.json").write_text('{\n "frames": 20,\n "total": ,\n}\n')
+    with pytest.raises(InputFileError, match=r"timing\.json:3: invalid JSON"):
+        read_run_output(folder)
+
+
+def test_incomplete_folder_and_bad_fields(run, tmp_path):
+    folder = run[0]
+    info = json.loads((folder / "run.json").read_text())
+    info["covariance_chart"] = "left_handed"
+    (folder / "run.json").write_text(json.dumps(info))
+    with pytest.raises(InputFileError, match="covariance_chart"):
+        read_run_output(folder)
+    (folder / "run.json").unlink()
+    with pytest.raises(InputFileError, match="run.json' is missing"):
+        read_run_output(folder)
+
+
+def test_bad_covariance_is_rejected(run):
+    folder = run[0]
+    with np.load(folder / "covariance.npz") as data:
+        P, t = data["covariance"].copy(), data["t"]
+    P[2, 0, 1] += 1.0  # no longer symmetric
+    np.savez(folder / "covariance.npz", covariance=P, t=t)
+    with pytest.raises(InputFileError, match=r"covariance\.npz: frame 2 is not symmetric"):
+        read_run_output(folder)
+    np.savez(folder / "covariance.npz", covariance=P, t=t * 1e-9)
+    with pytest.raises(InputFileError, match="int64 nanoseconds"):
+        read_run_output(folder)
+
+
+def test_writer_refuses_nan_and_missing_states(tmp_path):
+    states = states_of(smooth_trajectory(n=5))
+    states.p[2, 1] = np.nan
+    with pytest.raises(ValueError, match="'p' holds NaN"):
+        write_run_output(tmp_path / "a", RunInfo(estimator="x"), states)
+    with pytest.raises(ValueError, match="must have states"):
+        write_run_output(tmp_path / "b", RunInfo(estimator="x"))
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        write_run_output(tmp_path / "c", RunInfo(estimator="x", status="failed"), timing={"t": float("nan")})
+
+
+def test_reads_euroc_ground_truth_states():
+    data = shared_data_dir(required=False)
+    path = data / "euroc/groundtruth/V1_01_easy_20hz_states.csv" if data else None
+    if path is None or not path.is_file():
+        pytest.skip("shared EuRoC ground truth not available")
+    states = read_states_csv(path)
+    assert states.t_ns[0] == 1403715273262142976
+    np.testing.assert_allclose(states.q_wxyz[0], np.array([0.069433, -0.824237, -0.106942, -0.551702]) /
+                               np.linalg.norm([0.069433, -0.824237, -0.106942, -0.551702]))  # fmt: skip
