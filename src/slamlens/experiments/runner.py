@@ -1,0 +1,155 @@
+"""Execute run specs in parallel with caching: the infrastructure of ``slamlens reproduce``.
+
+``run_fn(spec, run_dir)`` does one run and writes its outputs into ``run_dir`` (e.g. with
+``slamlens.eval.write_run_output``); whatever it returns (JSON-serializable) is kept in the ``done`` marker.
+The marker is written last, atomically, holding the spec's key: a folder with a matching ``done`` is a
+finished run and is not run again, so an interrupted reproduction resumes where it stopped. A folder without
+it (an interrupted or crashed run) is emptied and run again.
+
+Backends: ``"serial"`` (in this process), ``"processes"`` (a ``concurrent.futures`` pool over the local cores,
+spawned workers) or ``"dask"`` (``dask.distributed``: pass ``client=`` an existing ``Client``, or ``scheduler=``
+the address of a running cluster). ``run_fn`` must be importable (a module-level function) for the last two.
+An exception in ``run_fn`` is a crash, not a result: it is recorded with its traceback, the other runs go on,
+and the failed runs are listed in the returned records (an estimator that diverges should instead finish and
+write ``status: failed`` in its run.json).
+"""
+
+import json
+import shutil
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+from tqdm import tqdm
+
+from slamlens.experiments.run_spec import RunSpec
+from slamlens.io.atomic import atomic_write
+
+DONE_FILE = "done"
+SPEC_FILE = "spec.json"
+ERROR_FILE = "error.txt"
+BACKENDS = ("serial", "processes", "dask")
+
+
+@dataclass
+class RunRecord:
+    spec: RunSpec
+    run_dir: Path
+    status: str  # "done" (ran now), "cached" (finished earlier) or "error"
+    result: object = None
+    seconds: float = 0.0
+    error: str = ""
+
+
+def read_done(run_dir, spec):
+    """The ``done`` marker of ``run_dir`` if it exists and belongs to ``spec``, else None."""
+    path = Path(run_dir) / DONE_FILE
+    try:
+        marker = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    return marker if isinstance(marker, dict) and marker.get("key") == spec.key() else None
+
+
+def execute(spec, run_fn, run_dir):
+    """Run one spec into ``run_dir`` (emptied first) and write its ``done`` marker; returns a RunRecord.
+
+    Runs wherever the backend puts it (this process, a pool worker, a Dask worker); never raises.
+    """
+    run_dir = Path(run_dir)
+    start = time.perf_counter()
+    try:
+        if run_dir.exists():
+            shutil.rmtree(run_dir)
+        run_dir.mkdir(parents=True)
+        with atomic_write(run_dir / SPEC_FILE) as f:
+            json.dump(spec.to_dict(), f, indent=2)
+        result = run_fn(spec, run_dir)
+        seconds = time.perf_counter() - start
+        with atomic_write(run_dir / DONE_FILE) as f:
+            json.dump({"key": spec.key(), "seconds": seconds, "result": result}, f, indent=2)
+        return RunRecord(spec, run_dir, "done", result, seconds)
+    except Exception:  # a crashed run is reported, and the reproduction goes on with the others
+        message = traceback.format_exc()
+        try:
+            (run_dir / ERROR_FILE).write_text(message)
+        except OSError:
+            pass
+        return RunRecord(spec, run_dir, "error", None, time.perf_counter() - start, message)
+
+
+def _execute_packed(args):
+    return execute(*args)
+
+
+def run_all(specs, run_fn, out_dir, backend="processes", jobs=None, client=None, scheduler=None, progress=True):
+    """Execute every spec not finished yet under ``out_dir``; returns one RunRecord per spec, in spec order."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend '{backend}': expected one of {', '.join(BACKENDS)}")
+    specs = list(specs)
+    keys = [s.key() for s in specs]
+    if len(set(keys)) != len(keys):
+        raise ValueError("two run specs are identical; give them different seeds or settings")
+    out_dir = Path(out_dir)
+    records = [None] * len(specs)
+    pending = []
+    for k, spec in enumerate(specs):
+        run_dir = out_dir / spec.folder()
+        marker = read_done(run_dir, spec)
+        if marker is not None:
+            records[k] = RunRecord(spec, run_dir, "cached", marker.get("result"), marker.get("seconds", 0.0))
+        else:
+            pending.append((k, (spec, run_fn, run_dir)))
+    bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="runs", unit="run", disable=not progress)
+    with bar:
+        for k, record in _dispatch(pending, backend, jobs, client, scheduler):
+            records[k] = record
+            bar.update(1)
+            if record.status == "error":
+                bar.write(f"run {record.run_dir} crashed: {record.error.strip().splitlines()[-1]}")
+    return records
+
+
+def _dispatch(pending, backend, jobs, client, scheduler):
+    """Yield (index, RunRecord) as runs finish, on the chosen backend."""
+    if not pending:
+        return
+    if backend == "serial" or (backend == "processes" and jobs == 1):
+        for k, args in pending:
+            yield k, execute(*args)
+    elif backend == "processes":
+        # Spawned workers: no state (threads, open files) is inherited from the parent.
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(_execute_packed, args): k for k, args in pending}
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+    else:
+        yield from _dispatch_dask(pending, client, scheduler)
+
+
+def _dispatch_dask(pending, client, scheduler):
+    from dask.distributed import Client, as_completed as dask_as_completed
+
+    own_client = client is None
+    if own_client:
+        if scheduler is None:
+            raise ValueError("the dask backend needs client= (a dask.distributed.Client) or scheduler= (an address)")
+        client = Client(scheduler)
+    try:
+        futures = {}
+        for k, (spec, run_fn, run_dir) in pending:
+            future = client.submit(execute, spec, run_fn, str(run_dir), key=f"slamlens-run-{spec.key()}", pure=False)
+            futures[future] = k
+        for future in dask_as_completed(list(futures)):
+            yield futures[future], future.result()
+    finally:
+        if own_client:
+            client.close()
+
+
+def failed(records):
+    """The records of runs that crashed."""
+    return [r for r in records if r.status == "error"]

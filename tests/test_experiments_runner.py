@@ -1,0 +1,94 @@
+"""The experiment runner: parallel runs with a real (small) job, caching and resume, crashes, and Dask."""
+
+import json
+
+import pytest
+from eval_samples import perturbed, smooth_trajectory, states_of
+
+from slamlens.eval import RunInfo, absolute_trajectory_error, write_run_output
+from slamlens.eval.inputs import load_reference, load_trajectory
+from slamlens.experiments.run_spec import RunSpec
+from slamlens.experiments.runner import DONE_FILE, ERROR_FILE, failed, run_all
+
+
+def ate_job(spec, run_dir):
+    """A real, small run: a noisy estimate of a generated flight written as a run folder, then its ATE."""
+    if spec.settings.get("poison") and (run_dir.parent.parent.parent / "poison").exists():
+        raise RuntimeError("poisoned run")
+    truth = smooth_trajectory(n=200, seed=int(spec.input[-1]))
+    est = perturbed(truth, seed=spec.seed, sigma_p=spec.settings["sigma_p"])
+    write_run_output(run_dir, RunInfo(estimator=spec.estimator, settings=spec.settings, input=spec.input,
+                                      seed=spec.seed), states_of(est), groundtruth=truth)  # fmt: skip
+    return {"ate_m": absolute_trajectory_error(load_reference(None, run_dir), load_trajectory(run_dir)).translation_rmse_m}
+
+
+def expected_ate(spec):
+    truth = smooth_trajectory(n=200, seed=int(spec.input[-1]))
+    return absolute_trajectory_error(truth, perturbed(truth, seed=spec.seed, sigma_p=spec.settings["sigma_p"])).translation_rmse_m
+
+
+def make_specs(n, **extra):
+    return [RunSpec("fake-ekf", f"sim/flight{k % 2}", seed=k, settings={"sigma_p": 0.05, **extra}) for k in range(n)]
+
+
+def check_results(records, specs):
+    assert [r.spec for r in records] == specs
+    for record in records:
+        # Written to text with 9 decimals and read back: equal to the in-memory ATE to 1e-8 m.
+        assert record.result["ate_m"] == pytest.approx(expected_ate(record.spec), abs=1e-8)
+        assert json.loads((record.run_dir / DONE_FILE).read_text())["key"] == record.spec.key()
+
+
+@pytest.mark.parametrize("backend,jobs", [("serial", None), ("processes", 2)])
+def test_runs_in_parallel_and_caches(tmp_path, backend, jobs):
+    specs = make_specs(4)
+    records = run_all(specs, ate_job, tmp_path, backend=backend, jobs=jobs, progress=False)
+    assert [r.status for r in records] == ["done"] * 4
+    check_results(records, specs)
+    again = run_all(specs, ate_job, tmp_path, backend=backend, jobs=jobs, progress=False)
+    assert [r.status for r in again] == ["cached"] * 4
+    assert [r.result for r in again] == [r.result for r in records]
+
+
+def test_interrupted_and_crashed_runs_resume(tmp_path):
+    specs = make_specs(3, poison=True)
+    (tmp_path / "poison").touch()
+    records = run_all(specs, ate_job, tmp_path, backend="serial", progress=False)
+    assert [r.status for r in records] == ["error"] * 3 and len(failed(records)) == 3
+    assert "poisoned run" in (records[0].run_dir / ERROR_FILE).read_text()
+    (tmp_path / "poison").unlink()
+    first = run_all(specs[:1], ate_job, tmp_path, backend="serial", progress=False)
+    # Interrupt the second run half-way: a partial folder without its done marker.
+    partial = specs[1]
+    (tmp_path / partial.folder()).mkdir(parents=True, exist_ok=True)
+    (tmp_path / partial.folder() / "states.csv").write_text("half a file")
+    resumed = run_all(specs, ate_job, tmp_path, backend="serial", progress=False)
+    assert [r.status for r in resumed] == ["cached", "done", "done"]
+    assert resumed[0].result == first[0].result
+    assert not (resumed[1].run_dir / ERROR_FILE).exists()  # the folder was emptied before the rerun
+    check_results(resumed, specs)
+
+
+def test_spec_identity():
+    a = RunSpec("ekf", "data/V1_01_easy", seed=3, settings={"n": 5})
+    assert a.key() == RunSpec("ekf", "data/V1_01_easy", seed=3, settings={"n": 5}).key()
+    assert a.key() != RunSpec("ekf", "data/V1_01_easy", seed=3, settings={"n": 6}).key()
+    assert str(a.folder()).startswith("ekf/V1_01_easy/seed0003-")
+    assert RunSpec.from_dict(a.to_dict()) == a
+    with pytest.raises(ValueError, match="identical"):
+        run_all([a, a], ate_job, "unused", progress=False)
+
+
+def test_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    specs = make_specs(3)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            records = run_all(specs, ate_job, tmp_path, backend="dask", client=client, progress=False)
+        assert [r.status for r in records] == ["done"] * 3
+        check_results(records, specs)
+        # A second reproduction through the cluster's address reruns only the run whose marker is gone.
+        (records[1].run_dir / DONE_FILE).unlink()
+        again = run_all(specs, ate_job, tmp_path, backend="dask", scheduler=cluster.scheduler_address, progress=False)
+        assert [r.status for r in again] == ["cached", "done", "cached"]
+        check_results(again, specs)
