@@ -54,7 +54,8 @@ def test_rpe_and_drift(files, capsys):
                             str(files / "run"), "--step", "5", "--json", "--plot", str(files / "p"),
                             "--save_results", str(files / "r")])  # fmt: skip
     assert set(out) == {"est", "run"}
-    assert [s["distance_m"] >= 5 * k for k, s in enumerate(out["est"]["samples"])] == [True] * len(out["est"]["samples"])
+    samples = out["est"]["samples"]
+    assert len(samples) > 3 and all(s["distance_m"] >= 5 * k for k, s in enumerate(samples))
     assert (files / "p/drift.png").is_file() and (files / "r/drift.csv").is_file()
 
 

@@ -19,12 +19,14 @@ def ate_job(spec, run_dir):
     est = perturbed(truth, seed=spec.seed, sigma_p=spec.settings["sigma_p"])
     write_run_output(run_dir, RunInfo(estimator=spec.estimator, settings=spec.settings, input=spec.input,
                                       seed=spec.seed), states_of(est), groundtruth=truth)  # fmt: skip
-    return {"ate_m": absolute_trajectory_error(load_reference(None, run_dir), load_trajectory(run_dir)).translation_rmse_m}
+    ate = absolute_trajectory_error(load_reference(None, run_dir), load_trajectory(run_dir))
+    return {"ate_m": ate.translation_rmse_m}
 
 
 def expected_ate(spec):
     truth = smooth_trajectory(n=200, seed=int(spec.input[-1]))
-    return absolute_trajectory_error(truth, perturbed(truth, seed=spec.seed, sigma_p=spec.settings["sigma_p"])).translation_rmse_m
+    est = perturbed(truth, seed=spec.seed, sigma_p=spec.settings["sigma_p"])
+    return absolute_trajectory_error(truth, est).translation_rmse_m
 
 
 def make_specs(n, **extra):

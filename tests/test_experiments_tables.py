@@ -20,7 +20,8 @@ def test_published_beside_ours(published_dir):
     paper = read_published("toy", published_dir)
     assert paper.header == ["sequence", "estimator", "translation_m"]
     assert paper.rows == [["V1_01", "EKF", 1.10], ["V1_02", "EKF", None]]
-    ours = Table(["sequence", "estimator", "translation_m", "runs"], [["V1_01", "EKF", 0.93, 3], ["MH_01", "EKF", 0.5, 3]])
+    ours = Table(["sequence", "estimator", "translation_m", "runs"],
+                 [["V1_01", "EKF", 0.93, 3], ["MH_01", "EKF", 0.5, 3]])
     merged = with_published(ours, paper, keys=["sequence", "estimator"])
     assert merged.header == ["sequence", "estimator", "translation_m", "translation_m (paper)", "runs"]
     assert merged.rows == [["V1_01", "EKF", 0.93, 1.10, 3], ["MH_01", "EKF", 0.5, None, 3]]
@@ -44,7 +45,8 @@ def test_write_table_records_command_version_and_seeds(tmp_path, published_dir):
     lines = csv_path.read_text().splitlines()
     assert lines[0] == "# P1 Table I" and "# command: slamlens reproduce table1 --out results" in lines
     rows = list(csv.reader(line for line in lines if not line.startswith("#")))
-    assert rows == [["sequence", "estimator", "translation_m", "translation_m (paper)"], ["V1_01", "EKF", "0.93", "1.1"]]
+    assert rows[0] == ["sequence", "estimator", "translation_m", "translation_m (paper)"]
+    assert rows[1:] == [["V1_01", "EKF", "0.93", "1.1"]]
 
 
 def test_reads_the_shared_published_tables():

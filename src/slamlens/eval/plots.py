@@ -20,7 +20,8 @@ def plot_ate(result, path):
     fig = Figure(figsize=(10, 4.5), layout="constrained")
     top, err = fig.subplots(1, 2)
     top.plot(result.ref.p[:, 0], result.ref.p[:, 1], "k-", label="reference")
-    top.plot(result.est_aligned.p[:, 0], result.est_aligned.p[:, 1], "b-", label=f"estimate ({result.alignment.method})")
+    est = result.est_aligned.p
+    top.plot(est[:, 0], est[:, 1], "b-", label=f"estimate ({result.alignment.method})")
     top.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="trajectory (top view)")
     top.legend()
     t = result.errors.t - result.errors.t[0]

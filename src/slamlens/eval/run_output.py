@@ -27,6 +27,7 @@ from slamlens import __version__
 from slamlens.eval.states_csv import StateSeries, read_states_csv, write_states_csv
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import read_input_text
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 from slamlens.manifold import CHART_KINDS
 
@@ -39,6 +40,7 @@ INFO_FILE = "run.json"
 GROUNDTRUTH_STATES_FILE = "groundtruth_states.csv"
 GROUNDTRUTH_TUM_FILE = "groundtruth.txt"
 STATUSES = ("ok", "failed")
+OPTIONAL_FILES = (STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE, GROUNDTRUTH_STATES_FILE, GROUNDTRUTH_TUM_FILE)
 
 
 @dataclass
@@ -157,7 +159,8 @@ def write_run_output(run_dir, info, states=None, covariance=None, timing=None, g
     written = set()
     if states is not None:
         write_states_csv(run_dir / STATES_FILE, states)
-        write_tum(run_dir / TRAJECTORY_FILE, states.trajectory(), header=f"{info.estimator} timestamp tx ty tz qx qy qz qw")
+        header = f"{info.estimator} timestamp tx ty tz qx qy qz qw"
+        write_tum(run_dir / TRAJECTORY_FILE, states.trajectory(), header=header)
         written |= {STATES_FILE, TRAJECTORY_FILE}
     if covariance is not None:
         covariance.validate(str(run_dir / COVARIANCE_FILE))
@@ -177,7 +180,7 @@ def write_run_output(run_dir, info, states=None, covariance=None, timing=None, g
         raise TypeError(f"groundtruth must be a StateSeries or a Trajectory, got {type(groundtruth).__name__}")
     if groundtruth_file:
         written.add(groundtruth_file)
-    for stale in {STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE, GROUNDTRUTH_STATES_FILE, GROUNDTRUTH_TUM_FILE} - written:
+    for stale in set(OPTIONAL_FILES) - written:
         (run_dir / stale).unlink(missing_ok=True)
     chart = covariance.chart if covariance is not None else None
     _write_json(run_dir / INFO_FILE, info.to_dict(chart, groundtruth_file))
@@ -186,10 +189,7 @@ def write_run_output(run_dir, info, states=None, covariance=None, timing=None, g
 def read_json_object(path):
     """A JSON file holding an object; InputFileError with the line of a syntax error."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
+    text = read_input_text(path)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -263,7 +263,7 @@ def read_run_output(run_dir):
     if info.get("groundtruth"):
         gt_path = run_dir / info["groundtruth"]
         if not gt_path.is_file():
-            raise InputFileError(run_dir / INFO_FILE, f"field 'groundtruth' names '{info['groundtruth']}', which is missing")
+            raise InputFileError(run_dir / INFO_FILE, f"field 'groundtruth' names missing file '{info['groundtruth']}'")
         groundtruth = read_groundtruth(gt_path)
     return RunOutput(directory=run_dir, info=info, trajectory=trajectory, states=states, covariance=covariance,
                      timing=timing, groundtruth=groundtruth)  # fmt: skip

@@ -11,6 +11,7 @@ import numpy as np
 
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import read_input_text
 from slamlens.io.tum import Trajectory
 
 STATES_HEADER = "#timestamp[ns],px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz"
@@ -53,8 +54,9 @@ class StateSeries:
                 raise ValueError(f"{where}: '{name}' has shape {getattr(self, name).shape}, expected ({n}, {width})")
             if not np.all(np.isfinite(getattr(self, name))):
                 raise ValueError(f"{where}: '{name}' holds NaN or infinite values")
-        if n and np.any(np.diff(self.t_ns) <= 0):
-            raise ValueError(f"{where}: timestamps do not increase at index {int(np.argmax(np.diff(self.t_ns) <= 0)) + 1}")
+        not_increasing = np.diff(self.t_ns) <= 0
+        if np.any(not_increasing):
+            raise ValueError(f"{where}: timestamps do not increase at index {int(np.argmax(not_increasing)) + 1}")
         norms = np.linalg.norm(self.q_wxyz, axis=1)
         if np.any(np.abs(norms - 1.0) > 1e-6):
             raise ValueError(f"{where}: quaternion {int(np.argmax(np.abs(norms - 1.0) > 1e-6))} is not unit")
@@ -77,10 +79,7 @@ def write_states_csv(path, states):
 
 def read_states_csv(path):
     """Read a states CSV; InputFileError names the line of any malformed row. Quaternions are normalized."""
-    try:
-        lines = open(path).read().splitlines()
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
+    lines = read_input_text(path).splitlines()
     stamps, rows = [], []
     for number, line in enumerate(lines, start=1):
         text = line.strip()

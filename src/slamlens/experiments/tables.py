@@ -17,6 +17,7 @@ from pathlib import Path
 from slamlens import __version__
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import read_input_text
 from slamlens.io.tables import csv_text, markdown_table, write_text
 
 PAPER_SUFFIX = " (paper)"
@@ -43,10 +44,7 @@ def read_published(name, data_dir=None):
     """The published table ``name`` (file stem, e.g. "p1_table1_ate") from the shared data."""
     folder = Path(data_dir) if data_dir else shared_data_dir() / "published"
     path = folder / f"{name}.csv"
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
+    lines = read_input_text(path).splitlines()
     notes = [line.lstrip("# ").rstrip() for line in lines if line.startswith("#")]
     body = [(n, line) for n, line in enumerate(lines, start=1) if line.strip() and not line.startswith("#")]
     if not body:
