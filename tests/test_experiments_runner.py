@@ -7,7 +7,7 @@ from eval_samples import perturbed, smooth_trajectory, states_of
 
 from slamlens.eval import RunInfo, absolute_trajectory_error, write_run_output
 from slamlens.eval.inputs import load_reference, load_trajectory
-from slamlens.experiments.run_spec import RunSpec
+from slamlens.experiments.run_spec import RunSpec, seeded_specs
 from slamlens.experiments.runner import DONE_FILE, ERROR_FILE, failed, run_all
 
 
@@ -77,6 +77,8 @@ def test_spec_identity():
     assert a.key() != RunSpec("ekf", "data/V1_01_easy", seed=3, settings={"n": 6}).key()
     assert str(a.folder()).startswith("ekf/V1_01_easy/seed0003-")
     assert RunSpec.from_dict(a.to_dict()) == a
+    specs = seeded_specs("ekf", "sim/torus", 3, {"n": 5}, first_seed=10)
+    assert [s.seed for s in specs] == [10, 11, 12] and len({s.folder() for s in specs}) == 3
     with pytest.raises(ValueError, match="identical"):
         run_all([a, a], ate_job, "unused", progress=False)
 

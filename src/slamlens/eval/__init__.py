@@ -4,6 +4,7 @@ and the run-output folder every estimator writes. One module per job; the names 
 from slamlens.eval.alignment import ALIGNMENTS, Alignment, align, umeyama, yaw_alignment
 from slamlens.eval.association import associate, associate_indices, match_timestamps
 from slamlens.eval.ate import AteResult, PoseErrors, absolute_trajectory_error, pose_errors
+from slamlens.eval.chart_conversion import chart_change_jacobian, convert_covariance
 from slamlens.eval.drift import DriftResult, drift_vs_distance
 from slamlens.eval.monte_carlo import MonteCarloResult, RunErrors, monte_carlo, monte_carlo_from_dirs, run_errors
 from slamlens.eval.nees import average_last, average_nees, nees, nees_band, rmse_over_runs, rmse_per_axis
@@ -21,6 +22,7 @@ from slamlens.eval.states_csv import StateSeries, read_states_csv, seconds_to_ns
 __all__ = [
     "ALIGNMENTS", "Alignment", "align", "umeyama", "yaw_alignment",
     "associate", "associate_indices", "match_timestamps",
+    "chart_change_jacobian", "convert_covariance",
     "AteResult", "PoseErrors", "absolute_trajectory_error", "pose_errors",
     "DriftResult", "drift_vs_distance",
     "MonteCarloResult", "RunErrors", "monte_carlo", "monte_carlo_from_dirs", "run_errors",

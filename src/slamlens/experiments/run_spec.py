@@ -41,3 +41,8 @@ class RunSpec:
         """Relative output folder of this run."""
         stem = PurePath(self.input).stem if self.input else "none"
         return PurePath(_safe(self.estimator), _safe(stem), f"seed{int(self.seed):04d}-{self.key()[:10]}")
+
+
+def seeded_specs(estimator, input, runs, settings=None, first_seed=0):
+    """``runs`` Monte Carlo specs of one estimator on one input, seeds first_seed, first_seed + 1, ..."""
+    return [RunSpec(estimator, input, seed, dict(settings or {})) for seed in range(first_seed, first_seed + runs)]
