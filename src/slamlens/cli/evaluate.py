@@ -141,6 +141,7 @@ def run_drift(args):
     results = {}
     for est in args.est:
         label = Path(est).stem if Path(est).is_file() else Path(est).name
+        label = str(est) if label in results else label  # two estimates with the same file name
         results[label] = drift_vs_distance(load_reference(args.ref, est), load_trajectory(est), args.step, args.align,
                                            args.max_diff)  # fmt: skip
     if _plot_dir(args):
@@ -177,6 +178,9 @@ def run_nees(args):
         lines.append(f"  RMSE {name:<12} {summary[f'rmse_{name}']:10.4g} {unit}")
     for directory, reason in result.excluded:
         lines.append(f"  excluded {directory}: {reason}")
-    header = ["t"] + [f"nees_{k}" for k in result.nees] + [f"rmse_{k}" for k in result.rmse]
-    columns = [result.t, *result.nees.values(), *result.rmse.values()]
+    # Reports give angles in degrees (DESIGN.md Sec. 3); the series are radians inside.
+    rmse = {(f"{k}_deg" if k == "orientation" else k): (np.degrees(v) if k == "orientation" else v)
+            for k, v in result.rmse.items()}  # fmt: skip
+    header = ["t"] + [f"nees_{k}" for k in result.nees] + [f"rmse_{k}" for k in rmse]
+    columns = [result.t, *result.nees.values(), *rmse.values()]
     return _emit(args, summary, lines, header, _columns_to_rows(columns))

@@ -8,13 +8,14 @@ Sec. 5.4.2). RMSE: ``r_X(t) = sqrt(1/n_s sum_i |dX_i(t)|^2)``.
 """
 
 import numpy as np
-from scipy.stats import chi2
 
 
 def nees_band(dof, runs, confidence=0.95):
     """Two-sided ``confidence`` interval of the run-averaged NEES of a ``dof``-dimensional consistent error."""
     if runs < 1 or dof < 1 or not 0 < confidence < 1:
         raise ValueError(f"NEES band needs runs >= 1, dof >= 1 and 0 < confidence < 1, got {runs}, {dof}, {confidence}")
+    from scipy.stats import chi2  # imported here: scipy.stats takes ~1 s to import, only the band needs it
+
     alpha = 1.0 - confidence
     low, high = chi2.ppf([alpha / 2, 1 - alpha / 2], dof * runs) / runs
     return float(low), float(high)
