@@ -7,5 +7,6 @@ namespace slamlens::bindings {
 void bind_lie(nanobind::module_& m);
 void bind_manifold(nanobind::module_& m);
 void bind_models(nanobind::module_& m);
+void bind_estimators(nanobind::module_& m);
 
 }  // namespace slamlens::bindings

@@ -8,4 +8,6 @@ NB_MODULE(_core, m) {
   slamlens::bindings::bind_manifold(manifold);
   auto models = m.def_submodule("models", "camera, IMU and landmark models");
   slamlens::bindings::bind_models(models);
+  auto estimators = m.def_submodule("estimators", "the engine and its settings");
+  slamlens::bindings::bind_estimators(estimators);
 }

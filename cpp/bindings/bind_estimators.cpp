@@ -1,0 +1,139 @@
+#include <nanobind/eigen/dense.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <cmath>
+
+#include "bindings.hpp"
+#include "slamlens/estimators/engine.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace slamlens::bindings {
+
+using estimators::Engine;
+using estimators::EngineSettings;
+using RowMatrixX7 = Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>;
+using RowMatrixX2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+using IdVector = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
+
+namespace {
+
+// One frame's arrays -> engine inputs. imu: N x 7 (t, wx, wy, wz, ax, ay, az); uv_right NaN where not seen.
+std::vector<estimators::TimedImuSample> imu_samples(const RowMatrixX7& imu) {
+  std::vector<estimators::TimedImuSample> out(imu.rows());
+  for (Eigen::Index i = 0; i < imu.rows(); ++i) {
+    out[i] = {imu(i, 0), imu.row(i).segment<3>(1).transpose(), imu.row(i).segment<3>(4).transpose()};
+  }
+  return out;
+}
+
+std::vector<estimators::FrameObservation> observations(const IdVector& ids, const RowMatrixX2& left,
+                                                       const RowMatrixX2& right) {
+  if (left.rows() != ids.rows() || right.rows() != ids.rows()) {
+    throw std::invalid_argument("observations: landmark ids, left and right pixels differ in length");
+  }
+  std::vector<estimators::FrameObservation> out(ids.rows());
+  for (Eigen::Index i = 0; i < ids.rows(); ++i) {
+    out[i].landmark = ids(i);
+    out[i].uv = {left.row(i).transpose(), right.row(i).transpose()};
+    out[i].seen = {left.row(i).allFinite(), right.row(i).allFinite()};
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_estimators(nb::module_& m) {
+  nb::exception<estimators::EstimatorFailure>(m, "EstimatorFailure", PyExc_RuntimeError);
+
+  nb::class_<estimators::CameraSetup>(m, "CameraSetup")
+      .def(
+          "__init__",
+          [](estimators::CameraSetup* self, const models::Camera& camera, const Mat4& T_BC) {
+            new (self) estimators::CameraSetup{camera, {T_BC.topLeftCorner<3, 3>(), T_BC.topRightCorner<3, 1>()}};
+          },
+          "camera"_a, "T_BC"_a);
+
+  nb::class_<EngineSettings>(m, "EngineSettings")
+      .def(nb::init<>())
+      .def_rw("window", &EngineSettings::window)
+      .def_rw("max_window", &EngineSettings::max_window)
+      .def_rw("horizon_s", &EngineSettings::horizon_s)
+      .def_rw("keyframes", &EngineSettings::keyframes)
+      .def_rw("until_converged", &EngineSettings::until_converged)
+      .def_rw("max_iterations", &EngineSettings::max_iterations)
+      .def_rw("levenberg_marquardt", &EngineSettings::levenberg_marquardt)
+      .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
+      .def_rw("stereo", &EngineSettings::stereo)
+      .def_rw("gating_chi2", &EngineSettings::gating_chi2)
+      .def_rw("batch", &EngineSettings::batch)
+      .def_rw("cameras", &EngineSettings::cameras)
+      .def_rw("gravity", &EngineSettings::gravity)
+      .def_rw("pixel_sigma", &EngineSettings::pixel_sigma)
+      .def_rw("max_frames_without_landmarks", &EngineSettings::max_frames_without_landmarks)
+      .def_rw("divergence_speed", &EngineSettings::divergence_speed)
+      .def("set_landmarks", [](EngineSettings& s, const std::string& v) { s.landmarks = estimators::parse_landmark_policy(v); })
+      .def("set_marginalize",
+           [](EngineSettings& s, const std::string& v) { s.marginalize = estimators::parse_marginalization_policy(v); })
+      .def("set_chart", [](EngineSettings& s, const std::string& v) { s.chart = manifold::parse_chart_kind(v); })
+      .def("set_imu_jacobians",
+           [](EngineSettings& s, const std::string& v) { s.imu_jacobians = cost::parse_imu_jacobian_mode(v); })
+      .def("set_robust_loss",
+           [](EngineSettings& s, const std::string& name, double scale) { s.loss = cost::make_loss(name, scale); })
+      .def("set_imu_noise",
+           [](EngineSettings& s, double gyro, double accel, double gyro_walk, double accel_walk) {
+             s.imu_noise = {gyro, accel, gyro_walk, accel_walk};
+           },
+           "gyro_noise_density"_a, "accel_noise_density"_a, "gyro_random_walk"_a, "accel_random_walk"_a)
+      .def("set_triangulation",
+           [](EngineSettings& s, double min_parallax_deg, double min_depth, double max_depth, double max_px) {
+             s.triangulation.min_parallax_deg = min_parallax_deg;
+             s.triangulation.min_depth = min_depth;
+             s.triangulation.max_depth = max_depth;
+             s.triangulation.max_reprojection_px = max_px;
+           },
+           "min_parallax_deg"_a, "min_depth"_a, "max_depth"_a, "max_reprojection_px"_a)
+      .def("validate", &EngineSettings::validate);
+
+  nb::class_<estimators::FrameResult>(m, "FrameResult")
+      .def_prop_ro("frame", [](const estimators::FrameResult& r) { return r.state.frame; })
+      .def_prop_ro("t", [](const estimators::FrameResult& r) { return r.state.t; })
+      .def_prop_ro("R", [](const estimators::FrameResult& r) { return r.state.x.R; })
+      .def_prop_ro("v", [](const estimators::FrameResult& r) { return r.state.x.v; })
+      .def_prop_ro("p", [](const estimators::FrameResult& r) { return r.state.x.p; })
+      .def_prop_ro("bias", [](const estimators::FrameResult& r) { return r.state.bias; })
+      .def_ro("covariance", &estimators::FrameResult::covariance)
+      .def_ro("landmarks_used", &estimators::FrameResult::landmarks_used)
+      .def_ro("landmarks_rejected", &estimators::FrameResult::landmarks_rejected)
+      .def_ro("landmarks_in_window", &estimators::FrameResult::landmarks_in_window)
+      .def_ro("states_in_window", &estimators::FrameResult::states_in_window)
+      .def_ro("iterations", &estimators::FrameResult::iterations)
+      .def_ro("seconds", &estimators::FrameResult::seconds);
+
+  nb::class_<Engine>(m, "Engine", "The one engine; a preset is an EngineSettings value.")
+      .def(nb::init<EngineSettings>(), "settings"_a)
+      .def(
+          "initialize",
+          [](Engine& e, double t, const Mat3& R, const Vec3& v, const Vec3& p, const Vec6& bias, const Mat15& P0,
+             const RowMatrixX7& imu, const IdVector& ids, const RowMatrixX2& left, const RowMatrixX2& right) {
+            return e.initialize(t, {R, v, p}, bias, P0, imu_samples(imu), observations(ids, left, right));
+          },
+          "t"_a, "R"_a, "v"_a, "p"_a, "bias"_a, "P0"_a, "imu"_a, "ids"_a, "uv_left"_a, "uv_right"_a)
+      .def(
+          "process_frame",
+          [](Engine& e, double t, const RowMatrixX7& imu, const IdVector& ids, const RowMatrixX2& left,
+             const RowMatrixX2& right) { return e.process_frame(t, imu_samples(imu), observations(ids, left, right)); },
+          "t"_a, "imu"_a, "ids"_a, "uv_left"_a, "uv_right"_a,
+          "One frame: IMU rows (t, w, a) since the previous frame; landmark ids with left/right pixels (NaN = not "
+          "seen). Raises EstimatorFailure with the frame and reason.")
+      .def("window_states", [](const Engine& e) {
+        std::vector<std::tuple<std::int64_t, double, Mat3, Vec3, Vec3, Vec6>> out;
+        for (const auto& s : e.window_states()) out.emplace_back(s.frame, s.t, s.x.R, s.x.v, s.x.p, s.bias);
+        return out;
+      });
+}
+
+}  // namespace slamlens::bindings

@@ -1,0 +1,467 @@
+#include "slamlens/estimators/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <set>
+
+#include "slamlens/cost/linear_prior.hpp"
+#include "slamlens/cost/reprojection_residual.hpp"
+#include "slamlens/cost/storage.hpp"
+#include "slamlens/estimators/window_policy.hpp"
+#include "slamlens/models/triangulation.hpp"
+
+namespace slamlens::estimators {
+
+namespace {
+
+// 95 % chi-square quantiles: the gate is given for one 2-dof observation; a stereo observation has 4 dof.
+constexpr double kChi2Ratio4To2 = 9.488 / 5.991;
+
+cost::ImuErrorConvention convention_of(manifold::ChartKind chart) {
+  return chart == manifold::ChartKind::RightInvariant ? cost::ImuErrorConvention::RightInvariant
+                                                      : cost::ImuErrorConvention::Traditional;
+}
+
+bool is_prior(const cost::Problem& problem, cost::ResidualId id) {
+  return dynamic_cast<const cost::LinearPriorResidual*>(problem.residual(id).block.get()) != nullptr;
+}
+
+}  // namespace
+
+Engine::Engine(EngineSettings settings) : settings_(std::move(settings)) { settings_.validate(); }
+
+manifold::NavState Engine::nav_value(std::int64_t frame) const {
+  return cost::load_nav_state(problem_.variable(nav_id(frame)).value.data());
+}
+
+Vec6 Engine::bias_value(std::int64_t frame) const {
+  return Eigen::Map<const Vec6>(problem_.variable(bias_id(frame)).value.data());
+}
+
+bool Engine::in_window(std::int64_t frame) const { return problem_.has_variable(nav_id(frame)); }
+
+std::vector<StateEstimate> Engine::window_states() const {
+  std::vector<StateEstimate> out;
+  for (const WindowState& w : window_) out.push_back({w.frame, w.t, nav_value(w.frame), bias_value(w.frame)});
+  return out;
+}
+
+FrameResult Engine::initialize(double t, const manifold::NavState& x0, const Vec6& bias0, const Mat15& P0,
+                               const std::vector<TimedImuSample>& imu,
+                               const std::vector<FrameObservation>& observations) {
+  const auto start = std::chrono::steady_clock::now();
+  if (frame_ >= 0) throw std::logic_error("Engine::initialize called twice");
+  frame_ = 0;
+  t_ = t;
+  double storage[15];
+  cost::store_nav_state(x0, storage);
+  problem_.add_variable(nav_id(0), cost::VariableKind::NavState, settings_.chart, storage);
+  problem_.add_variable(bias_id(0), cost::VariableKind::Bias, manifold::ChartKind::TraditionalGlobal, bias0.data());
+  // P1 Alg. 2 line 1: the running cost starts as ||x_0 [-] mu_0||^2_{Sigma_0^{-1}}; S = L^{-1} for P0 = L L^T.
+  const Eigen::LLT<Mat15> llt(P0);
+  if (llt.info() != Eigen::Success) throw std::invalid_argument("initial covariance is not positive definite");
+  const Eigen::MatrixXd S = llt.matrixL().solve(Mat15::Identity());
+  std::vector<std::vector<double>> x_star{std::vector<double>(storage, storage + 15),
+                                          std::vector<double>(bias0.data(), bias0.data() + 6)};
+  problem_.add_residual(std::make_unique<cost::LinearPriorResidual>(
+                            std::vector<cost::VariableKind>{cost::VariableKind::NavState, cost::VariableKind::Bias},
+                            x_star, S, Eigen::VectorXd::Zero(15)),
+                        {nav_id(0), bias_id(0)});
+  window_.push_back({0, t, true});
+  if (!imu.empty()) {
+    last_imu_ = imu.back();
+    have_imu_ = true;
+  }
+  FrameResult result;
+  record_observations(observations);
+  if (settings_.landmarks == LandmarkPolicy::State) add_visual_residuals_state_policy(observations, result);
+  result.iterations = update(result);
+  return finish(result, start);
+}
+
+void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
+  if (!(t > t_)) throw EstimatorFailure(frame_ + 1, t, "frame time does not increase");
+  if (!have_imu_ && imu.empty()) throw EstimatorFailure(frame_ + 1, t, "no IMU samples between frames");
+  const std::int64_t prev = frame_;
+  const manifold::NavState x_prev = nav_value(prev);
+  const Vec6 b_prev = bias_value(prev);
+  models::ImuPreintegration pim(settings_.imu_noise, b_prev.head<3>(), b_prev.tail<3>(), settings_.gravity,
+                                imu.size() + 2);
+  integrate_interval(pim, have_imu_ ? last_imu_ : imu.front(), imu, t_, t);
+  if (!imu.empty()) {
+    last_imu_ = imu.back();
+    have_imu_ = true;
+  }
+  ++frame_;
+  t_ = t;
+  double storage[15];
+  cost::store_nav_state(pim.predict(x_prev, b_prev.head<3>(), b_prev.tail<3>()), storage);
+  problem_.add_variable(nav_id(frame_), cost::VariableKind::NavState, settings_.chart, storage);
+  problem_.add_variable(bias_id(frame_), cost::VariableKind::Bias, manifold::ChartKind::TraditionalGlobal,
+                        b_prev.data());
+  problem_.add_residual(std::make_unique<cost::ImuResidual>(pim, convention_of(settings_.chart),
+                                                            settings_.imu_jacobians, x_prev),
+                        {nav_id(prev), bias_id(prev), nav_id(frame_), bias_id(frame_)});
+  window_.push_back({frame_, t, false});
+}
+
+void Engine::record_observations(const std::vector<FrameObservation>& observations) {
+  std::size_t shared_with_keyframes = 0;
+  std::set<std::int64_t> keyframes;
+  for (const WindowState& w : window_) {
+    if (w.keyframe && w.frame != frame_) keyframes.insert(w.frame);
+  }
+  for (const FrameObservation& o : observations) {
+    if (!o.seen[0] && !o.seen[1]) continue;
+    Track& track = tracks_[o.landmark];
+    for (const TrackObservation& prev : track.observations) {
+      if (keyframes.count(prev.frame)) {
+        ++shared_with_keyframes;
+        break;
+      }
+    }
+    track.observations.push_back({frame_, o, -1});
+    track.last_seen = frame_;
+  }
+  if (settings_.marginalize == MarginalizationPolicy::Okvis && frame_ > 0) {
+    window_.back().keyframe = is_new_keyframe(observations.size(), shared_with_keyframes);
+  }
+}
+
+cost::ResidualId Engine::add_reprojection(std::int64_t landmark, TrackObservation& obs) {
+  cost::CameraObservation cams[2];
+  int n = 0;
+  for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
+    if (!obs.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
+    cams[n++] = {settings_.cameras[c].camera, settings_.cameras[c].T_BC, obs.pixels.uv[c]};
+  }
+  if (n == 0) return -1;
+  obs.residual = problem_.add_residual(
+      std::make_unique<cost::ReprojectionResidual>(cost::LandmarkModel::WorldPoint, cost::VariableKind::NavState,
+                                                   cams, n, settings_.pixel_sigma),
+      {nav_id(obs.frame), landmark_variable(landmark)}, settings_.loss);
+  return obs.residual;
+}
+
+// Triangulates a track from all its observations in window states (both cameras), gated on parallax, depth and
+// reprojection error, and adds it as a Point3 variable with one reprojection residual per observation.
+bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
+  std::vector<models::TriangulationView> views;
+  for (const TrackObservation& o : track.observations) {
+    if (!in_window(o.frame)) continue;
+    const manifold::NavState x = nav_value(o.frame);
+    for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
+      if (!o.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
+      const manifold::Pose& T_BC = settings_.cameras[c].T_BC;
+      views.push_back({&settings_.cameras[c].camera, {x.R * T_BC.R, x.R * T_BC.p + x.p}, o.pixels.uv[c]});
+    }
+  }
+  if (views.size() < 2) return false;
+  const models::TriangulationResult tri = models::triangulate(views, settings_.triangulation);
+  if (tri.status != models::TriangulationStatus::Ok) return false;
+  problem_.add_variable(landmark_variable(landmark), cost::VariableKind::Point3,
+                        manifold::ChartKind::TraditionalGlobal, tri.point.data());
+  for (TrackObservation& o : track.observations) {
+    if (in_window(o.frame)) add_reprojection(landmark, o);
+  }
+  track.in_problem = true;
+  return true;
+}
+
+void Engine::add_visual_residuals_state_policy(const std::vector<FrameObservation>& observations,
+                                               FrameResult& result) {
+  for (const FrameObservation& o : observations) {
+    auto it = tracks_.find(o.landmark);
+    if (it == tracks_.end()) continue;
+    Track& track = it->second;
+    if (track.in_problem) {
+      if (add_reprojection(o.landmark, track.observations.back()) >= 0) ++result.landmarks_used;
+    } else if (try_add_landmark(o.landmark, track)) {
+      ++result.landmarks_used;
+    }
+  }
+}
+
+// P1 Alg. 2 lines 11-16: the tracks to use now are those not observed in the newest frame (S_z,2) and those seen
+// by a clone about to be dropped (S_z,1). Returns the landmarks added to the cost.
+std::vector<std::int64_t> Engine::add_msckf_tracks(FrameResult& result) {
+  std::set<std::int64_t> dropping;
+  for (std::size_t i : msckf_clones_to_drop(window_.size(), static_cast<std::size_t>(settings_.max_window))) {
+    dropping.insert(window_[i].frame);
+  }
+  std::vector<std::int64_t> used;
+  std::vector<std::int64_t> finished;
+  for (auto& [landmark, track] : tracks_) {
+    const bool lost = track.last_seen < frame_;
+    bool seen_by_dropped = false;
+    for (const TrackObservation& o : track.observations) seen_by_dropped |= dropping.count(o.frame) > 0;
+    if (!lost && !seen_by_dropped) continue;
+    if (try_add_landmark(landmark, track)) {
+      used.push_back(landmark);
+      ++result.landmarks_used;
+    } else if (lost) {
+      finished.push_back(landmark);
+    }
+  }
+  for (std::int64_t landmark : finished) tracks_.erase(landmark);
+  return used;
+}
+
+int Engine::update(FrameResult& result) {
+  int iterations = 0;
+  auto steps = [&]() {
+    if (settings_.until_converged) {
+      solve::ConvergenceCriteria criteria;
+      criteria.max_iterations = settings_.max_iterations;
+      criteria.levenberg_marquardt = settings_.levenberg_marquardt;
+      iterations += solver_.solve(problem_, criteria).iterations;
+    } else {
+      if (settings_.levenberg_marquardt) {
+        solver_.levenberg_marquardt_step(problem_);
+      } else {
+        solver_.gauss_newton_step(problem_);
+      }
+      ++iterations;
+    }
+  };
+  steps();
+  if (gate_outliers(result) > 0) steps();
+  return iterations;
+}
+
+// Chi-square gating after the update: a reprojection residual of the newest frame whose whitened squared norm
+// exceeds the 95 % quantile is an outlier; it is removed (the caller re-solves).
+int Engine::gate_outliers(FrameResult& result) {
+  int removed = 0;
+  for (auto& [landmark, track] : tracks_) {
+    if (!track.in_problem) continue;
+    for (TrackObservation& o : track.observations) {
+      if (o.residual < 0 || o.frame != frame_) continue;
+      const int dim = problem_.residual(o.residual).block->residual_dim();
+      const double gate = dim == 4 ? settings_.gating_chi2 * kChi2Ratio4To2 : settings_.gating_chi2;
+      if (problem_.cost({o.residual}) > gate) {
+        problem_.remove_residual(o.residual);
+        o.residual = -1;
+        ++removed;
+      }
+    }
+  }
+  result.landmarks_rejected += removed;
+  result.landmarks_used -= std::min(result.landmarks_used, removed);
+  if (removed > 0) remove_weak_landmarks();
+  return removed;
+}
+
+std::vector<std::int64_t> Engine::frames_leaving_before_update() const {
+  std::vector<std::int64_t> leaving;
+  if (settings_.marginalize != MarginalizationPolicy::Oldest) return leaving;
+  if (settings_.horizon_s > 0.0) {
+    for (const WindowState& w : window_) {
+      if (w.t < t_ - settings_.horizon_s - 1e-9) leaving.push_back(w.frame);
+    }
+  } else {
+    const std::size_t n = static_cast<std::size_t>(settings_.window);
+    for (std::size_t i = 0; i + n < window_.size(); ++i) leaving.push_back(window_[i].frame);
+  }
+  return leaving;
+}
+
+// OKVIS (Leutenegger et al. 2015): a state leaving the IMU window keeps its place only if it is a keyframe;
+// a non-keyframe's visual terms are dropped and its state marginalized (the IMU chain through it becomes a
+// prior). When more than `keyframes` keyframes are left, the oldest is marginalized with its landmarks.
+void Engine::apply_okvis_policy() {
+  const std::size_t imu_window = static_cast<std::size_t>(settings_.window);
+  std::vector<std::int64_t> leaving;
+  std::size_t keyframes_outside = 0;
+  for (std::size_t i = 0; i + imu_window < window_.size(); ++i) {
+    if (window_[i].keyframe) {
+      ++keyframes_outside;
+    } else {
+      drop_visual_residuals(window_[i].frame);
+      leaving.push_back(window_[i].frame);
+    }
+  }
+  if (!leaving.empty()) marginalize_frames(leaving);
+  leaving.clear();
+  for (std::size_t i = 0; keyframes_outside > static_cast<std::size_t>(settings_.keyframes) && i < window_.size();
+       ++i) {
+    if (window_[i].keyframe) {
+      leaving.push_back(window_[i].frame);
+      --keyframes_outside;
+    }
+  }
+  if (!leaving.empty()) marginalize_frames(leaving);
+}
+
+void Engine::drop_visual_residuals(std::int64_t frame) {
+  for (auto& [landmark, track] : tracks_) {
+    for (TrackObservation& o : track.observations) {
+      if (o.frame == frame && o.residual >= 0) {
+        problem_.remove_residual(o.residual);
+        o.residual = -1;
+      }
+    }
+  }
+  remove_weak_landmarks();
+}
+
+// Marginalizes the frames' NavState and Bias together with the landmarks that no other window state observes
+// (P1 Alg. 4 with x_M = those variables); the residuals touching them become one linear prior on the blanket.
+void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
+  if (frames.empty()) return;
+  const std::set<std::int64_t> leaving(frames.begin(), frames.end());
+  std::vector<cost::VariableId> ids;
+  for (std::int64_t f : frames) {
+    ids.push_back(nav_id(f));
+    ids.push_back(bias_id(f));
+  }
+  std::vector<std::int64_t> landmarks;
+  for (auto& [landmark, track] : tracks_) {
+    if (!track.in_problem) continue;
+    bool seen_elsewhere = false, seen_here = false;
+    for (const TrackObservation& o : track.observations) {
+      if (o.residual < 0) continue;
+      (leaving.count(o.frame) ? seen_here : seen_elsewhere) = true;
+    }
+    if (seen_here && !seen_elsewhere) {
+      ids.push_back(landmark_variable(landmark));
+      landmarks.push_back(landmark);
+    }
+  }
+  solve::MarginalizationOptions options;
+  options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+  solver_.marginalize(problem_, ids, options);
+  for (std::int64_t landmark : landmarks) tracks_.erase(landmark);
+  forget_frames(frames);
+}
+
+void Engine::marginalize_landmarks(const std::vector<std::int64_t>& landmarks) {
+  std::vector<cost::VariableId> ids;
+  for (std::int64_t landmark : landmarks) {
+    if (problem_.has_variable(landmark_variable(landmark))) ids.push_back(landmark_variable(landmark));
+  }
+  if (!ids.empty()) {
+    solve::MarginalizationOptions options;
+    options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+    solver_.marginalize(problem_, ids, options);
+  }
+  for (std::int64_t landmark : landmarks) tracks_.erase(landmark);
+}
+
+// Drops the frames from the window and their observations from the tracks (their residuals are gone).
+void Engine::forget_frames(const std::vector<std::int64_t>& frames) {
+  const std::set<std::int64_t> gone(frames.begin(), frames.end());
+  window_.erase(std::remove_if(window_.begin(), window_.end(), [&](const WindowState& w) { return gone.count(w.frame); }),
+                window_.end());
+  for (auto it = tracks_.begin(); it != tracks_.end();) {
+    auto& obs = it->second.observations;
+    obs.erase(std::remove_if(obs.begin(), obs.end(), [&](const TrackObservation& o) { return gone.count(o.frame); }),
+              obs.end());
+    if (obs.empty() && !it->second.in_problem) {
+      it = tracks_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  remove_weak_landmarks();
+}
+
+// A landmark variable needs at least 4 reprojection rows (two mono views or one stereo view) unless a prior
+// holds it; one with fewer is removed, one held only by priors is marginalized.
+void Engine::remove_weak_landmarks() {
+  std::vector<std::int64_t> to_marginalize;
+  for (auto it = tracks_.begin(); it != tracks_.end();) {
+    Track& track = it->second;
+    if (!track.in_problem) {
+      ++it;
+      continue;
+    }
+    const cost::VariableId id = landmark_variable(it->first);
+    int rows = 0;
+    bool has_prior = false;
+    for (cost::ResidualId r : problem_.variable(id).residuals) {
+      if (is_prior(problem_, r)) {
+        has_prior = true;
+      } else {
+        rows += problem_.residual(r).block->residual_dim();
+      }
+    }
+    if (rows >= 4) {
+      ++it;
+    } else if (has_prior) {
+      if (rows == 0) to_marginalize.push_back(it->first);
+      ++it;
+    } else {
+      for (TrackObservation& o : track.observations) {
+        if (o.residual >= 0) problem_.remove_residual(o.residual);
+        o.residual = -1;
+      }
+      problem_.remove_variable(id);
+      track.in_problem = false;
+      ++it;
+    }
+  }
+  if (!to_marginalize.empty()) marginalize_landmarks(to_marginalize);
+}
+
+FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& imu,
+                                  const std::vector<FrameObservation>& observations) {
+  const auto start = std::chrono::steady_clock::now();
+  if (frame_ < 0) throw std::logic_error("Engine::process_frame before initialize");
+  FrameResult result;
+  try {
+    add_state(t, imu);
+    record_observations(observations);
+    if (settings_.landmarks == LandmarkPolicy::State) {
+      add_visual_residuals_state_policy(observations, result);
+      if (settings_.marginalize == MarginalizationPolicy::Okvis) {
+        apply_okvis_policy();
+      } else {
+        marginalize_frames(frames_leaving_before_update());
+      }
+      result.iterations = update(result);
+    } else {
+      const std::vector<std::int64_t> used = add_msckf_tracks(result);
+      result.iterations = update(result);
+      marginalize_landmarks(used);
+      std::vector<std::int64_t> dropped;
+      for (std::size_t i : msckf_clones_to_drop(window_.size(), static_cast<std::size_t>(settings_.max_window))) {
+        dropped.push_back(window_[i].frame);
+      }
+      marginalize_frames(dropped);
+    }
+  } catch (const EstimatorFailure&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw EstimatorFailure(frame_, t, e.what());
+  }
+  return finish(result, start);
+}
+
+FrameResult Engine::finish(FrameResult result, std::chrono::steady_clock::time_point start) {
+  result.state = {frame_, t_, nav_value(frame_), bias_value(frame_)};
+  const manifold::NavState& x = result.state.x;
+  if (!x.R.allFinite() || !x.v.allFinite() || !x.p.allFinite() || !result.state.bias.allFinite()) {
+    throw EstimatorFailure(frame_, t_, "divergence: the estimate is not finite");
+  }
+  if (x.v.norm() > settings_.divergence_speed) {
+    throw EstimatorFailure(frame_, t_, "divergence: speed " + std::to_string(x.v.norm()) + " m/s");
+  }
+  frames_without_landmarks_ = result.landmarks_used > 0 || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
+  if (frames_without_landmarks_ > settings_.max_frames_without_landmarks) {
+    throw EstimatorFailure(frame_, t_, "no usable landmarks for " + std::to_string(frames_without_landmarks_) +
+                                           " frames");
+  }
+  try {
+    result.covariance = solver_.covariance(problem_, {nav_id(frame_), bias_id(frame_)});
+  } catch (const std::exception& e) {
+    throw EstimatorFailure(frame_, t_, std::string("covariance recovery failed: ") + e.what());
+  }
+  for (const auto& [landmark, track] : tracks_) result.landmarks_in_window += track.in_problem ? 1 : 0;
+  result.states_in_window = static_cast<int>(window_.size());
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace slamlens::estimators

@@ -1,0 +1,146 @@
+#pragma once
+// The one engine behind every preset (DESIGN.md Sec. 1; P1 Sec. IV-V). Per frame it applies the four moves --
+// add variables, add residuals, Gauss-Newton step(s), marginalization step -- in the order the policy asks:
+//
+//   1. add NavState_k, Bias_k predicted by the IMU, and the preintegrated IMU residual (k-1, k);
+//   2. add the frame's reprojection residuals (policy State: to landmark variables, triangulating new ones;
+//      policy Msckf: buffer them, and bring in the tracks that ended or whose clones are about to be dropped);
+//   3. State policies: marginalize the states that leave the window *before* the update, so that with a window
+//      of one this is exactly the EKF: propagation = marginalization of x_{k-1}, update = GN (P1 Thm 5.1-5.3);
+//   4. one GN (or LM) step, or steps until converged; chi-square gating removes outliers and re-solves;
+//   5. Msckf: marginalize the used landmarks (the MSCKF update, P1 Thm 5.5), then drop clones (P1 Alg. 2);
+//   6. report the newest state with its 15x15 covariance (order dtheta, dv, dp, db_g, db_a in the engine's chart).
+//
+// Our MSCKF keeps each clone's velocity and bias, tied by the IMU residuals (a superset of P1's pose-only clones);
+// its landmark handling and clone-dropping rule are P1's.
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "slamlens/cost/problem.hpp"
+#include "slamlens/estimators/engine_settings.hpp"
+#include "slamlens/estimators/imu_interval.hpp"
+#include "slamlens/manifold/nav_state.hpp"
+#include "slamlens/solve/solver.hpp"
+
+namespace slamlens::estimators {
+
+// One landmark seen in a frame: pixel in the left (0) and/or right (1) camera.
+struct FrameObservation {
+  std::int64_t landmark = 0;
+  std::array<Vec2, 2> uv{Vec2::Zero(), Vec2::Zero()};
+  std::array<bool, 2> seen{false, false};
+};
+
+struct StateEstimate {
+  std::int64_t frame = 0;
+  double t = 0.0;
+  manifold::NavState x;
+  Vec6 bias = Vec6::Zero();  // (b_g, b_a)
+};
+
+struct FrameResult {
+  StateEstimate state;
+  Mat15 covariance = Mat15::Zero();  // of (NavState_k, Bias_k), tangent order (dtheta, dv, dp, db_g, db_a)
+  int landmarks_used = 0;      // reprojection residuals of this frame kept after gating (Msckf: used tracks)
+  int landmarks_rejected = 0;  // removed by chi-square gating
+  int landmarks_in_window = 0;
+  int states_in_window = 0;
+  int iterations = 0;
+  double seconds = 0.0;        // back-end time of this frame
+};
+
+// Raised when the estimate cannot go on: singular system, divergence, no landmarks for too long.
+class EstimatorFailure : public std::runtime_error {
+ public:
+  EstimatorFailure(std::int64_t frame, double t, const std::string& reason)
+      : std::runtime_error("frame " + std::to_string(frame) + " (t = " + std::to_string(t) + " s): " + reason),
+        frame_(frame),
+        reason_(reason) {}
+  std::int64_t frame() const { return frame_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::int64_t frame_;
+  std::string reason_;
+};
+
+class Engine {
+ public:
+  explicit Engine(EngineSettings settings);
+  Engine(const Engine&) = delete;  // owns a Problem (unique residual blocks)
+  Engine& operator=(const Engine&) = delete;
+
+  // Frame 0: NavState x0 and biases with the Gaussian prior N(0, P0) on their error (engine chart).
+  FrameResult initialize(double t, const manifold::NavState& x0, const Vec6& bias0, const Mat15& P0,
+                         const std::vector<TimedImuSample>& imu, const std::vector<FrameObservation>& observations);
+  // Every further frame: the IMU samples since the previous frame and this frame's observations.
+  FrameResult process_frame(double t, const std::vector<TimedImuSample>& imu,
+                            const std::vector<FrameObservation>& observations);
+
+  // The states in the window now (for batch: every frame, smoothed).
+  std::vector<StateEstimate> window_states() const;
+  const EngineSettings& settings() const { return settings_; }
+  const cost::Problem& problem() const { return problem_; }
+
+ private:
+  struct WindowState {
+    std::int64_t frame;
+    double t;
+    bool keyframe;
+  };
+  struct TrackObservation {
+    std::int64_t frame;
+    FrameObservation pixels;
+    cost::ResidualId residual = -1;
+  };
+  struct Track {
+    std::vector<TrackObservation> observations;
+    bool in_problem = false;
+    std::int64_t last_seen = -1;
+  };
+
+  static cost::VariableId nav_id(std::int64_t frame) { return 2 * frame; }
+  static cost::VariableId bias_id(std::int64_t frame) { return 2 * frame + 1; }
+  static constexpr cost::VariableId kLandmarkBase = cost::VariableId(1) << 50;
+  static cost::VariableId landmark_variable(std::int64_t landmark) { return kLandmarkBase + landmark; }
+
+  manifold::NavState nav_value(std::int64_t frame) const;
+  Vec6 bias_value(std::int64_t frame) const;
+  bool in_window(std::int64_t frame) const;
+
+  void add_state(double t, const std::vector<TimedImuSample>& imu);
+  void record_observations(const std::vector<FrameObservation>& observations);
+  void add_visual_residuals_state_policy(const std::vector<FrameObservation>& observations, FrameResult& result);
+  std::vector<std::int64_t> add_msckf_tracks(FrameResult& result);
+  bool try_add_landmark(std::int64_t landmark, Track& track);
+  cost::ResidualId add_reprojection(std::int64_t landmark, TrackObservation& obs);
+  int update(FrameResult& result);
+  int gate_outliers(FrameResult& result);
+  std::vector<std::int64_t> frames_leaving_before_update() const;
+  void apply_okvis_policy();
+  void marginalize_frames(const std::vector<std::int64_t>& frames);
+  void marginalize_landmarks(const std::vector<std::int64_t>& landmarks);
+  void drop_visual_residuals(std::int64_t frame);
+  void remove_weak_landmarks();
+  void forget_frames(const std::vector<std::int64_t>& frames);
+  FrameResult finish(FrameResult result, std::chrono::steady_clock::time_point start);
+
+  EngineSettings settings_;
+  cost::Problem problem_;
+  solve::Solver solver_;
+  std::deque<WindowState> window_;
+  std::map<std::int64_t, Track> tracks_;
+  std::int64_t frame_ = -1;
+  double t_ = 0.0;
+  TimedImuSample last_imu_;
+  bool have_imu_ = false;
+  int frames_without_landmarks_ = 0;
+};
+
+}  // namespace slamlens::estimators

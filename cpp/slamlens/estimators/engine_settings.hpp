@@ -1,0 +1,71 @@
+#pragma once
+// The policy knobs of the one engine (DESIGN.md Sec. 1). Every named estimator (slamlens.estimators.presets) is a
+// value of this struct; nothing else differs between them.
+#include <string>
+#include <vector>
+
+#include "slamlens/cost/imu_residual.hpp"
+#include "slamlens/cost/loss_function.hpp"
+#include "slamlens/manifold/pose.hpp"
+#include "slamlens/models/camera.hpp"
+#include "slamlens/models/imu_noise.hpp"
+#include "slamlens/models/triangulation.hpp"
+
+namespace slamlens::estimators {
+
+// How landmarks enter the running cost.
+enum class LandmarkPolicy {
+  State,  // variables from their first successful triangulation until marginalized (EKF, SWF, OKVIS, FLS, batch)
+  Msckf,  // observations buffered; when the track ends or its clone is dropped: triangulate, add, GN, marginalize
+};
+
+// Which navigation states leave the window, and when.
+enum class MarginalizationPolicy {
+  Oldest,      // states beyond `window` (or older than `horizon_s`) are marginalized, oldest first
+  MsckfThird,  // when the clones reach max_window, every third clone from the second oldest is marginalized
+  Okvis,       // IMU window + keyframe window (Leutenegger et al. 2015)
+  None,        // batch: nothing leaves
+};
+
+LandmarkPolicy parse_landmark_policy(const std::string& name);
+MarginalizationPolicy parse_marginalization_policy(const std::string& name);
+
+struct CameraSetup {
+  models::Camera camera;
+  manifold::Pose T_BC;  // camera to body
+};
+
+struct EngineSettings {
+  // Policy.
+  int window = 1;
+  int max_window = 0;
+  double horizon_s = 0.0;
+  int keyframes = 0;
+  LandmarkPolicy landmarks = LandmarkPolicy::State;
+  MarginalizationPolicy marginalize = MarginalizationPolicy::Oldest;
+  bool until_converged = false;
+  int max_iterations = 10;
+  bool levenberg_marquardt = false;
+  manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
+  cost::ImuJacobianMode imu_jacobians = cost::ImuJacobianMode::Exact;
+  bool first_estimate_jacobians = false;
+  bool stereo = true;
+  cost::LossFunction loss;
+  double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile
+  bool batch = false;
+
+  // Sensors.
+  std::vector<CameraSetup> cameras;  // 1 (mono) or 2 (stereo: left, right)
+  models::ImuNoise imu_noise;
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);
+  double pixel_sigma = 1.0;
+
+  // Landmark initialization and failure detection.
+  models::TriangulationGate triangulation;
+  int max_frames_without_landmarks = 50;  // then the run is reported as failed
+  double divergence_speed = 100.0;       // m/s; a faster estimate is reported as divergence
+
+  void validate() const;  // throws std::invalid_argument naming the offending setting
+};
+
+}  // namespace slamlens::estimators
