@@ -12,11 +12,13 @@ import numpy as np
 from slamlens import lie
 
 
-def _quat_mul(a, b):
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])  # fmt: skip
+def quat_mul(a, b):
+    """Hamilton product of (w, x, y, z) quaternions; works on (4,) or (N, 4) arrays."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)  # fmt: skip
 
 
 def _midpoints(f):
@@ -51,7 +53,7 @@ def integrate_imu(t, omega, accel, R0, v0, p0, gravity, b_g=None, b_a=None):
     w_mid, a_mid = _midpoints(w), _midpoints(a)
 
     def deriv(q_, v_, w_, a_):
-        return 0.5 * _quat_mul(q_, np.concatenate(([0.0], w_))), lie.quat_to_rot(q_ / np.linalg.norm(q_)) @ a_ + g, v_
+        return 0.5 * quat_mul(q_, np.concatenate(([0.0], w_))), lie.quat_to_rot(q_ / np.linalg.norm(q_)) @ a_ + g, v_
 
     for k in range(n - 1):
         h = t[k + 1] - t[k]

@@ -60,3 +60,14 @@ def write_simulated_stream(out, calibration, imu, truth, frame_samples, views, p
 
 def imu_samples(t_ns, omega, accel):
     return ImuSamples(np.asarray(t_ns, dtype=np.int64), np.asarray(omega, float), np.asarray(accel, float))
+
+
+def yaml_safe(value):
+    """YAML-safe copy (tuples to lists, numpy scalars to Python)."""
+    if isinstance(value, dict):
+        return {k: yaml_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [yaml_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

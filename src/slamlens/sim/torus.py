@@ -27,7 +27,7 @@ from slamlens.io.states import NavStates
 from slamlens.io.stream_calibration import StreamCalibration
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import Kinematics, ideal_imu
-from slamlens.sim.observe import imu_samples, write_simulated_stream
+from slamlens.sim.observe import imu_samples, write_simulated_stream, yaml_safe
 from slamlens.sim.render import CameraView
 from slamlens.sim.scene import points_on_box
 from slamlens.sim.tracks import TrackSimulator
@@ -174,19 +174,8 @@ def simulate_torus(out, seed=0, duration=None, config=None, progress=True):
                          b_g=np.zeros(3), b_a=np.zeros(3),
                          sigma=np.concatenate([np.full(3, c.pose_prior_sigma), np.full(3, v_sigma),
                                                np.full(3, c.pose_prior_sigma), np.full(3, sg), np.full(3, sa)]))  # fmt: skip
-    meta = {"simulator": "torus", "seed": int(seed), "config": _plain(asdict(c)),
+    meta = {"simulator": "torus", "seed": int(seed), "config": yaml_safe(asdict(c)),
             "theta_rate": float(TorusTrajectory(c).theta_rate)}  # fmt: skip
     return write_simulated_stream(out, calibration, imu_samples(t_ns, omega_m, accel_m), truth, frame_samples,
                                   [view], points, tracker, rng, source="slamlens simulate torus (P2 scene)",
                                   meta=meta, prior=prior, progress=progress)  # fmt: skip
-
-
-def _plain(value):
-    """YAML-safe copy (tuples to lists, numpy scalars to Python)."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value

@@ -1,0 +1,69 @@
+"""``slamlens simulate torus|euroc-replay``: write a simulated measurement stream (see README, stream format)."""
+
+
+def register(subparsers):
+    p = subparsers.add_parser("simulate", help="simulate a measurement stream (P2 torus scene, EuRoC replay)")
+    sims = p.add_subparsers(dest="simulator", metavar="SIMULATOR", required=True)
+
+    torus = sims.add_parser("torus", help="P2's torus trajectory among landmarks on four walls (mono, 10 Hz)")
+    torus.add_argument("--out", required=True, help="output stream directory")
+    torus.add_argument("--seed", type=int, default=0)
+    torus.add_argument("--duration", type=float, default=300.0, help="seconds (default 300, P2's five minutes)")
+    torus.add_argument("--no-noise", action="store_true", help="no IMU noise/bias walk and no pixel noise")
+    torus.add_argument("--quiet", action="store_true", help="no progress bar")
+    torus.set_defaults(func=run_torus)
+
+    replay = sims.add_parser("euroc-replay", help="replay a real EuRoC ground truth with EuRoC's stereo camera and IMU")
+    source = replay.add_mutually_exclusive_group(required=True)
+    source.add_argument("--groundtruth", help="ground truth: TUM file or ASL states CSV")
+    source.add_argument("--builtin", action="store_true", help="a built-in synthetic flight (no data files)")
+    replay.add_argument("--out", required=True, help="output stream directory")
+    replay.add_argument("--imu", choices=["synthetic", "real"], default="synthetic")
+    replay.add_argument("--imu-file", help="EuRoC imu0/data.csv for --imu real")
+    replay.add_argument("--mono", action="store_true", help="left camera only")
+    replay.add_argument("--seed", type=int, default=0)
+    replay.add_argument("--start", type=float, default=0.0, help="seconds after the first ground-truth pose")
+    replay.add_argument("--duration", type=float, help="seconds (default: to the end; built-in: 30)")
+    replay.add_argument("--pixel-sigma", type=float, default=1.0, help="pixel noise (px)")
+    replay.add_argument("--track-loss", type=float, default=0.05, help="probability a track is lost per frame")
+    replay.add_argument("--outlier-rate", type=float, default=0.0, help="fraction of observations made outliers")
+    replay.add_argument("--landmarks-per-frame", type=int, default=150, help="tracked landmarks per frame")
+    replay.add_argument("--no-imu-noise", action="store_true", help="synthetic IMU without noise or bias walk")
+    replay.add_argument("--quiet", action="store_true", help="no progress bar")
+    replay.set_defaults(func=run_replay)
+
+
+def _report(out, counts):
+    print(f"wrote {out}: {counts['frames']} frames, {counts['observations']} observations "
+          f"({counts['observations'] / max(counts['frames'], 1):.1f} per frame), {counts['outliers']} outliers; "
+          f"`slamlens info {out}` for track statistics")  # fmt: skip
+
+
+def run_torus(args):
+    from dataclasses import replace
+
+    from slamlens.sim.torus import TorusConfig, simulate_torus
+
+    config = TorusConfig(duration=args.duration)
+    if args.no_noise:
+        config = replace(config, imu_noise=False, pixel_sigma=0.0)
+    _report(args.out, simulate_torus(args.out, seed=args.seed, config=config, progress=not args.quiet))
+    return 0
+
+
+def run_replay(args):
+    from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay, simulate_euroc_replay
+
+    if args.imu == "real" and (args.builtin or not args.imu_file):
+        raise ValueError("--imu real needs --groundtruth and --imu-file (the recorded EuRoC imu0/data.csv)")
+    config = ReplayConfig(imu=args.imu, mono=args.mono, start=args.start, duration=args.duration,
+                          pixel_sigma=args.pixel_sigma, imu_noise=not args.no_imu_noise, p_loss=args.track_loss,
+                          outlier_rate=args.outlier_rate, target_per_frame=args.landmarks_per_frame)  # fmt: skip
+    if args.builtin:
+        counts = simulate_builtin_replay(args.out, seed=args.seed, duration=args.duration or 30.0, config=config,
+                                         progress=not args.quiet)  # fmt: skip
+    else:
+        counts = simulate_euroc_replay(args.out, args.groundtruth, seed=args.seed, config=config,
+                                       imu_file=args.imu_file, progress=not args.quiet)  # fmt: skip
+    _report(args.out, counts)
+    return 0
