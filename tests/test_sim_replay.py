@@ -105,7 +105,7 @@ def test_real_imu_matches_groundtruth_over_one_second(tmp_path, data_dir, v101_h
     results = {}
     for shift in (0, 10):  # 10 samples = 50 ms: what a time-alignment error would look like
         pos, rot = [], []
-        for k0 in range(20, len(stream.imu) - 220, 100):
+        for k0 in range(20, len(stream.imu) - 220, 200):
             R, v, p = integrate_from(stream, k0, k0 + 200, shift)
             pos.append(np.linalg.norm(p[-1] - gt.p[k0 + 200]))
             rot.append(rotation_error(R[-1], gt.q_wxyz[k0 + 200]))

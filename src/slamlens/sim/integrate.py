@@ -21,6 +21,16 @@ def quat_mul(a, b):
                      w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)  # fmt: skip
 
 
+def _rotate(q, x):
+    """R(q / |q|) x, written out (RK4 stages see slightly non-unit quaternions; this is the hot loop)."""
+    w, i, j, k = q
+    s = 2.0 / (w * w + i * i + j * j + k * k)
+    x0, x1, x2 = x
+    return np.array([(1 - s * (j * j + k * k)) * x0 + s * (i * j - w * k) * x1 + s * (i * k + w * j) * x2,
+                     s * (i * j + w * k) * x0 + (1 - s * (i * i + k * k)) * x1 + s * (j * k - w * i) * x2,
+                     s * (i * k - w * j) * x0 + s * (j * k + w * i) * x1 + (1 - s * (i * i + j * j)) * x2])  # fmt: skip
+
+
 def _midpoints(f):
     """Values halfway between consecutive samples by cubic (Catmull-Rom-style) interpolation."""
     n = f.shape[0]
@@ -46,24 +56,27 @@ def integrate_imu(t, omega, accel, R0, v0, p0, gravity, b_g=None, b_a=None):
     n = t.size
     q = lie.rot_to_quat(np.asarray(R0, float))
     v, p = np.asarray(v0, float).copy(), np.asarray(p0, float).copy()
-    Rs, vs, ps = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
-    Rs[0], vs[0], ps[0] = lie.quat_to_rot(q), v, p
+    qs, vs, ps = np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
+    qs[0], vs[0], ps[0] = q, v, p
     if n < 2:
-        return Rs, vs, ps
+        return lie.quat_to_rot(q)[None], vs, ps
     w_mid, a_mid = _midpoints(w), _midpoints(a)
 
     def deriv(q_, v_, w_, a_):
-        return 0.5 * quat_mul(q_, np.concatenate(([0.0], w_))), lie.quat_to_rot(q_ / np.linalg.norm(q_)) @ a_ + g, v_
+        qw, qx, qy, qz = q_
+        dq = 0.5 * np.array([-qx * w_[0] - qy * w_[1] - qz * w_[2], qw * w_[0] + qy * w_[2] - qz * w_[1],
+                             qw * w_[1] - qx * w_[2] + qz * w_[0], qw * w_[2] + qx * w_[1] - qy * w_[0]])  # q * (0, w)
+        return dq, _rotate(q_, a_) + g, v_
 
     for k in range(n - 1):
         h = t[k + 1] - t[k]
-        stages = ((w[k], a[k]), (w_mid[k], a_mid[k]), (w_mid[k], a_mid[k]), (w[k + 1], a[k + 1]))
-        k1 = deriv(q, v, *stages[0])
-        k2 = deriv(q + 0.5 * h * k1[0], v + 0.5 * h * k1[1], *stages[1])
-        k3 = deriv(q + 0.5 * h * k2[0], v + 0.5 * h * k2[1], *stages[2])
-        k4 = deriv(q + h * k3[0], v + h * k3[1], *stages[3])
+        k1 = deriv(q, v, w[k], a[k])
+        k2 = deriv(q + 0.5 * h * k1[0], v + 0.5 * h * k1[1], w_mid[k], a_mid[k])
+        k3 = deriv(q + 0.5 * h * k2[0], v + 0.5 * h * k2[1], w_mid[k], a_mid[k])
+        k4 = deriv(q + h * k3[0], v + h * k3[1], w[k + 1], a[k + 1])
         q = q + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
         v, p = v + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]), p + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
         q /= np.linalg.norm(q)
-        Rs[k + 1], vs[k + 1], ps[k + 1] = lie.quat_to_rot(q), v, p
+        qs[k + 1], vs[k + 1], ps[k + 1] = q, v, p
+    Rs = np.array([lie.quat_to_rot(qk) for qk in qs])
     return Rs, vs, ps
