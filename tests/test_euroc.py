@@ -96,3 +96,11 @@ def test_groundtruth_file_errors(tmp_path):
                    "1,0,0,0,2,0,0,0,0,0,0,0,0,0,0,0,0\n")  # fmt: skip
     with pytest.raises(InputFileError, match=r"gt_states.csv:2: quaternion norm is 2"):
         read_groundtruth(bad)
+
+
+def test_groundtruth_inside_the_folder_is_used(head_copy, data_dir):
+    states = head_copy / "state_groundtruth_estimate0"
+    states.mkdir()
+    shutil.copy(data_dir / "euroc" / "groundtruth" / "V1_01_easy_20hz_states.csv", states / "data.csv")
+    seq = read_euroc(head_copy)
+    assert seq.groundtruth_path == states / "data.csv" and len(seq.groundtruth) == 2895 and seq.groundtruth.v is not None

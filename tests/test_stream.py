@@ -140,3 +140,21 @@ def test_malformed_files_name_file_line_and_problem(tmp_path, name, edit, messag
         stream = Stream.open(tmp_path)
         list(stream)
         stream.groundtruth_states  # noqa: B018 - the read is the test
+
+
+def test_integer_overflow_and_spaces(tmp_path):
+    write_example(tmp_path)
+    corrupt(tmp_path, "frames.csv", replace_line(2, "0, 99999999999999999999\n"))
+    with pytest.raises(InputFileError, match=r"frames.csv:2: column 't_ns' does not fit in int64"):
+        Stream.open(tmp_path)
+    corrupt(tmp_path, "frames.csv", replace_line(2, "0, 1403715273264142976\n"))  # spaces are accepted
+    assert Stream.open(tmp_path).frame_times_ns[0] == 1403715273264142976
+
+
+def test_files_get_normal_permissions(tmp_path):
+    write_example(tmp_path)
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (tmp_path / "imu.csv").stat().st_mode & 0o777 == 0o666 & ~mask  # as open() would make it, not 0600

@@ -124,7 +124,11 @@ class _Reader:
                     raise _error(self.path, numbers[k], f"{prefix}column '{col.name}' is not "
                                                         f"{'an integer' if col.kind == 'int' else 'a number'}: "
                                                         f"{s.strip()!r}") from None  # fmt: skip
-            values = np.array(parsed, dtype=dtype)  # numpy rejected surrounding spaces that Python accepts
+            try:
+                values = np.array(parsed, dtype=dtype)  # numpy rejected surrounding spaces that Python accepts
+            except OverflowError:
+                k = next(i for i, x in enumerate(parsed) if abs(x) > np.iinfo(np.int64).max)
+                raise _error(self.path, numbers[k], f"column '{col.name}' does not fit in int64: {parsed[k]}") from None
         if col.kind == "float":
             bad = ~np.isfinite(values)
             if bad.any():

@@ -17,7 +17,7 @@ angular velocity is the exact rate of the Z-Y-X Euler angles, so the noise-free 
 ground truth (tested).
 """
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -81,7 +81,6 @@ class TorusConfig:
     t0_ns: int = 0
     intrinsics: tuple = (458.654, 457.296, 376.0, 240.0)
     p_BC: tuple = (0.05, 0.0, 0.02)
-    extra: dict = field(default_factory=dict)
 
 
 class TorusTrajectory:
