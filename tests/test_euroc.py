@@ -104,3 +104,24 @@ def test_groundtruth_inside_the_folder_is_used(head_copy, data_dir):
     shutil.copy(data_dir / "euroc" / "groundtruth" / "V1_01_easy_20hz_states.csv", states / "data.csv")
     seq = read_euroc(head_copy)
     assert seq.groundtruth_path == states / "data.csv" and len(seq.groundtruth) == 2895 and seq.groundtruth.v is not None
+
+
+def test_euroc_to_stream_round_trip(v101_head, data_dir, tmp_path):
+    """What the front end does: EuRoC calibration, IMU and ground truth into a stream, read back unchanged."""
+    from slamlens.io.stream import Stream, StreamWriter
+
+    seq = read_euroc(v101_head, groundtruth=data_dir / "euroc" / "groundtruth" / "V1_01_easy.txt")
+    with StreamWriter(tmp_path, seq.stream_calibration(pixel_sigma=0.8), source="EuRoC V1_01_easy_head") as w:
+        w.add_imu(seq.imu.t_ns, seq.imu.omega, seq.imu.accel)
+        for t in seq.images.t_ns[:3]:
+            w.add_frame(t, [], np.empty((0, 2)))
+        w.set_groundtruth(seq.groundtruth)
+    stream = Stream.open(tmp_path)
+    np.testing.assert_array_equal(stream.imu.t_ns, seq.imu.t_ns)
+    np.testing.assert_allclose(stream.imu.accel, seq.imu.accel, rtol=1e-9)  # 10 significant digits
+    for ours, theirs in zip(stream.calibration.cameras, seq.cameras, strict=True):
+        np.testing.assert_array_equal(ours.T_BC, theirs.T_BC)
+        np.testing.assert_array_equal(ours.distortion, theirs.distortion)
+    assert stream.calibration.imu == seq.imu_noise and stream.calibration.pixel_sigma == 0.8
+    assert stream.groundtruth_states is None and len(stream.groundtruth) == len(seq.groundtruth)
+    assert stream.t0_ns == seq.imu.t_ns[0] and [f.t_ns for f in stream] == seq.images.t_ns[:3].tolist()

@@ -17,6 +17,7 @@ from slamlens.io.csv_table import TableSpec, columns, read_table
 from slamlens.io.errors import InputFileError
 from slamlens.io.imu import read_imu_csv
 from slamlens.io.states import read_groundtruth, read_states_csv
+from slamlens.io.stream_calibration import StreamCalibration
 
 IMAGE_LIST_SPEC = TableSpec(tuple(columns("t_ns:int,filename:str")), header="count", order=(("t_ns", "strict"),),
                             require_newline=False)  # fmt: skip
@@ -62,6 +63,11 @@ class EurocSequence:
     @property
     def name(self):
         return self.root.parent.name
+
+    def stream_calibration(self, pixel_sigma=1.0, mono=False):
+        """The calibration a stream made from this sequence carries (cam0 only with ``mono``)."""
+        return StreamCalibration(cameras=self.cameras[:1] if mono else list(self.cameras), imu=self.imu_noise,
+                                 pixel_sigma=pixel_sigma)  # fmt: skip
 
 
 def mav0_folder(path):

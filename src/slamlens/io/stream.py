@@ -19,6 +19,7 @@ the frames are iterated, so a 30-minute sequence never sits in memory as a whole
 """
 
 import contextlib
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -128,7 +129,7 @@ class Stream:
         return (np.asarray(t_ns, dtype=np.int64) - self.t0_ns) * 1e-9
 
     # -- optional files ---------------------------------------------------------------------------------------
-    @property
+    @functools.cached_property
     def groundtruth(self):
         """Poses T_WB as a TUM Trajectory with ``t`` in seconds since ``t0_ns``, or None."""
         path = self.path / "groundtruth.txt"
@@ -140,19 +141,19 @@ class Stream:
         traj.t = (traj.t - t0_s) - t0_frac * 1e-9
         return traj
 
-    @property
+    @functools.cached_property
     def groundtruth_states(self):
         """NavStates (p, q, v, b_g, b_a at int64 ns), or None."""
         path = self.path / "groundtruth_states.csv"
         return read_states_csv(path) if path.is_file() else None
 
-    @property
+    @functools.cached_property
     def initial_state(self):
         """The InitialState prior written by a simulator, or None."""
         path = self.path / "initial_state.yaml"
         return read_initial_state(path) if path.is_file() else None
 
-    @property
+    @functools.cached_property
     def landmarks(self):
         """True landmark positions ``(ids (M,), xyz (M, 3))`` of a simulation, or None."""
         path = self.path / "landmarks.csv"
