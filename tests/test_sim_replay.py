@@ -136,3 +136,12 @@ def test_cli_simulators(tmp_path, capsys):
     assert len(Stream.open(tmp_path / "t")) == 21 and len(Stream.open(tmp_path / "r")) == 41
     assert main(["simulate", "euroc-replay", "--builtin", "--imu", "real", "--out", str(tmp_path / "x")]) == 1
     assert "--imu real needs" in capsys.readouterr().err
+
+
+def test_prior_is_consistent_with_real_biases(clean_v102):
+    prior, gt = clean_v102.initial_state, clean_v102.groundtruth_states
+    np.testing.assert_allclose(prior.p, gt.p[0], atol=1e-9)
+    # V1_02's true biases (from the states CSV) are far from zero; the prior is centred near them instead.
+    z_g = (prior.b_g - gt.b_g[0]) / prior.sigma[9:12]
+    z_a = (prior.b_a - gt.b_a[0]) / prior.sigma[12:15]
+    assert np.abs(np.concatenate([z_g, z_a])).max() < 4.5 and np.abs(gt.b_a[0]).max() > prior.sigma[12]

@@ -19,13 +19,13 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from slamlens.io.imu import read_imu_csv
-from slamlens.io.initial_state import InitialState
 from slamlens.io.states import NavStates, read_groundtruth
 from slamlens.io.stream_calibration import STANDARD_GRAVITY, StreamCalibration
 from slamlens.sim.euroc_calibration import euroc_cameras, euroc_imu_noise
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import ideal_imu
 from slamlens.sim.observe import imu_samples, write_simulated_stream, yaml_safe
+from slamlens.sim.prior import simulation_prior
 from slamlens.sim.render import CameraView
 from slamlens.sim.scene import points_on_box
 from slamlens.sim.spline import SplineTrajectory
@@ -114,6 +114,7 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
         has_bias = groundtruth.b_g is not None
         b_g = _interpolate(t, t_gt, groundtruth.b_g) if has_bias else None
         b_a = _interpolate(t, t_gt, groundtruth.b_a) if has_bias else None
+        biases_drawn = False
     elif c.imu == "synthetic":
         step_ns = int(round(1e9 / c.imu_rate))
         first_ns = int(groundtruth.t_ns[0]) + int(np.ceil(t_start * 1e9 / step_ns)) * step_ns
@@ -121,7 +122,8 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
         t = (t_ns - groundtruth.t_ns[0]) * 1e-9
         kin = spline.kinematics(t)
         omega, accel = ideal_imu(kin, [0.0, 0.0, -STANDARD_GRAVITY])
-        if groundtruth.b_g is not None:
+        biases_drawn = groundtruth.b_g is None
+        if not biases_drawn:
             b_g0, b_a0 = _interpolate(t[:1], t_gt, groundtruth.b_g)[0], _interpolate(t[:1], t_gt, groundtruth.b_a)[0]
         else:
             b_g0, b_a0 = rng.normal(scale=c.bias_prior_sigma[0], size=3), rng.normal(scale=c.bias_prior_sigma[1], size=3)
@@ -142,11 +144,8 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
     points, density = place_landmarks(lo, hi, views[0], kin.R[frame_samples], kin.p[frame_samples],
                                       c.target_per_frame, rng)  # fmt: skip
     tracker = TrackSimulator(rng, c.target_per_frame, c.p_loss, c.reference_every, c.p_reassociate)
-    sg, sa = c.bias_prior_sigma
-    prior = InitialState(t_ns=int(t_ns[0]), p=kin.p[0], q_wxyz=q[0],
-                         v=v[0] + rng.normal(scale=c.velocity_prior_sigma, size=3), b_g=np.zeros(3), b_a=np.zeros(3),
-                         sigma=np.concatenate([np.full(3, 1e-4), np.full(3, c.velocity_prior_sigma), np.full(3, 1e-4),
-                                               np.full(3, sg), np.full(3, sa)]))  # fmt: skip
+    prior = simulation_prior(truth, rng, c.velocity_prior_sigma, c.bias_prior_sigma,
+                             biases_drawn_from_prior=biases_drawn)  # fmt: skip
     info = {"simulator": "euroc-replay", "seed": int(seed), "config": yaml_safe(asdict(c)),
             "spline_position_rms_m": spline.position_rms, "spline_rotation_rms_rad": spline.rotation_rms,
             "room": [lo.tolist(), hi.tolist()], "landmark_density_per_m2": density,

@@ -22,12 +22,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from slamlens.io.calibration import CameraCalibration, ImuNoise
-from slamlens.io.initial_state import InitialState
 from slamlens.io.states import NavStates
 from slamlens.io.stream_calibration import StreamCalibration
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import Kinematics, ideal_imu
 from slamlens.sim.observe import imu_samples, write_simulated_stream, yaml_safe
+from slamlens.sim.prior import simulation_prior
 from slamlens.sim.render import CameraView
 from slamlens.sim.scene import points_on_box
 from slamlens.sim.tracks import TrackSimulator
@@ -168,11 +168,8 @@ def simulate_torus(out, seed=0, duration=None, config=None, progress=True):
                            c.landmark_density, rng)  # fmt: skip
     view = CameraView(calibration.cameras[0])
     tracker = TrackSimulator(rng, c.target_per_frame, c.p_loss, c.reference_every, c.p_reassociate)
-    v_sigma = c.velocity_prior_sigma
-    prior = InitialState(t_ns=int(t_ns[0]), p=kin.p[0], q_wxyz=q[0], v=kin.v[0] + rng.normal(scale=v_sigma, size=3),
-                         b_g=np.zeros(3), b_a=np.zeros(3),
-                         sigma=np.concatenate([np.full(3, c.pose_prior_sigma), np.full(3, v_sigma),
-                                               np.full(3, c.pose_prior_sigma), np.full(3, sg), np.full(3, sa)]))  # fmt: skip
+    prior = simulation_prior(truth, rng, c.velocity_prior_sigma, c.bias_prior_sigma, biases_drawn_from_prior=True,
+                             pose_sigma=c.pose_prior_sigma)  # fmt: skip
     meta = {"simulator": "torus", "seed": int(seed), "config": yaml_safe(asdict(c)),
             "theta_rate": float(TorusTrajectory(c).theta_rate)}  # fmt: skip
     return write_simulated_stream(out, calibration, imu_samples(t_ns, omega_m, accel_m), truth, frame_samples,
