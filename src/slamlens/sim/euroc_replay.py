@@ -7,7 +7,7 @@
    file when it has them, else velocity from the fit and biases unknown).
 3. Scene: landmarks on the walls, floor and ceiling of a box around the trajectory: a Vicon-room-sized box
    (8 x 8 x 4 m) unless the trajectory's extent needs more (machine hall), with the density scaled so that
-   about 1.6 x ``target_per_frame`` landmarks are visible per frame.
+   nearly every frame sees more than ``target_per_frame`` landmarks.
 4. Observations at 20 Hz (every 10th IMU sample) rendered through EuRoC's calibrated stereo pair (distortion,
    extrinsics), with pixel noise, track loss (:class:`slamlens.sim.tracks.TrackSimulator`) and outliers.
 
@@ -71,13 +71,14 @@ def room_box(p, config):
 
 
 def place_landmarks(lo, hi, view, R, p, target, rng):
-    """Points on the six faces, density scaled (once) so the median visible count is about 1.6 x ``target``."""
+    """Points on the six faces, the density scaled (once; visible counts are proportional to it) so that 90% of
+    the probed frames see at least 1.2 x ``target`` points: close walls and corners see few points per density."""
     faces = ("x-", "x+", "y-", "y+", "z-", "z+")
-    probe = np.linspace(0, len(p) - 1, min(25, len(p))).astype(int)
+    probe = np.linspace(0, len(p) - 1, min(60, len(p))).astype(int)
     density = 4.0
     points = points_on_box(lo, hi, faces, density, rng)
-    visible = np.median([view.project(R[k], p[k], points)[1].sum() for k in probe])
-    density = float(np.clip(density * 1.6 * target / max(visible, 1.0), 0.5, 400.0))
+    visible = np.percentile([view.project(R[k], p[k], points)[1].sum() for k in probe], 10)
+    density = float(np.clip(density * 1.2 * target / max(visible, 1.0), 0.5, 400.0))
     return points_on_box(lo, hi, faces, density, rng), density
 
 
