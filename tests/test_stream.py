@@ -131,6 +131,9 @@ def replace_line(n, text):
         ("calibration.yaml", lambda s: s.replace("pixel_sigma", "px_sigma"), r"missing field 'pixel_sigma'"),
         ("stream.yaml", lambda s: s.replace("t0_ns", "t_zero"), r"stream.yaml: missing field 't0_ns'"),
         ("groundtruth_states.csv", replace_line(3, "1,2\n"), r"groundtruth_states.csv:3: expected 17 fields"),
+        ("frames.csv", replace_line(1, "#t_ns,frame\n"), r"frames.csv:1: header columns t_ns,frame differ"),
+        ("frames.csv", lambda s: s.split("\n", 1)[1], r"frames.csv:1: missing header line '#frame,t_ns'"),
+        ("initial_state.yaml", lambda s: s.replace("b_a:", "b_x:", 1), r"initial_state.yaml: missing field 'b_a'"),
     ],
 )  # fmt: skip
 def test_malformed_files_name_file_line_and_problem(tmp_path, name, edit, message):
@@ -140,6 +143,7 @@ def test_malformed_files_name_file_line_and_problem(tmp_path, name, edit, messag
         stream = Stream.open(tmp_path)
         list(stream)
         stream.groundtruth_states  # noqa: B018 - the read is the test
+        stream.initial_state  # noqa: B018
 
 
 def test_integer_overflow_and_spaces(tmp_path):

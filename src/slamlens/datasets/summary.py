@@ -53,13 +53,13 @@ def groundtruth_coverage(gt_t_ns, sensor_t_ns, t0_ns):
 
 def summarize_stream(path):
     stream = Stream.open(path)
-    per_frame, stereo = [], []
-    track_counts = {}
+    per_frame, stereo, ids = [], [], []
     for frame in stream:
         per_frame.append(len(frame))
         stereo.append(int(frame.stereo_mask.sum()))
-        for lm in frame.landmark_ids.tolist():
-            track_counts[lm] = track_counts.get(lm, 0) + 1
+        ids.append(frame.landmark_ids)
+    # Track length = observations per landmark id (P2's "average feature track length").
+    track_lengths = np.unique(np.concatenate(ids), return_counts=True)[1] if ids else np.empty(0)
     t0 = stream.t0_ns
     cal = stream.calibration
     gt = stream.groundtruth_states
@@ -82,8 +82,8 @@ def summarize_stream(path):
         "imu_span": _span(stream.imu.t_ns, t0),
         "landmarks_per_frame": _stats(per_frame),
         "stereo_observations_per_frame": _stats(stereo) if cal.stereo else None,
-        "landmarks": len(track_counts),
-        "track_length": _stats(list(track_counts.values())),
+        "landmarks": int(track_lengths.size),
+        "track_length": _stats(track_lengths),
         "calibration": calibration_summary(cal.cameras, cal.imu, cal.gravity, cal.pixel_sigma),
         "groundtruth": groundtruth_coverage(gt_t, stream.frame_times_ns, t0),
         "groundtruth_states": gt is not None,
