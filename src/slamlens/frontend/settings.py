@@ -1,0 +1,42 @@
+"""Front-end settings: one dataclass for both trackers; its fields (with the tracker name) key the stream cache."""
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+
+TRACKERS = ("brisk", "klt")
+# Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
+FRONTEND_VERSION = 1
+
+
+@dataclass(frozen=True)
+class FrontendSettings:
+    # Stereo geometry, shared by both trackers (pixel-equivalent, see StereoRig.epipolar_error_px).
+    max_epipolar_px: float = 2.0
+    min_depth_m: float = 0.2  # closer than the EuRoC rig can focus / match reliably
+    max_depth_m: float = 40.0  # beyond ~40 m the 11 cm baseline leaves < 1.3 px of disparity
+    # Outlier rejection of frame-to-frame matches: reprojection into the predicted pose, or PnP RANSAC.
+    max_reprojection_px: float = 3.0
+    ransac_iterations: int = 200
+    min_pnp_points: int = 8
+    # A frame with fewer usable stereo features than this (and nothing tracked) is skipped as textureless.
+    min_stereo_features: int = 5
+    min_image_std: float = 2.0  # gray-level standard deviation below which an image is called blank
+    pixel_sigma: float = 1.0  # written to the stream's calibration.yaml for the back ends
+    # BRISK (P1 Appendix D2).
+    brisk_threshold: int = 30  # OpenCV's default FAST/AGAST score threshold
+    brisk_octaves: int = 3
+    max_hamming: int = 90  # of 512 bits; mutual best matches further apart are not matches
+    max_track_motion_px: float = 120.0  # frame-to-frame search radius at 20 Hz
+    # KLT.
+    klt_target_features: int = 300
+    klt_min_distance_px: int = 15
+    klt_quality: float = 0.001  # relative to the best corner; 0.01 finds only ~180 corners on V1_01
+    klt_window: int = 31  # 21 loses ~15% of the left-right flows on V1_01
+    klt_levels: int = 3
+    klt_max_fb_px: float = 0.5  # forward-backward round-trip error
+
+    def key(self, tracker, source):
+        """A short hash of everything that determines the output stream."""
+        payload = {"version": FRONTEND_VERSION, "tracker": tracker, "source": str(source), **asdict(self)}
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
