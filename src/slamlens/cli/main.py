@@ -11,7 +11,7 @@ import sys
 from slamlens import __version__
 
 # Subcommand modules, in the order ``slamlens --help`` lists them.
-COMMAND_MODULES = ["demo", "presets", "info"]
+COMMAND_MODULES = ["demo", "presets", "info", "frontend"]
 
 
 def build_parser():

@@ -1,8 +1,7 @@
-"""Front-end settings: one dataclass for both trackers; its fields (with the tracker name) key the stream cache."""
+"""Front-end settings: one dataclass for both trackers; its fields (with the tracker name) key the stream cache
+(:mod:`slamlens.frontend.cache`)."""
 
-import hashlib
-import json
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 TRACKERS = ("brisk", "klt")
 # Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
@@ -35,8 +34,3 @@ class FrontendSettings:
     klt_window: int = 31  # 21 loses ~15% of the left-right flows on V1_01
     klt_levels: int = 3
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
-
-    def key(self, tracker, source):
-        """A short hash of everything that determines the output stream."""
-        payload = {"version": FRONTEND_VERSION, "tracker": tracker, "source": str(source), **asdict(self)}
-        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]

@@ -1,0 +1,32 @@
+"""``slamlens frontend EUROC_DIR --out DIR [--tracker brisk|klt] [--stats]``: images to a measurement stream."""
+
+
+def register(subparsers):
+    p = subparsers.add_parser("frontend", help="run the stereo front end on a EuRoC folder, write a measurement stream")
+    p.add_argument("euroc_dir", help="EuRoC sequence folder (or its mav0 folder)")
+    p.add_argument("--out", required=True, help="stream directory to write")
+    p.add_argument("--tracker", choices=["brisk", "klt"], default="brisk",
+                   help="brisk: P1's descriptor matching (default); klt: pyramidal Lucas-Kanade tracking")
+    p.add_argument("--stats", action="store_true", help="print per-frame statistics and a summary")
+    p.add_argument("--max-frames", type=int, default=None, help="use only the first N stereo pairs")
+    p.add_argument("--groundtruth", help="ground-truth TUM file or ASL states CSV to copy into the stream")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    import sys
+
+    from slamlens.frontend.frame_stats import format_summary, format_table
+    from slamlens.frontend.run import run_frontend
+
+    result = run_frontend(args.euroc_dir, args.out, tracker=args.tracker, max_frames=args.max_frames,
+                          groundtruth=args.groundtruth, progress=not args.no_progress,
+                          log=lambda message: print(message, file=sys.stderr))  # fmt: skip
+    if args.stats:
+        print(format_table(result.stats))
+        print()
+        print(format_summary(result.summary))
+    print(f"wrote {result.stream_path} ({len(result.stats)} frames, {len(result.skipped)} skipped, "
+          f"{result.track_lengths.size} landmarks, tracker {result.tracker})")
+    return 0
