@@ -26,6 +26,7 @@ class KltTracker(StereoFrontend):
     def __init__(self, rig, settings):
         super().__init__(rig, settings)
         self._previous = None  # (left image, landmark ids, left pixels) of the last frame
+        self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
         self._lk = dict(winSize=(settings.klt_window, settings.klt_window), maxLevel=settings.klt_levels,
                         criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01))  # fmt: skip
 
@@ -71,6 +72,10 @@ class KltTracker(StereoFrontend):
     def process(self, t_ns, left, right, predicted_T_WB=None):
         start = time.perf_counter()
         stats = FrameStats()
+        # KLT assumes constant brightness; the two EuRoC cameras differ in exposure (mean gray 145 vs 130 on
+        # V1_01), and local histogram equalization lifts the left->right flows passing the checks from ~105 to
+        # ~165 of 300 corners on the first frame.
+        left, right = self._clahe.apply(left), self._clahe.apply(right)
         if self._previous is not None:
             prev_image, prev_ids, prev_uv = self._previous
             uv, ok = self.flow(prev_image, left, prev_uv)

@@ -25,7 +25,9 @@ STATS_FILE = "frontend_stats.csv"
 @dataclass
 class FrontendRun:
     """What a run produced: the stream folder, per-frame statistics, skipped frames ``(t_ns, reason)``, the
-    length (frames seen) of every landmark track and the summary of :func:`frame_stats.summarize`."""
+    length (frames seen) of every landmark track, the summary of :func:`frame_stats.summarize`, the front end's
+    left-camera poses ``T_WC0`` per written frame (visual odometry when no prediction was given) and its
+    :class:`LandmarkMap` (frame indices are the stream's)."""
 
     stream_path: Path
     tracker: str
@@ -33,6 +35,8 @@ class FrontendRun:
     skipped: list = field(default_factory=list)
     track_lengths: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
     summary: dict = field(default_factory=dict)
+    poses: list = field(default_factory=list)
+    landmarks: object = None
 
 
 def make_tracker(name, rig, settings):
@@ -73,7 +77,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
     count = len(images) if max_frames is None else min(len(images), int(max_frames))
     calibration = StreamCalibration(cameras=list(sequence.cameras), imu=sequence.imu_noise,
                                     pixel_sigma=settings.pixel_sigma)  # fmt: skip
-    stats = []
+    stats, poses = [], []
     out_dir = Path(out_dir)
     with StreamWriter(out_dir, calibration, source=f"slamlens frontend --tracker {tracker} {sequence.root}") as w:
         for k in tqdm(range(count), desc=f"frontend {tracker}", unit="frame", disable=not progress):
@@ -86,6 +90,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
                 continue
             w.add_frame(t_ns, obs.landmark_ids, obs.uv_left, obs.uv_right)
             stats.append(obs.stats)
+            poses.append(obs.T_WC0)
         if not stats:
             raise ValueError(f"{sequence.root}: no usable stereo frame among {count} (see the skip messages)")
         last_ns = stats[-1].t_ns
@@ -101,7 +106,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
     lengths = frontend.map.track_lengths()
     write_stats_csv(out_dir / STATS_FILE, stats)
     return FrontendRun(stream_path=out_dir, tracker=tracker, stats=stats, skipped=skipped, track_lengths=lengths,
-                       summary=summarize(stats, lengths))  # fmt: skip
+                       summary=summarize(stats, lengths), poses=poses, landmarks=frontend.map)  # fmt: skip
 
 
 def write_stats_csv(path, stats):
