@@ -1,0 +1,89 @@
+"""Both front ends on the real shared EuRoC images (V1_01_easy, first frames; the vehicle sits on the floor
+with its rotors running, so the camera is static up to vibration).
+
+Bounds are measured on the first 20 frames (``/tmp`` runs of ``run_frontend(..., max_frames=20)``, Dec 2026,
+OpenCV 4.14) and set with a margin, so a regression in detection, matching or tracking trips them while
+harmless changes (OpenCV version, thread timing) do not:
+
+| quantity (20 frames)                 | BRISK measured | bound | KLT measured | bound |
+|--------------------------------------|----------------|-------|--------------|-------|
+| stereo matches per frame, min        | 482            | 350   | 153          | 110   |
+| epipolar inlier ratio, mean          | 0.84           | 0.70  | 0.98         | 0.90  |
+| epipolar residual of written pairs   | med 0.28, max 2.00 | <= 2.0 (the threshold), median < 0.5 | med 0.13, max 1.94 | same |
+| survival frame to frame, mean        | 0.75           | 0.60  | 1.00         | 0.95  |
+| tracks seen in all 20 frames         | 135            | 80    | 153          | 110   |
+| VO translation over the run          | 2.5 mm         | 2 cm  | 1.2 mm       | 2 cm  |
+"""
+
+import numpy as np
+import pytest
+
+from slamlens.frontend.run import run_frontend
+from slamlens.frontend.settings import FrontendSettings
+from slamlens.frontend.stereo_rig import StereoRig
+from slamlens.io.stream import Stream
+from slamlens.lie import so3_log
+
+FRAMES = 20
+BOUNDS = {
+    "brisk": dict(stereo_min=350, inlier_ratio=0.70, survival=0.60, full_tracks=80),
+    "klt": dict(stereo_min=110, inlier_ratio=0.90, survival=0.95, full_tracks=110),
+}
+
+
+@pytest.fixture(scope="session", params=["brisk", "klt"])
+def real_run(request, v101_head, tmp_path_factory):
+    if not (v101_head / "mav0").is_dir():
+        pytest.skip("V1_01_easy_head not in the shared data")
+    out = tmp_path_factory.mktemp(f"stream_{request.param}")
+    return run_frontend(v101_head, out, tracker=request.param, max_frames=FRAMES)
+
+
+def test_stream_is_complete_and_readable(real_run):
+    stream = Stream.open(real_run.stream_path)
+    assert len(stream) == FRAMES and stream.calibration.stereo
+    assert stream.meta["tracker"] == real_run.tracker and stream.meta["frames_used"] == FRAMES
+    # The four cam1 images without a cam0 partner are reported, nothing else is skipped.
+    assert len(real_run.skipped) == 4 and all("cam1" in reason for _, reason in real_run.skipped)
+    frames = list(stream)
+    # IMU samples (200 Hz) arrive between frames (20 Hz): 10 per frame after the first.
+    assert all(len(f.imu) in (9, 10, 11) for f in frames[1:])
+    # Every frame's ids and pixels are the ones the front end produced, and the two-way lookup agrees.
+    for f in frames:
+        np.testing.assert_array_equal(np.sort(f.landmark_ids), np.sort(real_run.landmarks.landmarks_seen_in(f.index)))
+        for lid in f.landmark_ids[:5]:
+            assert f.index in real_run.landmarks.frames_seeing(lid)
+
+
+def test_stereo_matches_and_epipolar_residuals(real_run):
+    b = BOUNDS[real_run.tracker]
+    settings = FrontendSettings()
+    assert min(s.stereo_matches for s in real_run.stats) >= b["stereo_min"]
+    assert np.mean([s.epipolar_inlier_ratio for s in real_run.stats]) >= b["inlier_ratio"]
+    # Recompute the residual of every stereo observation from the stream alone (its calibration.yaml).
+    stream = Stream.open(real_run.stream_path)
+    rig = StereoRig(*stream.calibration.cameras)
+    residuals = []
+    for f in stream:
+        m = f.stereo_mask
+        residuals.append(rig.epipolar_error_px(rig.rays_left(f.uv_left[m]), rig.rays_right(f.uv_right[m])))
+        assert np.all((f.uv_left >= 0) & (f.uv_left <= [751, 479]))
+    residuals = np.concatenate(residuals)
+    assert residuals.max() <= settings.max_epipolar_px + 1e-6  # written at 1e-6 px precision
+    assert np.median(residuals) < 0.5
+
+
+def test_tracks_survive_on_the_static_vehicle(real_run):
+    b = BOUNDS[real_run.tracker]
+    survival = [s.survival for s in real_run.stats[1:]]
+    assert np.mean(survival) >= b["survival"]
+    assert all(s.tracked > 0 and s.motion_check == "pnp-ransac" for s in real_run.stats[1:])
+    assert np.sum(real_run.track_lengths == FRAMES) >= b["full_tracks"]
+    assert real_run.summary["track_length_max"] == FRAMES
+
+
+def test_visual_odometry_stays_put_on_the_static_vehicle(real_run):
+    # The vehicle does not move before take-off (~5 s): the PnP pose chain must stay within 2 cm and 1 degree.
+    for T in real_run.poses:
+        assert np.linalg.norm(T[:3, 3]) < 0.02
+        assert np.degrees(np.linalg.norm(so3_log(T[:3, :3]))) < 1.0
