@@ -155,3 +155,25 @@ def test_cli_writes_stream_and_prints_stats(euroc, tmp_path, capsys):
 def test_cli_reports_a_folder_that_is_not_euroc(tmp_path, capsys):
     assert main(["frontend", str(tmp_path), "--out", str(tmp_path / "o")]) == 1
     assert "not an EuRoC ASL folder" in capsys.readouterr().err
+
+
+def test_predicted_pose_drives_the_motion_check(euroc, tmp_path):
+    root, _ = euroc
+    from slamlens.io.calibration import read_euroc_camera_yaml
+
+    T_BC0 = read_euroc_camera_yaml(root / "cam0" / "sensor.yaml").T_BC
+    # The vehicle is static: the body pose that puts the left camera at the world origin, every frame.
+    still = np.linalg.inv(T_BC0)
+    result, _ = run(root, tmp_path, predict=lambda t_ns: still)
+    assert all(s.motion_check == "predicted" for s in result.stats)
+    assert all(np.allclose(T, np.eye(4), atol=1e-12) for T in result.poses)
+    assert min(s.tracked for s in result.stats[1:]) > 250  # as many as with PnP RANSAC (measured ~300-450)
+    # A prediction jumping 30 cm makes every landmark reproject far from its match: all rejected, re-created
+    # (triangulated from the predicted pose); with the prediction then steady, tracking resumes.
+    moved = still.copy()
+    moved[:3, 3] += [0.3, 0.0, 0.0]
+    calls = iter([still] + [moved] * (PAIRS - 1))
+    result, _ = run(root, tmp_path / "moved", predict=lambda t_ns: next(calls))
+    jump = result.stats[1]
+    assert jump.tracked == 0 and jump.rejected > 250 and jump.new_landmarks >= jump.rejected
+    assert min(s.tracked for s in result.stats[2:]) > 250
