@@ -177,3 +177,19 @@ def test_predicted_pose_drives_the_motion_check(euroc, tmp_path):
     jump = result.stats[1]
     assert jump.tracked == 0 and jump.rejected > 250 and jump.new_landmarks >= jump.rejected
     assert min(s.tracked for s in result.stats[2:]) > 250
+
+
+def test_cli_settings_overrides_and_groundtruth(euroc, tmp_path, data_dir, capsys):
+    root, _ = euroc
+    out = tmp_path / "o"
+    gt = data_dir / "euroc" / "groundtruth" / "V1_01_easy.txt"
+    assert main(["frontend", str(root.parent), "--out", str(out), "--tracker", "klt", "--no-progress",
+                 "--set", "klt_target_features=50", "--set", "max_epipolar_px=1.5", "--groundtruth", str(gt)]) == 0
+    stream = Stream.open(out)
+    assert stream.meta["settings"]["klt_target_features"] == 50 and stream.meta["settings"]["max_epipolar_px"] == 1.5
+    assert stream.groundtruth is not None and len(stream.groundtruth.t) > 1000
+    assert max(len(f) for f in stream) <= 50
+    assert main(["frontend", str(root.parent), "--out", str(out), "--set", "klt_target_features=many"]) == 1
+    assert "'klt_target_features' must be of type int" in capsys.readouterr().err
+    assert main(["frontend", str(root.parent), "--out", str(out), "--set", "nonsense=1"]) == 1
+    assert "expected key=value with key one of max_epipolar_px" in capsys.readouterr().err

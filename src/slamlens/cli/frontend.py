@@ -10,6 +10,8 @@ def register(subparsers):
     p.add_argument("--stats", action="store_true", help="print per-frame statistics and a summary")
     p.add_argument("--max-frames", type=int, default=None, help="use only the first N stereo pairs")
     p.add_argument("--groundtruth", help="ground-truth TUM file or ASL states CSV to copy into the stream")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a front-end setting (slamlens.frontend.FrontendSettings), e.g. max_epipolar_px=1.5")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -19,9 +21,11 @@ def run(args):
 
     from slamlens.frontend.frame_stats import format_summary, format_table
     from slamlens.frontend.run import run_frontend
+    from slamlens.frontend.settings import FrontendSettings
 
-    result = run_frontend(args.euroc_dir, args.out, tracker=args.tracker, max_frames=args.max_frames,
-                          groundtruth=args.groundtruth, progress=not args.no_progress,
+    settings = FrontendSettings().with_overrides(args.overrides)
+    result = run_frontend(args.euroc_dir, args.out, tracker=args.tracker, settings=settings,
+                          max_frames=args.max_frames, groundtruth=args.groundtruth, progress=not args.no_progress,
                           log=lambda message: print(message, file=sys.stderr))  # fmt: skip
     if args.stats:
         print(format_table(result.stats))
