@@ -58,7 +58,6 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
 
     from slamlens.datasets.euroc import read_euroc
     from slamlens.io.stream import StreamWriter
-    from slamlens.io.stream_calibration import StreamCalibration
 
     settings = settings or FrontendSettings()
     log = log or (lambda message: None)
@@ -75,8 +74,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
         skip(t_ns, f"{camera}: {reason}", what=f"{camera} image")
     images = sequence.images
     count = len(images) if max_frames is None else min(len(images), int(max_frames))
-    calibration = StreamCalibration(cameras=list(sequence.cameras), imu=sequence.imu_noise,
-                                    pixel_sigma=settings.pixel_sigma)  # fmt: skip
+    calibration = sequence.stream_calibration(pixel_sigma=settings.pixel_sigma)
     stats, poses = [], []
     out_dir = Path(out_dir)
     with StreamWriter(out_dir, calibration, source=f"slamlens frontend --tracker {tracker} {sequence.root}") as w:
