@@ -126,18 +126,24 @@ def test_no_usable_frame_is_an_error(euroc, tmp_path):
 def test_cache_is_reused_only_for_identical_input_and_settings(euroc, tmp_path):
     root, _ = euroc
     cache = tmp_path / "cache"
-    first, reused = ensure_frontend_stream(root.parent, cache, "klt", max_frames=2)
-    assert not reused and Stream.open(first).num_frames == 2
-    again, reused = ensure_frontend_stream(root, cache, "klt", max_frames=2)  # mav0 or its parent: same input
+    messages = []
+
+    def ensure(folder, settings=None):
+        messages.clear()
+        path = ensure_frontend_stream(folder, cache, "klt", settings, max_frames=2, log=messages.append)
+        return path, any("reusing cached stream" in m for m in messages)
+
+    first, reused = ensure(root.parent)
+    assert not reused and Stream.open(first).num_frames == 2 and "running klt" in messages[0]
+    again, reused = ensure(root)  # mav0 or its parent: the same input
     assert reused and again == first
-    other, reused = ensure_frontend_stream(root.parent, cache, "klt", FrontendSettings(klt_target_features=100),
-                                           max_frames=2)  # fmt: skip
+    other, reused = ensure(root.parent, FrontendSettings(klt_target_features=100))
     assert not reused and other != first
     (first / "stream.yaml").unlink()  # an interrupted run: not a valid cache
-    _, reused = ensure_frontend_stream(root.parent, cache, "klt", max_frames=2)
+    _, reused = ensure(root.parent)
     assert not reused and (first / "stream.yaml").is_file()
     (root / "cam0" / "data.csv").write_text((root / "cam0" / "data.csv").read_text() + "\n")  # input changed
-    changed, reused = ensure_frontend_stream(root.parent, cache, "klt", max_frames=2)
+    changed, reused = ensure(root.parent)
     assert not reused and changed != first
 
 

@@ -42,16 +42,19 @@ def cached_stream_is_valid(path, key):
 
 def ensure_frontend_stream(euroc_dir, cache_dir, tracker="brisk", settings=None, max_frames=None, groundtruth=None,
                            progress=False, log=None):  # fmt: skip
-    """The stream folder of ``tracker`` on ``euroc_dir`` under ``cache_dir``: reused if a valid cache with the same
-    key exists, else computed now (:func:`run_frontend`). Returns ``(path, reused)``."""
+    """The stream folder (a Path) of ``tracker`` on ``euroc_dir`` under ``cache_dir``: reused if a complete cache
+    with the same key exists, else computed now (:func:`run_frontend`). ``log(message)`` is told which."""
     from slamlens.datasets.euroc import mav0_folder
 
     settings = settings or FrontendSettings()
     key = cache_key(euroc_dir, tracker, settings, max_frames, groundtruth)
     name = mav0_folder(euroc_dir).resolve().parent.name
     path = Path(cache_dir) / f"{name}-{tracker}-{key}"
+    log = log or (lambda message: None)
     if cached_stream_is_valid(path, key):
-        return path, True
+        log(f"front end: reusing cached stream {path}")
+        return path
+    log(f"front end: running {tracker} on {euroc_dir} into {path}")
     run_frontend(euroc_dir, path, tracker, settings, max_frames=max_frames, groundtruth=groundtruth,
                  progress=progress, log=log, meta={"frontend_key": key})  # fmt: skip
-    return path, False
+    return path
