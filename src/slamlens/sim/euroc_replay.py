@@ -7,7 +7,7 @@
    file when it has them, else velocity from the fit and biases unknown).
 3. Scene: landmarks on the walls, floor and ceiling of a box around the trajectory: a Vicon-room-sized box
    (8 x 8 x 4 m) unless the trajectory's extent needs more (machine hall), with the density scaled so that
-   about 1.6 x ``target_per_frame`` landmarks are visible per frame.
+   nearly every frame sees more than ``target_per_frame`` landmarks.
 4. Observations at 20 Hz (every 10th IMU sample) rendered through EuRoC's calibrated stereo pair (distortion,
    extrinsics), with pixel noise, track loss (:class:`slamlens.sim.tracks.TrackSimulator`) and outliers.
 
@@ -19,13 +19,13 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from slamlens.io.imu import read_imu_csv
-from slamlens.io.initial_state import InitialState
 from slamlens.io.states import NavStates, read_groundtruth
 from slamlens.io.stream_calibration import STANDARD_GRAVITY, StreamCalibration
 from slamlens.sim.euroc_calibration import euroc_cameras, euroc_imu_noise
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import ideal_imu
 from slamlens.sim.observe import imu_samples, write_simulated_stream, yaml_safe
+from slamlens.sim.prior import simulation_prior
 from slamlens.sim.render import CameraView
 from slamlens.sim.scene import points_on_box
 from slamlens.sim.spline import SplineTrajectory
@@ -71,13 +71,14 @@ def room_box(p, config):
 
 
 def place_landmarks(lo, hi, view, R, p, target, rng):
-    """Points on the six faces, density scaled (once) so the median visible count is about 1.6 x ``target``."""
+    """Points on the six faces, the density scaled (once; visible counts are proportional to it) so that 90% of
+    the probed frames see at least 1.2 x ``target`` points: close walls and corners see few points per density."""
     faces = ("x-", "x+", "y-", "y+", "z-", "z+")
-    probe = np.linspace(0, len(p) - 1, min(25, len(p))).astype(int)
+    probe = np.linspace(0, len(p) - 1, min(60, len(p))).astype(int)
     density = 4.0
     points = points_on_box(lo, hi, faces, density, rng)
-    visible = np.median([view.project(R[k], p[k], points)[1].sum() for k in probe])
-    density = float(np.clip(density * 1.6 * target / max(visible, 1.0), 0.5, 400.0))
+    visible = np.percentile([view.project(R[k], p[k], points)[1].sum() for k in probe], 10)
+    density = float(np.clip(density * 1.2 * target / max(visible, 1.0), 0.5, 400.0))
     return points_on_box(lo, hi, faces, density, rng), density
 
 
@@ -114,6 +115,7 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
         has_bias = groundtruth.b_g is not None
         b_g = _interpolate(t, t_gt, groundtruth.b_g) if has_bias else None
         b_a = _interpolate(t, t_gt, groundtruth.b_a) if has_bias else None
+        biases_drawn = False
     elif c.imu == "synthetic":
         step_ns = int(round(1e9 / c.imu_rate))
         first_ns = int(groundtruth.t_ns[0]) + int(np.ceil(t_start * 1e9 / step_ns)) * step_ns
@@ -121,7 +123,8 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
         t = (t_ns - groundtruth.t_ns[0]) * 1e-9
         kin = spline.kinematics(t)
         omega, accel = ideal_imu(kin, [0.0, 0.0, -STANDARD_GRAVITY])
-        if groundtruth.b_g is not None:
+        biases_drawn = groundtruth.b_g is None
+        if not biases_drawn:
             b_g0, b_a0 = _interpolate(t[:1], t_gt, groundtruth.b_g)[0], _interpolate(t[:1], t_gt, groundtruth.b_a)[0]
         else:
             b_g0, b_a0 = rng.normal(scale=c.bias_prior_sigma[0], size=3), rng.normal(scale=c.bias_prior_sigma[1], size=3)
@@ -142,11 +145,8 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
     points, density = place_landmarks(lo, hi, views[0], kin.R[frame_samples], kin.p[frame_samples],
                                       c.target_per_frame, rng)  # fmt: skip
     tracker = TrackSimulator(rng, c.target_per_frame, c.p_loss, c.reference_every, c.p_reassociate)
-    sg, sa = c.bias_prior_sigma
-    prior = InitialState(t_ns=int(t_ns[0]), p=kin.p[0], q_wxyz=q[0],
-                         v=v[0] + rng.normal(scale=c.velocity_prior_sigma, size=3), b_g=np.zeros(3), b_a=np.zeros(3),
-                         sigma=np.concatenate([np.full(3, 1e-4), np.full(3, c.velocity_prior_sigma), np.full(3, 1e-4),
-                                               np.full(3, sg), np.full(3, sa)]))  # fmt: skip
+    prior = simulation_prior(truth, rng, c.velocity_prior_sigma, c.bias_prior_sigma,
+                             biases_drawn_from_prior=biases_drawn)  # fmt: skip
     info = {"simulator": "euroc-replay", "seed": int(seed), "config": yaml_safe(asdict(c)),
             "spline_position_rms_m": spline.position_rms, "spline_rotation_rms_rad": spline.rotation_rms,
             "room": [lo.tolist(), hi.tolist()], "landmark_density_per_m2": density,
