@@ -29,6 +29,8 @@ class Settings:
     robust_scale: float = 1.0  # pixels
     gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
     batch: bool = False  # keep everything: full smoothing
+    min_parallax_deg: float = 1.0  # triangulation gate for new landmarks
+    max_triangulation_px: float = 3.0  # largest reprojection error of a new landmark's views
 
 
 # Allowed values of the string settings.

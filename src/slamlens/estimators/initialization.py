@@ -1,0 +1,76 @@
+"""Initial state for the engine: the stream's prior (simulations, P2), or a static segment of real IMU data.
+
+Static initialization (what a VIO system does on the ground): over the first ``window_s`` seconds the mean
+specific force points opposite to gravity, which fixes roll and pitch (yaw is unobservable and set to 0), and
+the mean angular rate is the gyro bias. The accelerometer bias is not separable from tilt here; it starts at 0
+with a prior sigma that covers it.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from slamlens import lie
+
+# Prior sigmas for a static start, order (dtheta, dv, dp, db_g, db_a): tilt from gravity alignment is good to a
+# fraction of a degree; yaw and position are fixed by convention (gauge), so tiny; velocity ~0 when static.
+STATIC_PRIOR_SIGMA = np.array([0.01, 0.01, 1e-4] + [0.02] * 3 + [1e-4] * 3 + [0.005] * 3 + [0.05] * 3)
+
+
+@dataclass
+class EngineStart:
+    """Mean and covariance of (NavState, Bias) at the first frame; ``source`` says where they came from."""
+
+    R: np.ndarray
+    v: np.ndarray
+    p: np.ndarray
+    bias: np.ndarray  # (b_g, b_a)
+    covariance: np.ndarray  # 15 x 15
+    source: str
+
+
+def start_from_prior(prior):
+    """The stream's ``initial_state.yaml`` (P2: true pose, velocity with N(0, 0.05^2 I) noise)."""
+    return EngineStart(R=lie.quat_to_rot(prior.q_wxyz), v=np.asarray(prior.v, float), p=np.asarray(prior.p, float),
+                       bias=np.concatenate([prior.b_g, prior.b_a]), covariance=prior.covariance,
+                       source="stream initial_state.yaml")  # fmt: skip
+
+
+def gravity_aligned_rotation(mean_accel):
+    """R_WB with yaw 0 such that R_WB @ mean_accel points along +z (the specific force at rest is -g)."""
+    f = np.asarray(mean_accel, dtype=float)
+    norm = np.linalg.norm(f)
+    if norm < 1e-6:
+        raise ValueError("static initialization: zero mean accelerometer reading")
+    z_B = f / norm  # the world's up axis expressed in the body frame
+    axis = np.cross(z_B, [0.0, 0.0, 1.0])
+    s, c = np.linalg.norm(axis), float(np.dot(z_B, [0.0, 0.0, 1.0]))
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else lie.so3_exp([np.pi, 0.0, 0.0])
+    R = lie.so3_exp(axis / s * np.arctan2(s, c))
+    # Remove the yaw this rotation may carry (yaw is not observable; fix it to zero).
+    yaw = np.arctan2(R[1, 0], R[0, 0])
+    return lie.so3_exp([0.0, 0.0, -yaw]) @ R
+
+
+def start_static(imu_t, gyro, accel, t_first_frame, window_s=1.0, max_gyro_std=0.05, gravity=9.81):
+    """Static initialization from the IMU samples in [t_first_frame - window_s, t_first_frame].
+
+    Raises ValueError if there are too few samples or the platform is visibly moving (gyro spread or specific
+    force far from g), naming what was measured.
+    """
+    imu_t = np.asarray(imu_t, dtype=float)
+    pick = (imu_t >= t_first_frame - window_s) & (imu_t <= t_first_frame + 1e-9)
+    if pick.sum() < 10:
+        pick = imu_t <= imu_t[0] + window_s  # the stream starts with the first frame: use the first second
+    if pick.sum() < 10:
+        raise ValueError(f"static initialization: only {int(pick.sum())} IMU samples in the first {window_s} s")
+    g_mean, a_mean = gyro[pick].mean(axis=0), accel[pick].mean(axis=0)
+    spread = gyro[pick].std(axis=0).max()
+    if spread > max_gyro_std:
+        raise ValueError(f"static initialization: gyro std {spread:.3f} rad/s > {max_gyro_std}: not static")
+    if abs(np.linalg.norm(a_mean) - gravity) > 0.5:
+        raise ValueError(f"static initialization: |mean accel| = {np.linalg.norm(a_mean):.2f} m/s^2, expected ~g")
+    return EngineStart(R=gravity_aligned_rotation(a_mean), v=np.zeros(3), p=np.zeros(3),
+                       bias=np.concatenate([g_mean, np.zeros(3)]), covariance=np.diag(STATIC_PRIOR_SIGMA**2),
+                       source=f"static initialization over {int(pick.sum())} IMU samples")  # fmt: skip

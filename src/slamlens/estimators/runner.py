@@ -1,0 +1,140 @@
+"""Running a preset on a measurement stream: Python reads the stream and crosses into the C++ engine once per
+frame; the outputs are the run folder of ``slamlens.eval.run_output``."""
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from slamlens import _core, lie
+from slamlens.estimators.initialization import start_from_prior, start_static
+from slamlens.estimators.presets import as_dict, resolve
+from slamlens.eval.run_output import CovarianceSeries, RunInfo, write_run_output
+from slamlens.eval.states_csv import StateSeries
+from slamlens.io.stream import Stream
+
+EstimatorFailure = _core.estimators.EstimatorFailure
+
+
+def engine_settings(settings, calibration):
+    """The C++ EngineSettings of a preset's Settings and a stream's calibration."""
+    s = _core.estimators.EngineSettings()
+    s.window, s.max_window, s.horizon_s, s.keyframes = settings.window, settings.max_window, settings.horizon_s, \
+        settings.keyframes  # fmt: skip
+    s.set_landmarks(settings.landmarks)
+    s.set_marginalize(settings.marginalize)
+    s.until_converged = settings.gauss_newton == "converged"
+    s.max_iterations = settings.max_iterations
+    s.levenberg_marquardt = settings.solver == "lm"
+    s.set_chart(settings.chart)
+    s.set_imu_jacobians(settings.imu_jacobians)
+    s.first_estimate_jacobians = settings.fej
+    s.stereo = settings.stereo and calibration.stereo
+    s.set_robust_loss(settings.robust_loss, settings.robust_scale)
+    s.gating_chi2 = settings.gating_chi2
+    s.batch = settings.batch
+    s.cameras = [_core.estimators.CameraSetup(c.camera(), c.T_BC) for c in calibration.cameras]
+    n = calibration.imu
+    s.set_imu_noise(n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
+                    n.accelerometer_random_walk)  # fmt: skip
+    s.gravity = np.asarray(calibration.gravity, dtype=float)
+    s.pixel_sigma = float(calibration.pixel_sigma)
+    s.set_triangulation(settings.min_parallax_deg, 0.1, 100.0, settings.max_triangulation_px)
+    s.validate()
+    return s
+
+
+@dataclass
+class RunResult:
+    """What a run produced, besides its folder: per-frame arrays and the failure, if any."""
+
+    frames: int = 0
+    failure: str = ""
+    per_frame_seconds: list = field(default_factory=list)
+    start_source: str = ""
+
+
+def _imu_rows(stream, frame):
+    imu = frame.imu
+    if len(imu.t_ns) == 0:
+        return np.zeros((0, 7))
+    return np.column_stack([stream.seconds(imu.t_ns), imu.omega, imu.accel])
+
+
+def _observations(frame):
+    ids = np.ascontiguousarray(frame.landmark_ids, dtype=np.int64)
+    return ids, np.ascontiguousarray(frame.uv_left, dtype=float), np.ascontiguousarray(frame.uv_right, dtype=float)
+
+
+def _engine_start(stream, first_frame):
+    if stream.initial_state is not None:
+        return start_from_prior(stream.initial_state)
+    imu = stream.imu
+    return start_static(stream.seconds(imu.t_ns), imu.omega, imu.accel, first_frame.t)
+
+
+def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_frames=None, seed=None):
+    """Run ``preset`` (with ``key=value`` overrides) on a stream folder and write the run folder ``out_dir``.
+
+    An estimator failure is written as a failed run (status and message in run.json, the states up to the
+    failure kept) and returned in ``RunResult.failure``; it is not raised.
+    """
+    settings = resolve(preset, overrides)
+    stream = Stream.open(stream_dir)
+    engine = _core.estimators.Engine(engine_settings(settings, stream.calibration))
+    t_ns, states, covariances, seconds = [], [], [], []
+    result = RunResult()
+    frames = stream.frames()
+    total = len(stream) if max_frames is None else min(len(stream), max_frames)
+    bar = tqdm(total=total, desc=f"{preset}", unit="frame", disable=not progress, leave=False)
+    try:
+        for frame in frames:
+            if max_frames is not None and frame.index >= max_frames:
+                break
+            wall = time.perf_counter()
+            if frame.index == 0:
+                start = _engine_start(stream, frame)
+                result.start_source = start.source
+                out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
+                                        _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
+            else:
+                out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
+            seconds.append(time.perf_counter() - wall)
+            t_ns.append(frame.t_ns)
+            states.append(np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]))
+            covariances.append(out.covariance)
+            bar.update(1)
+    except EstimatorFailure as exc:
+        result.failure = str(exc)
+    finally:
+        bar.close()
+    if settings.batch and not result.failure:
+        # Full smoothing: the trajectory is the final estimate of every state, not the causal one.
+        smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
+                    for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
+        states = [smoothed[k] for k in range(len(states))]
+    result.frames = len(states)
+    result.per_frame_seconds = seconds
+    info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
+                   input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
+                   status="failed" if result.failure else "ok", message=result.failure)  # fmt: skip
+    series = covariance = None
+    if states:
+        a = np.array(states)
+        stamps = np.array(t_ns, dtype=np.int64)
+        series = StateSeries(t_ns=stamps, p=a[:, 0:3], q_wxyz=a[:, 3:7], v=a[:, 7:10], b_g=a[:, 10:13],
+                             b_a=a[:, 13:16])  # fmt: skip
+        covariance = CovarianceSeries(t_ns=stamps, covariance=np.array(covariances), chart=settings.chart)
+    timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
+              "per_frame_seconds": [float(s) for s in seconds], "start": result.start_source}  # fmt: skip
+    write_run_output(out_dir, info, series, covariance, timing, _groundtruth_for_output(stream))
+    return result
+
+
+def _groundtruth_for_output(stream):
+    gt = stream.groundtruth_states
+    if gt is not None and gt.v is not None:
+        return StateSeries(t_ns=gt.t_ns, p=gt.p, q_wxyz=gt.q_wxyz, v=gt.v, b_g=gt.b_g, b_a=gt.b_a)
+    return None
