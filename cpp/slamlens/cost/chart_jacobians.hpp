@@ -13,31 +13,34 @@
 
 namespace slamlens::cost {
 
-inline Mat9 nav_chart_to_global(manifold::ChartKind chart, const manifold::NavState& x) {
+namespace detail {
+
+// [R' 0 0; s v^ I 0; s p^ 0 I] patterns: chart_to_global is (R' = R, s = -1), its inverse (R' = R^T, s = +1).
+inline Mat9 nav_conversion(manifold::ChartKind chart, const manifold::NavState& x, bool to_global) {
   Mat9 T = Mat9::Identity();
+  const double s = to_global ? -1.0 : 1.0;
   switch (chart) {
     case manifold::ChartKind::TraditionalGlobal: break;
-    case manifold::ChartKind::TraditionalLocal: T.block<3, 3>(0, 0) = x.R; break;
+    case manifold::ChartKind::TraditionalLocal:
+      T.block<3, 3>(0, 0) = to_global ? Mat3(x.R) : Mat3(x.R.transpose());
+      break;
     case manifold::ChartKind::RightInvariant:
-      T.block<3, 3>(3, 0) = -so3::hat(x.v);
-      T.block<3, 3>(6, 0) = -so3::hat(x.p);
+      T.block<3, 3>(3, 0) = s * so3::hat(x.v);
+      T.block<3, 3>(6, 0) = s * so3::hat(x.p);
       break;
   }
   return T;
 }
 
+}  // namespace detail
+
+inline Mat9 nav_chart_to_global(manifold::ChartKind chart, const manifold::NavState& x) {
+  return detail::nav_conversion(chart, x, true);
+}
+
 // The inverse map, d_chart = global_to_chart * d_global.
 inline Mat9 nav_global_to_chart(manifold::ChartKind chart, const manifold::NavState& x) {
-  Mat9 T = Mat9::Identity();
-  switch (chart) {
-    case manifold::ChartKind::TraditionalGlobal: break;
-    case manifold::ChartKind::TraditionalLocal: T.block<3, 3>(0, 0) = x.R.transpose(); break;
-    case manifold::ChartKind::RightInvariant:
-      T.block<3, 3>(3, 0) = so3::hat(x.v);
-      T.block<3, 3>(6, 0) = so3::hat(x.p);
-      break;
-  }
-  return T;
+  return detail::nav_conversion(chart, x, false);
 }
 
 // Poses: tangent (dtheta, dp); the right-invariant pose chart is SE(3)'s T = exp(xi) T_bar.
