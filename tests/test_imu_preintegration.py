@@ -8,7 +8,7 @@ from imu_motion import ConstantRateMotion
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.calibration import read_euroc_imu_yaml
 from slamlens.lie import so3_log
-from slamlens.models import preintegrate
+from slamlens.models import nav_state_storage, preintegrate, split_nav_state
 
 EUROC_IMU_YAML = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0" / "imu0" / "sensor.yaml"
 # P2 Table 1 (consumer-grade IMU of the simulation).
@@ -130,3 +130,31 @@ def test_rejects_bad_input():
         preintegrate([0.005, 0.005], np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)
     with pytest.raises(ValueError):
         preintegrate(-0.005, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)
+
+
+def test_real_euroc_samples_match_gtsam_and_predict():
+    """1 s of the real V1_01 IMU stream in flight (timestamps -> per-sample dt), EuRoC noise, against GTSAM,
+    including the prediction x_{j|i} (Forster eq. 38) of a NavState."""
+    noise = read_euroc_imu_yaml(EUROC_IMU_YAML)
+    data = np.loadtxt(EUROC_IMU_YAML.parent / "data.csv", delimiter=",", skiprows=1 + 4000, max_rows=201)
+    dt = np.diff(data[:, 0]) * 1e-9
+    gyro, accel = data[:-1, 1:4], data[:-1, 4:7]
+    bg, ba = np.array([-0.002, 0.021, 0.076]), np.array([-0.013, 0.103, 0.093])
+    sg, sa = noise.gyroscope_noise_density, noise.accelerometer_noise_density
+    ours = preintegrate(dt, gyro, accel, bg, ba, sg, sa)
+    theirs = gtsam_preintegration(dt, gyro, accel, bg, ba, sg, sa)
+    assert ours.delta_t == pytest.approx(1.0, abs=1e-3)
+    np.testing.assert_allclose(ours.delta_R, theirs.deltaRij().matrix(), atol=1e-12)
+    np.testing.assert_allclose(ours.delta_v, theirs.deltaVij(), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ours.delta_p, theirs.deltaPij(), rtol=1e-9, atol=1e-12)
+    C_theirs = gtsam_covariance_in_forster_order(theirs, ours.delta_R)
+    assert np.abs(ours.covariance - C_theirs).max() <= 1e-6 * np.abs(C_theirs).max()
+
+    R_i, v_i, p_i = gtsam.Rot3.RzRyRx(0.1, -0.2, 0.3).matrix(), np.array([0.5, -0.2, 0.1]), np.array([1.0, 2.0, 3.0])
+    b_est = (bg + 1e-3, ba - 2e-3)  # off the linearization point: exercises the first-order bias correction
+    predicted = theirs.predict(gtsam.NavState(gtsam.Rot3(R_i), p_i, v_i), gtsam.imuBias.ConstantBias(b_est[1], b_est[0]))
+    mine = ours.predict(nav_state_storage(R_i, v_i, p_i), *b_est)
+    R, v, p = split_nav_state(mine)
+    np.testing.assert_allclose(R, predicted.attitude().matrix(), atol=1e-12)
+    np.testing.assert_allclose(v, predicted.velocity(), atol=1e-10)
+    np.testing.assert_allclose(p, predicted.position(), atol=1e-10)
