@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "residual_block_methods.hpp"
-#include "slamlens/cost/imu_residual.hpp"
+#include "slamlens/models/imu_residual.hpp"
 #include "slamlens/cost/storage.hpp"
 #include "slamlens/models/imu_preintegration.hpp"
 
@@ -90,27 +90,27 @@ void bind_models_imu(nb::module_& m) {
           },
           "x_i"_a, "bias_gyro"_a, "bias_accel"_a, "predicted NavState storage (15) at j from storage x_i");
 
-  auto imu = nb::class_<cost::ImuResidual>(
+  auto imu = nb::class_<models::ImuResidual>(
       m, "ImuResidual",
       "15-dim IMU residual between (NavState_i, Bias_i, NavState_j, Bias_j): convention 'traditional' (P2 eq. 35) or "
       "'right_invariant' (P2 eq. 50); jacobians 'exact' or 'identity' (P2 eq. 25)");
   imu.def(
          "__init__",
-         [](cost::ImuResidual* self, const models::ImuPreintegration& p, const std::string& convention,
+         [](models::ImuResidual* self, const models::ImuPreintegration& p, const std::string& convention,
             const std::string& jacobians, const Eigen::VectorXd& reference_x_i) {
-           new (self) cost::ImuResidual(p, cost::parse_imu_error_convention(convention),
-                                        cost::parse_imu_jacobian_mode(jacobians), nav_state_from_storage(reference_x_i));
+           new (self) models::ImuResidual(p, models::parse_imu_error_convention(convention),
+                                        models::parse_imu_jacobian_mode(jacobians), nav_state_from_storage(reference_x_i));
          },
          "preintegration"_a, "convention"_a, "jacobians"_a = "exact", "reference_x_i"_a)
       .def("reweight",
-           [](cost::ImuResidual& r, const Eigen::VectorXd& x_i) { r.reweight(nav_state_from_storage(x_i)); }, "x_i"_a)
+           [](models::ImuResidual& r, const Eigen::VectorXd& x_i) { r.reweight(nav_state_from_storage(x_i)); }, "x_i"_a)
       .def(
           "reintegrate_if_far",
-          [](cost::ImuResidual& r, const Vec6& bias, double gt, double at) { return r.reintegrate_if_far(bias.data(), gt, at); },
+          [](models::ImuResidual& r, const Vec6& bias, double gt, double at) { return r.reintegrate_if_far(bias.data(), gt, at); },
           "bias"_a, "gyro_threshold"_a, "accel_threshold"_a)
-      .def_prop_ro("preintegration", &cost::ImuResidual::preintegration)
-      .def_prop_ro("sqrt_information_nav", &cost::ImuResidual::sqrt_information_nav)
-      .def_prop_ro("sqrt_information_bias", &cost::ImuResidual::sqrt_information_bias);
+      .def_prop_ro("preintegration", &models::ImuResidual::preintegration)
+      .def_prop_ro("sqrt_information_nav", &models::ImuResidual::sqrt_information_nav)
+      .def_prop_ro("sqrt_information_bias", &models::ImuResidual::sqrt_information_bias);
   add_residual_block_methods(imu);
 }
 

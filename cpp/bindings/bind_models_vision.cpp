@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "residual_block_methods.hpp"
-#include "slamlens/cost/reprojection_residual.hpp"
+#include "slamlens/models/reprojection_residual.hpp"
 #include "slamlens/models/stereo_rig.hpp"
 #include "slamlens/models/triangulation.hpp"
 
@@ -42,22 +42,22 @@ void bind_models_vision(nb::module_& m) {
       .def_prop_ro("T_left_right", [](const models::StereoRig& r) { return manifold::to_matrix(r.T_left_right()); })
       .def_prop_ro("baseline", &models::StereoRig::baseline);
 
-  auto rep = nb::class_<cost::ReprojectionResidual>(
+  auto rep = nb::class_<models::ReprojectionResidual>(
       m, "ReprojectionResidual",
       "Mono (1 camera) or stereo (2 cameras) reprojection residual; landmark 'world_point' (variables body, point3), "
       "'inverse_depth' (body, anchor body, inverse_depth) or 'inverse_depth_anchor_body' (inverse_depth)");
   rep.def(
          "__init__",
-         [](cost::ReprojectionResidual* self, const std::string& landmark, const std::string& body_kind,
+         [](models::ReprojectionResidual* self, const std::string& landmark, const std::string& body_kind,
             const std::vector<models::Camera>& cameras, const std::vector<Mat4>& T_BC, const RowMatrixX2& uv,
             double sigma_px, const Mat4& T_B_anchor) {
            const std::size_t n = cameras.size();
            if (T_BC.size() != n || static_cast<std::size_t>(uv.rows()) != n || n < 1 || n > 2) {
              throw std::invalid_argument("ReprojectionResidual: give 1 or 2 cameras, as many T_BC and uv rows");
            }
-           cost::CameraObservation obs[2];
+           models::CameraObservation obs[2];
            for (std::size_t k = 0; k < n; ++k) obs[k] = {cameras[k], pose_from_matrix(T_BC[k]), uv.row(k).transpose()};
-           new (self) cost::ReprojectionResidual(cost::parse_landmark_model(landmark),
+           new (self) models::ReprojectionResidual(models::parse_landmark_model(landmark),
                                                  cost::parse_variable_kind(body_kind), obs, static_cast<int>(n),
                                                  sigma_px, pose_from_matrix(T_B_anchor));
          },

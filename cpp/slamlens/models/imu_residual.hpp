@@ -19,7 +19,7 @@
 #include "slamlens/cost/residual_block.hpp"
 #include "slamlens/models/imu_preintegration.hpp"
 
-namespace slamlens::cost {
+namespace slamlens::models {
 
 enum class ImuErrorConvention { Traditional, RightInvariant };
 enum class ImuJacobianMode { Exact, IdentityApproximation };
@@ -27,7 +27,7 @@ enum class ImuJacobianMode { Exact, IdentityApproximation };
 ImuErrorConvention parse_imu_error_convention(const std::string& name);  // "traditional", "right_invariant"
 ImuJacobianMode parse_imu_jacobian_mode(const std::string& name);        // "exact", "identity"
 
-class ImuResidual final : public ResidualBlock {
+class ImuResidual final : public cost::ResidualBlock {
  public:
   static constexpr int kDim = 15;
 
@@ -36,8 +36,8 @@ class ImuResidual final : public ResidualBlock {
 
   int residual_dim() const override { return kDim; }
   int num_variables() const override { return 4; }
-  VariableKind variable_kind(int k) const override {
-    return (k % 2 == 0) ? VariableKind::NavState : VariableKind::Bias;
+  cost::VariableKind variable_kind(int k) const override {
+    return (k % 2 == 0) ? cost::VariableKind::NavState : cost::VariableKind::Bias;
   }
 
   bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
@@ -67,4 +67,4 @@ class ImuResidual final : public ResidualBlock {
   Vec6 sqrt_info_bias_;
 };
 
-}  // namespace slamlens::cost
+}  // namespace slamlens::models

@@ -1,13 +1,13 @@
-#include "slamlens/cost/imu_residual.hpp"
+#include "slamlens/models/imu_residual.hpp"
 
 #include <Eigen/Cholesky>
 #include <stdexcept>
 #include <string>
 
-#include "slamlens/cost/chart_jacobians.hpp"
+#include "slamlens/models/chart_jacobians.hpp"
 #include "slamlens/cost/storage.hpp"
 
-namespace slamlens::cost {
+namespace slamlens::models {
 
 using Mat96 = Eigen::Matrix<double, 9, 6>;
 
@@ -98,8 +98,8 @@ bool ImuResidual::reintegrate_if_far(const double* bias, double gyro_threshold, 
 bool ImuResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                            double* const* jacobians) const {
   const auto& pim = preintegration_;
-  const manifold::NavState x_i = load_nav_state(values[0]);
-  const manifold::NavState x_j = load_nav_state(values[2]);
+  const manifold::NavState x_i = cost::load_nav_state(values[0]);
+  const manifold::NavState x_j = cost::load_nav_state(values[2]);
   const Eigen::Map<const Vec6> b_i(values[1]);
   const Eigen::Map<const Vec6> b_j(values[3]);
   const Vec3 bg = b_i.head<3>(), ba = b_i.tail<3>();
@@ -152,4 +152,4 @@ bool ImuResidual::evaluate(const double* const* values, const manifold::ChartKin
   return true;
 }
 
-}  // namespace slamlens::cost
+}  // namespace slamlens::models

@@ -1,12 +1,12 @@
-#include "slamlens/cost/reprojection_residual.hpp"
+#include "slamlens/models/reprojection_residual.hpp"
 
 #include <stdexcept>
 #include <string>
 
-#include "slamlens/cost/chart_jacobians.hpp"
+#include "slamlens/models/chart_jacobians.hpp"
 #include "slamlens/cost/storage.hpp"
 
-namespace slamlens::cost {
+namespace slamlens::models {
 
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 using Mat34 = Eigen::Matrix<double, 3, 4>;
@@ -23,34 +23,34 @@ LandmarkModel parse_landmark_model(const std::string& name) {
 
 namespace {
 
-manifold::Pose load_body_pose(VariableKind kind, const double* s) {
-  if (kind == VariableKind::NavState) {
-    const manifold::NavState x = load_nav_state(s);
+manifold::Pose load_body_pose(cost::VariableKind kind, const double* s) {
+  if (kind == cost::VariableKind::NavState) {
+    const manifold::NavState x = cost::load_nav_state(s);
     return {x.R, x.p};
   }
-  return load_pose(s);
+  return cost::load_pose(s);
 }
 
 // Writes the 2 rows [row0, row0 + 2) of a pose variable's Jacobian, given it w.r.t. the global (dtheta, dp).
-void write_pose_jacobian(VariableKind kind, manifold::ChartKind chart, const double* storage, const Mat26& J_global,
+void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, const double* storage, const Mat26& J_global,
                          double* out, int rows, int row0) {
-  if (kind == VariableKind::NavState) {
+  if (kind == cost::VariableKind::NavState) {
     Eigen::Matrix<double, 2, 9> J = Eigen::Matrix<double, 2, 9>::Zero();
     J.leftCols<3>() = J_global.leftCols<3>();
     J.rightCols<3>() = J_global.rightCols<3>();
-    Eigen::Map<Eigen::MatrixXd>(out, rows, 9).middleRows(row0, 2) = J * nav_chart_to_global(chart, load_nav_state(storage));
+    Eigen::Map<Eigen::MatrixXd>(out, rows, 9).middleRows(row0, 2) = J * nav_chart_to_global(chart, cost::load_nav_state(storage));
   } else {
-    Eigen::Map<Eigen::MatrixXd>(out, rows, 6).middleRows(row0, 2) = J_global * pose_chart_to_global(chart, load_pose(storage));
+    Eigen::Map<Eigen::MatrixXd>(out, rows, 6).middleRows(row0, 2) = J_global * pose_chart_to_global(chart, cost::load_pose(storage));
   }
 }
 
 }  // namespace
 
-ReprojectionResidual::ReprojectionResidual(LandmarkModel model, VariableKind body_kind,
+ReprojectionResidual::ReprojectionResidual(LandmarkModel model, cost::VariableKind body_kind,
                                            const CameraObservation* observations, int num_observations,
                                            double sigma_px, const manifold::Pose& T_B_anchor)
     : model_(model), body_kind_(body_kind), num_observations_(num_observations), T_B_anchor_(T_B_anchor) {
-  if (body_kind != VariableKind::NavState && body_kind != VariableKind::Pose) {
+  if (body_kind != cost::VariableKind::NavState && body_kind != cost::VariableKind::Pose) {
     throw std::invalid_argument("ReprojectionResidual: the body variable must be a NavState or a Pose");
   }
   if (num_observations < 1 || num_observations > kMaxObservations) {
@@ -70,13 +70,13 @@ int ReprojectionResidual::num_variables() const {
   return 0;
 }
 
-VariableKind ReprojectionResidual::variable_kind(int k) const {
+cost::VariableKind ReprojectionResidual::variable_kind(int k) const {
   switch (model_) {
-    case LandmarkModel::WorldPoint: return k == 0 ? body_kind_ : VariableKind::Point3;
-    case LandmarkModel::InverseDepth: return k == 2 ? VariableKind::InverseDepth : body_kind_;
-    case LandmarkModel::InverseDepthAnchorBody: return VariableKind::InverseDepth;
+    case LandmarkModel::WorldPoint: return k == 0 ? body_kind_ : cost::VariableKind::Point3;
+    case LandmarkModel::InverseDepth: return k == 2 ? cost::VariableKind::InverseDepth : body_kind_;
+    case LandmarkModel::InverseDepthAnchorBody: return cost::VariableKind::InverseDepth;
   }
-  return VariableKind::Point3;
+  return cost::VariableKind::Point3;
 }
 
 bool ReprojectionResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
@@ -144,4 +144,4 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
   return true;
 }
 
-}  // namespace slamlens::cost
+}  // namespace slamlens::models

@@ -11,7 +11,7 @@
 #include "slamlens/manifold/nav_state.hpp"
 #include "slamlens/manifold/pose.hpp"
 
-namespace slamlens::cost {
+namespace slamlens::models {
 
 namespace detail {
 
@@ -54,4 +54,4 @@ inline Mat6 pose_chart_to_global(manifold::ChartKind chart, const manifold::Pose
   return T;
 }
 
-}  // namespace slamlens::cost
+}  // namespace slamlens::models

@@ -18,7 +18,7 @@
 #include "slamlens/manifold/pose.hpp"
 #include "slamlens/models/camera.hpp"
 
-namespace slamlens::cost {
+namespace slamlens::models {
 
 enum class LandmarkModel { WorldPoint, InverseDepth, InverseDepthAnchorBody };
 
@@ -30,18 +30,18 @@ struct CameraObservation {
   Vec2 uv = Vec2::Zero();
 };
 
-class ReprojectionResidual final : public ResidualBlock {
+class ReprojectionResidual final : public cost::ResidualBlock {
  public:
   static constexpr int kMaxObservations = 2;
 
   // One (mono) or two (stereo) observations of the landmark from the same body pose. body_kind is NavState or
   // Pose (also the anchor's kind); T_B_anchor is the anchor camera's extrinsics (ignored for WorldPoint).
-  ReprojectionResidual(LandmarkModel model, VariableKind body_kind, const CameraObservation* observations,
+  ReprojectionResidual(LandmarkModel model, cost::VariableKind body_kind, const CameraObservation* observations,
                        int num_observations, double sigma_px, const manifold::Pose& T_B_anchor = {});
 
   int residual_dim() const override { return 2 * num_observations_; }
   int num_variables() const override;
-  VariableKind variable_kind(int k) const override;
+  cost::VariableKind variable_kind(int k) const override;
 
   bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                 double* const* jacobians) const override;
@@ -50,11 +50,11 @@ class ReprojectionResidual final : public ResidualBlock {
 
  private:
   LandmarkModel model_;
-  VariableKind body_kind_;
+  cost::VariableKind body_kind_;
   std::array<CameraObservation, kMaxObservations> observations_;
   int num_observations_;
   double inv_sigma_;
   manifold::Pose T_B_anchor_;
 };
 
-}  // namespace slamlens::cost
+}  // namespace slamlens::models
