@@ -8,7 +8,7 @@ from imu_motion import ConstantRateMotion
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.calibration import read_euroc_imu_yaml
 from slamlens.lie import so3_log
-from slamlens.models import nav_state_storage, preintegrate, split_nav_state
+from slamlens.models import ImuPreintegration, imu_noise, nav_state_storage, preintegrate, split_nav_state
 
 EUROC_IMU_YAML = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0" / "imu0" / "sensor.yaml"
 # P2 Table 1 (consumer-grade IMU of the simulation).
@@ -158,3 +158,14 @@ def test_real_euroc_samples_match_gtsam_and_predict():
     np.testing.assert_allclose(R, predicted.attitude().matrix(), atol=1e-12)
     np.testing.assert_allclose(v, predicted.velocity(), atol=1e-10)
     np.testing.assert_allclose(p, predicted.position(), atol=1e-10)
+
+
+def test_noise_from_euroc_yaml():
+    noise = imu_noise(read_euroc_imu_yaml(EUROC_IMU_YAML))
+    # EuRoC ADIS16448 datasheet values in imu0/sensor.yaml.
+    assert noise.gyroscope_noise_density == pytest.approx(1.6968e-04)
+    assert noise.accelerometer_random_walk == pytest.approx(3.0e-03)
+    pim = ImuPreintegration(noise, np.zeros(3), np.zeros(3))
+    pim.integrate(0.005, np.zeros(3), np.array([0.0, 0.0, 9.81]))
+    np.testing.assert_allclose(np.diag(pim.bias_random_walk_covariance),
+                               np.r_[[1.9393e-05**2 * 0.005] * 3, [3.0e-03**2 * 0.005] * 3], rtol=1e-12)

@@ -39,6 +39,12 @@ def split_nav_state(x):
     return x[:9].reshape(3, 3, order="F"), x[9:12].copy(), x[12:15].copy()
 
 
+def imu_noise(calibration):
+    """The C++ ``ImuNoise`` of a ``slamlens.io.calibration.ImuNoise`` (EuRoC imu0/sensor.yaml or P2 Table 1)."""
+    return ImuNoise(calibration.gyroscope_noise_density, calibration.accelerometer_noise_density,
+                    calibration.gyroscope_random_walk, calibration.accelerometer_random_walk)
+
+
 def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, accel_noise_density,
                  gyro_random_walk=0.0, accel_random_walk=0.0, gravity=GRAVITY):
     """Forster on-manifold preintegration of N raw samples.
