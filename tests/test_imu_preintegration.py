@@ -169,3 +169,14 @@ def test_noise_from_euroc_yaml():
     pim.integrate(0.005, np.zeros(3), np.array([0.0, 0.0, 9.81]))
     np.testing.assert_allclose(np.diag(pim.bias_random_walk_covariance),
                                np.r_[[1.9393e-05**2 * 0.005] * 3, [3.0e-03**2 * 0.005] * 3], rtol=1e-12)
+
+
+def test_gravity_is_configurable():
+    """predict() uses the gravity given: with (near) zero deltas x_{j|i} = (R_i, v_i + g dt, p_i + v_i dt + g dt^2/2)."""
+    g = np.array([0.0, 0.0, -9.80665])
+    pim = preintegrate(0.01, np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2, gravity=g)
+    np.testing.assert_allclose(pim.gravity, g)
+    R, v, p = split_nav_state(pim.predict(nav_state_storage(np.eye(3), [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+                                          np.zeros(3), np.zeros(3)))
+    np.testing.assert_allclose(v, [1.0, 0.0, -0.0980665], atol=1e-15)
+    np.testing.assert_allclose(p, [0.01, 0.0, -0.5 * 9.80665e-4], atol=1e-15)

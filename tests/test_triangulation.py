@@ -5,7 +5,8 @@ import pytest
 
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.lie import so3_exp
-from slamlens.models import Camera, stereo_rig_from_euroc, triangulate, triangulate_stereo
+from slamlens.models import (Camera, inverse_depth_from_point, point_from_inverse_depth, stereo_rig_from_euroc,
+                             triangulate, triangulate_stereo)
 
 MAV0 = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0"
 
@@ -100,3 +101,12 @@ def test_behind_camera():
     assert p_C[2] > 0  # the mirrored point is in front, so its pixel exists
     uv[1] = observe(cam, [flipped[1]], 2 * flipped[1][:3, 3] - p_W)[0]
     assert triangulate(cam, flipped, uv).status == "behind_camera"
+
+
+def test_inverse_depth_conversions():
+    p = np.array([0.4, -0.2, 2.5])
+    l = inverse_depth_from_point(p)
+    np.testing.assert_allclose(l, [0.16, -0.08, 0.4], atol=1e-15)
+    np.testing.assert_allclose(point_from_inverse_depth(l), p, atol=1e-15)
+    with pytest.raises(ValueError):
+        inverse_depth_from_point(np.array([0.0, 0.0, -1.0]))

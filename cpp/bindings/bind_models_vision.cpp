@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "residual_block_methods.hpp"
+#include "slamlens/models/landmark.hpp"
 #include "slamlens/models/reprojection_residual.hpp"
 #include "slamlens/models/stereo_rig.hpp"
 #include "slamlens/models/triangulation.hpp"
@@ -96,6 +97,9 @@ void bind_models_vision(nb::module_& m) {
       },
       "cameras"_a, "T_WC"_a, "uv"_a, "gate"_a,
       "multi-view triangulation: one camera, camera-to-world pose and pixel per view; point in the world frame");
+  m.def("inverse_depth_from_point", &models::inverse_depth_from_point, "p_A"_a,
+        "(x/z, y/z, 1/z) of a point in its anchor camera");
+  m.def("point_from_inverse_depth", &models::point_from_inverse_depth, "inverse_depth"_a);
   m.def(
       "triangulate_stereo",
       [](const models::StereoRig& rig, const Vec2& uv_left, const Vec2& uv_right, const models::TriangulationGate& gate) {

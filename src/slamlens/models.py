@@ -17,6 +17,8 @@ StereoRig = _core.models.StereoRig
 ReprojectionResidual = _core.models.ReprojectionResidual
 TriangulationGate = _core.models.TriangulationGate
 TriangulationResult = _core.models.TriangulationResult
+inverse_depth_from_point = _core.models.inverse_depth_from_point
+point_from_inverse_depth = _core.models.point_from_inverse_depth
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
