@@ -1,5 +1,6 @@
 """Reprojection residual blocks: Jacobians vs central differences for every landmark model, body kind, chart and
-mono/stereo; zero at the true point; false behind the camera; EuRoC calibration round trip and stereo rig."""
+mono/stereo; zero at the true point; false behind the camera; the EuRoC stereo rig. (The camera model itself,
+its Jacobian and the EuRoC round trip, is tested in test_camera.py.)"""
 
 import itertools
 
@@ -117,15 +118,3 @@ def test_inverse_depth_at_infinity_is_finite(rig, scene):
 def test_euroc_stereo_rig(rig):
     assert rig.baseline == pytest.approx(0.110, abs=1e-3)  # EuRoC's stereo baseline is 11 cm
     np.testing.assert_allclose(rig.T_left_right, np.linalg.inv(rig.T_BC_left) @ rig.T_BC_right, atol=1e-12)
-
-
-@pytest.mark.parametrize("side", ["left", "right"])
-def test_euroc_projection_round_trip(rig, side):
-    cam = getattr(rig, side)
-    u, v = np.meshgrid(np.linspace(5, cam.width - 6, 12), np.linspace(5, cam.height - 6, 9))
-    uv = np.stack([u.ravel(), v.ravel()], axis=1)
-    rays = cam.unproject(uv)
-    for depth in (0.5, 3.0, 20.0):
-        back, ok = cam.project(rays * depth)
-        assert ok.all()
-        np.testing.assert_allclose(back, uv, atol=1e-6)  # undistortion iterates to ~1e-10 px; 1e-6 is slack
