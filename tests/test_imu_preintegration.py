@@ -4,13 +4,17 @@ import gtsam
 import numpy as np
 import pytest
 
+from euroc_head import mav0
 from imu_motion import ConstantRateMotion
-from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.calibration import read_euroc_imu_yaml
 from slamlens.lie import so3_log
 from slamlens.models import ImuPreintegration, imu_noise, nav_state_storage, preintegrate, split_nav_state
 
-EUROC_IMU_YAML = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0" / "imu0" / "sensor.yaml"
+
+
+def euroc_imu_yaml():
+    return mav0() / "imu0" / "sensor.yaml"
+
 # P2 Table 1 (consumer-grade IMU of the simulation).
 P2_TABLE1 = dict(gyro=1.2e-3, accel=8e-3, gyro_rw=2e-5, accel_rw=5.5e-5)
 
@@ -46,7 +50,7 @@ def gtsam_covariance_in_forster_order(pim_gtsam, delta_R):
 @pytest.mark.parametrize("variable_dt", [False, True])
 def test_matches_gtsam_manifold_preintegration(noise_source, variable_dt):
     if noise_source == "euroc":
-        noise = read_euroc_imu_yaml(EUROC_IMU_YAML)
+        noise = read_euroc_imu_yaml(euroc_imu_yaml())
         sigma_g, sigma_a = noise.gyroscope_noise_density, noise.accelerometer_noise_density
     else:
         sigma_g, sigma_a = P2_TABLE1["gyro"], P2_TABLE1["accel"]
@@ -135,8 +139,8 @@ def test_rejects_bad_input():
 def test_real_euroc_samples_match_gtsam_and_predict():
     """1 s of the real V1_01 IMU stream in flight (timestamps -> per-sample dt), EuRoC noise, against GTSAM,
     including the prediction x_{j|i} (Forster eq. 38) of a NavState."""
-    noise = read_euroc_imu_yaml(EUROC_IMU_YAML)
-    data = np.loadtxt(EUROC_IMU_YAML.parent / "data.csv", delimiter=",", skiprows=1 + 4000, max_rows=201)
+    noise = read_euroc_imu_yaml(euroc_imu_yaml())
+    data = np.loadtxt(euroc_imu_yaml().parent / "data.csv", delimiter=",", skiprows=1 + 4000, max_rows=201)
     dt = np.diff(data[:, 0]) * 1e-9
     gyro, accel = data[:-1, 1:4], data[:-1, 4:7]
     bg, ba = np.array([-0.002, 0.021, 0.076]), np.array([-0.013, 0.103, 0.093])
@@ -161,7 +165,7 @@ def test_real_euroc_samples_match_gtsam_and_predict():
 
 
 def test_noise_from_euroc_yaml():
-    noise = imu_noise(read_euroc_imu_yaml(EUROC_IMU_YAML))
+    noise = imu_noise(read_euroc_imu_yaml(euroc_imu_yaml()))
     # EuRoC ADIS16448 datasheet values in imu0/sensor.yaml.
     assert noise.gyroscope_noise_density == pytest.approx(1.6968e-04)
     assert noise.accelerometer_random_walk == pytest.approx(3.0e-03)

@@ -7,11 +7,10 @@ import itertools
 import numpy as np
 import pytest
 
-from slamlens.datasets.paths import shared_data_dir
+from euroc_head import stereo_rig
 from slamlens.lie import so3_exp
-from slamlens.models import ReprojectionResidual, nav_state_storage, pose_storage, stereo_rig_from_euroc
+from slamlens.models import ReprojectionResidual, nav_state_storage, pose_storage
 
-MAV0 = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0"
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
 BODY_KINDS = ["nav_state", "pose"]
 FLAT = "traditional_global"  # landmark charts are additive
@@ -19,7 +18,7 @@ FLAT = "traditional_global"  # landmark charts are additive
 
 @pytest.fixture(scope="module")
 def rig():
-    return stereo_rig_from_euroc(MAV0 / "cam0" / "sensor.yaml", MAV0 / "cam1" / "sensor.yaml")
+    return stereo_rig()
 
 
 def body_storage(kind, R, p, v=(0.3, -0.2, 0.1)):

@@ -3,17 +3,16 @@
 import numpy as np
 import pytest
 
-from slamlens.datasets.paths import shared_data_dir
+from euroc_head import stereo_rig
 from slamlens.lie import so3_exp
-from slamlens.models import (Camera, inverse_depth_from_point, point_from_inverse_depth, stereo_rig_from_euroc,
+from slamlens.models import (Camera, inverse_depth_from_point, point_from_inverse_depth,
                              triangulate, triangulate_stereo)
 
-MAV0 = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0"
 
 
 @pytest.fixture(scope="module")
 def rig():
-    return stereo_rig_from_euroc(MAV0 / "cam0" / "sensor.yaml", MAV0 / "cam1" / "sensor.yaml")
+    return stereo_rig()
 
 
 def camera_poses(n, spacing=0.3):

@@ -4,14 +4,13 @@ landmarks anchored (inverse depth, P2 eq. 42) in the left camera of state 1, wit
 
 import numpy as np
 
+from euroc_head import stereo_rig
 from imu_motion import ConstantRateMotion
-from slamlens.datasets.paths import shared_data_dir
 from slamlens.lie import so3_exp, so3_hat
 from slamlens.manifold import NavStateChart
 from slamlens.models import (GRAVITY, ImuResidual, ReprojectionResidual, nav_state_storage, preintegrate,
-                             split_nav_state, stereo_rig_from_euroc)
+                             split_nav_state)
 
-MAV0 = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0"
 NUM_STATES = 4
 SPACING = 0.2
 ANCHOR = 1
@@ -47,7 +46,7 @@ class Window:
         self.add_landmarks(np.random.default_rng(1))
 
     def add_landmarks(self, rng):
-        rig = stereo_rig_from_euroc(MAV0 / "cam0" / "sensor.yaml", MAV0 / "cam1" / "sensor.yaml")
+        rig = stereo_rig()
         cams, T_BC = [rig.left, rig.right], [rig.T_BC_left, rig.T_BC_right]
         for _ in range(10):
             p_A = np.array([rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0), rng.uniform(3.0, 7.0)])
