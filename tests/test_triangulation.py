@@ -82,6 +82,8 @@ def test_rejection_statuses(rig):
     bad = uv.copy()
     bad[1] += [15.0, -12.0]  # an outlier in one view
     assert triangulate(cam, poses, bad).status == "large_reprojection_error"
+    with pytest.raises(ValueError):
+        triangulate(cam, poses, uv, min_depth=5.0, max_depth=1.0)
     # Identical rays from one place: no parallax at all.
     same = [poses[0]] * 3
     assert triangulate(cam, same, observe(cam, same, p_W)).status == "low_parallax"

@@ -13,6 +13,10 @@
 // IdentityApproximation uses A_j = I, A_{j|i} = -I (P2 eq. 25, what RI-FLS uses). Both are then converted to
 // the chart each NavState variable actually uses (charts[0], charts[2]); biases are additive.
 //
+// Both errors are world-frame errors: under a change of world frame (yaw about gravity, translation, P2 eq. 28)
+// they are equivariant, not invariant, so with the exact Jacobians J N = O(residual); with the identity
+// approximation and the right-invariant chart J N = 0 at any point (tests/test_vio_nullspace.py measures both).
+//
 // Weight: Sigma = A Sigma_pred A^T with A ~ -I (P2 eq. 12), where Sigma_pred is the preintegration covariance
 // mapped into the convention's error of x_{j|i}. That mapping depends on the state, so the weight is frozen at a
 // reference estimate of x_i given at construction (refresh with reweight()); evaluate() treats it as constant.

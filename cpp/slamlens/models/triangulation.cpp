@@ -59,6 +59,12 @@ bool normal_equations(const std::vector<TriangulationView>& views, const Vec3& X
 }  // namespace
 
 TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate) {
+  if (!(gate.min_depth >= 0.0 && gate.max_depth > gate.min_depth && gate.min_parallax_deg >= 0.0 &&
+        gate.max_reprojection_px > 0.0 && gate.max_iterations >= 0)) {
+    throw std::invalid_argument(
+        "triangulate: gate needs 0 <= min_depth < max_depth, min_parallax_deg >= 0, max_reprojection_px > 0, "
+        "max_iterations >= 0");
+  }
   TriangulationResult result;
   if (views.size() < 2) {
     result.status = TriangulationStatus::TooFewViews;
