@@ -37,6 +37,8 @@ StereoRig = _core.models.StereoRig
 ReprojectionResidual = _core.models.ReprojectionResidual
 TriangulationGate = _core.models.TriangulationGate
 TriangulationResult = _core.models.TriangulationResult
+inverse_depth_from_point = _core.models.inverse_depth_from_point
+point_from_inverse_depth = _core.models.point_from_inverse_depth
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
@@ -57,6 +59,12 @@ def split_nav_state(x):
     """(R, v, p) of a NavState storage vector."""
     x = np.asarray(x, dtype=float)
     return x[:9].reshape(3, 3, order="F"), x[9:12].copy(), x[12:15].copy()
+
+
+def imu_noise(calibration):
+    """The C++ ``ImuNoise`` of a ``slamlens.io.calibration.ImuNoise`` (EuRoC imu0/sensor.yaml or P2 Table 1)."""
+    return ImuNoise(calibration.gyroscope_noise_density, calibration.accelerometer_noise_density,
+                    calibration.gyroscope_random_walk, calibration.accelerometer_random_walk)
 
 
 def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, accel_noise_density,

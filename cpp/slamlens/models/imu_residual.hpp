@@ -13,13 +13,17 @@
 // IdentityApproximation uses A_j = I, A_{j|i} = -I (P2 eq. 25, what RI-FLS uses). Both are then converted to
 // the chart each NavState variable actually uses (charts[0], charts[2]); biases are additive.
 //
+// Both errors are world-frame errors: under a change of world frame (yaw about gravity, translation, P2 eq. 28)
+// they are equivariant, not invariant, so with the exact Jacobians J N = O(residual); with the identity
+// approximation and the right-invariant chart J N = 0 at any point (tests/test_vio_nullspace.py measures both).
+//
 // Weight: Sigma = A Sigma_pred A^T with A ~ -I (P2 eq. 12), where Sigma_pred is the preintegration covariance
 // mapped into the convention's error of x_{j|i}. That mapping depends on the state, so the weight is frozen at a
 // reference estimate of x_i given at construction (refresh with reweight()); evaluate() treats it as constant.
 #include "slamlens/cost/residual_block.hpp"
 #include "slamlens/models/imu_preintegration.hpp"
 
-namespace slamlens::cost {
+namespace slamlens::models {
 
 enum class ImuErrorConvention { Traditional, RightInvariant };
 enum class ImuJacobianMode { Exact, IdentityApproximation };
@@ -27,7 +31,7 @@ enum class ImuJacobianMode { Exact, IdentityApproximation };
 ImuErrorConvention parse_imu_error_convention(const std::string& name);  // "traditional", "right_invariant"
 ImuJacobianMode parse_imu_jacobian_mode(const std::string& name);        // "exact", "identity"
 
-class ImuResidual final : public ResidualBlock {
+class ImuResidual final : public cost::ResidualBlock {
  public:
   static constexpr int kDim = 15;
 
@@ -36,8 +40,8 @@ class ImuResidual final : public ResidualBlock {
 
   int residual_dim() const override { return kDim; }
   int num_variables() const override { return 4; }
-  VariableKind variable_kind(int k) const override {
-    return (k % 2 == 0) ? VariableKind::NavState : VariableKind::Bias;
+  cost::VariableKind variable_kind(int k) const override {
+    return (k % 2 == 0) ? cost::VariableKind::NavState : cost::VariableKind::Bias;
   }
 
   bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
@@ -67,4 +71,4 @@ class ImuResidual final : public ResidualBlock {
   Vec6 sqrt_info_bias_;
 };
 
-}  // namespace slamlens::cost
+}  // namespace slamlens::models

@@ -1,0 +1,100 @@
+"""P2's central claim on a short simulated VIO window (P2 Sec. "Consistency Property", Supplementary A, C, D).
+
+Four NavState + Bias states 0.2 s apart on the analytic motion of imu_motion.py, preintegrated IMU residuals
+between them and stereo observations of landmarks anchored (inverse depth, P2 eq. 42) in the left camera of
+state 1. J is the stacked whitened Jacobian; N the 4 unobservable directions (yaw about gravity, 3 translations):
+P2 eq. 36 for the traditional chart (depends on v, p), eq. 51 for the right-invariant one (constant); zero for
+biases and anchored landmarks (eq. 31).
+
+1. At the true states J N = 0 in both conventions.
+2. Marginalize state 0 (Schur complement of the residuals touching it, linearized at the truth; done here in
+   numpy, as P1 Thm 4.2 / P2 eq. 18, independently of the solver layer), let the remaining estimates drift along
+   the unobservable directions (plus small errors) and relinearize the other residuals there: the information on
+   yaw, N^T H N, becomes non-zero with the traditional error (Supp. C, eq. 48) and stays zero with the
+   right-invariant error and P2 eq. 25's identity Jacobians (Supp. D, eq. 55); the translations stay
+   unobservable in both. With the exact right-invariant Jacobians it stays zero only while the relinearized
+   residuals are zero.
+"""
+
+import numpy as np
+import pytest
+
+from vio_window import SETUPS, Window
+
+def unit_columns(N):
+    return N / np.linalg.norm(N, axis=0)
+
+
+def directional_information(H, N):
+    """diag(N^T H N): the information the linearized cost holds on each unobservable coordinate of xi (P2 eq. 28),
+    yaw in rad^-2 and translations in m^-2 (N's yaw column is per radian about the unit gravity direction)."""
+    return np.einsum("ij,ik,kj->j", N, H, N)
+
+
+def marginalize_and_relinearize(name, noise):
+    win = Window(*SETUPS[name])
+    state0 = {0, 1}  # nav_0, bias_0
+    touching = [(b, idx) for b, idx in win.blocks if state0 & set(idx)]
+    others = [(b, idx) for b, idx in win.blocks if not state0 & set(idx)]
+    # Marginalization at s1 (the truth): Schur complement of the linearized residuals touching state 0.
+    J_m = win.jacobian(touching)
+    H = J_m.T @ J_m
+    m = np.arange(win.offsets()[2])  # columns of nav_0 and bias_0
+    k = np.arange(win.offsets()[2], win.offsets()[-1])
+    H_prior = H[np.ix_(k, k)] - H[np.ix_(k, m)] @ np.linalg.solve(H[np.ix_(m, m)], H[np.ix_(m, k)])
+    N_s1 = win.nullspace()[k]
+    before = directional_information(H_prior, N_s1)
+    # s2: the remaining estimates move, the other residuals are relinearized there; the prior keeps its s1
+    # Jacobian (P2 eq. 18) and meets the nullspace evaluated at the latest estimates (P2 Supp. A).
+    win.move_estimates(np.random.default_rng(5), keep=state0, noise=noise)
+    J_o = win.jacobian(others)[:, k]
+    H_total = H_prior + J_o.T @ J_o
+    return before, directional_information(H_total, win.nullspace()[k])
+
+
+@pytest.mark.parametrize("name", list(SETUPS))
+def test_unobservable_directions_before_marginalization(name):
+    win = Window(*SETUPS[name])
+    J = win.jacobian(win.blocks)
+    N = unit_columns(win.nullspace())
+    # Exact zeros up to round-off: |J| ~ 1e5 (whitened IMU rows), |J N| ~ 1e-9 measured.
+    assert np.abs(J @ N).max() < 1e-8 * np.abs(J).max()
+    # And N spans the whole nullspace: J has exactly 4 vanishing singular values.
+    s = np.linalg.svd(J / np.linalg.norm(J, axis=0), compute_uv=False)
+    assert s[-4:].max() < 1e-9 * s[0]
+    assert s[-5] > 1e-6 * s[0]
+
+
+# "Zero" information: H's largest eigenvalue is ~1e10 (whitened IMU rows), so round-off in N^T H N is ~1e10 *
+# 1e-16 * |N|^2 * dims ~ 1e-5; measured <= 2e-8. Spurious information is measured at 230 rad^-2 (drift only,
+# a spurious yaw std of 0.07 rad after one marginalization) to 1.3e4 rad^-2 (with residuals).
+ZERO_INFO = 1e-4
+# noise = 0: the estimates drift exactly along the unobservable directions (residuals stay zero);
+# noise = 1e-2: they also move off them (IMU residuals of a few sigma).
+NOISE_LEVELS = [0.0, 1e-2]
+
+
+@pytest.mark.parametrize("noise", NOISE_LEVELS)
+@pytest.mark.parametrize("name", ["traditional_exact", "traditional_identity"])
+def test_traditional_error_gains_spurious_yaw_information(name, noise):
+    before, after = marginalize_and_relinearize(name, noise)
+    assert np.abs(before).max() < ZERO_INFO  # the prior itself respects N at s1
+    assert after[0] > 10.0  # yaw is now "observed"
+    assert np.abs(after[1:]).max() < ZERO_INFO  # translations stay unobservable (N_t is constant, eq. 36)
+
+
+@pytest.mark.parametrize("noise", NOISE_LEVELS)
+def test_right_invariant_error_keeps_yaw_unobservable(noise):
+    before, after = marginalize_and_relinearize("right_invariant_identity", noise)
+    assert np.abs(before).max() < ZERO_INFO
+    assert np.abs(after).max() < ZERO_INFO  # yaw and translations: round-off only
+
+
+def test_right_invariant_exact_jacobians():
+    """With the exact A_j, A_{j|i} of eq. 53 the world-frame error is only equivariant, so J N = O(residual):
+    no leak while the estimates drift along N, a leak once residuals are non-zero (P2 Fig. 4's 'slight
+    inconsistency', the reason RI-FLS uses eq. 25)."""
+    _, drift_only = marginalize_and_relinearize("right_invariant_exact", 0.0)
+    assert np.abs(drift_only).max() < ZERO_INFO
+    _, with_residuals = marginalize_and_relinearize("right_invariant_exact", 1e-2)
+    assert with_residuals[0] > 10.0  # measured 1.4e4 rad^-2, and ~60-95 m^-2 on the translations
