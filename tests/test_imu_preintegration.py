@@ -4,13 +4,17 @@ import gtsam
 import numpy as np
 import pytest
 
+from euroc_head import mav0
 from imu_motion import ConstantRateMotion
-from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.calibration import read_euroc_imu_yaml
 from slamlens.lie import so3_log
-from slamlens.models import preintegrate
+from slamlens.models import ImuPreintegration, imu_noise, nav_state_storage, preintegrate, split_nav_state
 
-EUROC_IMU_YAML = shared_data_dir() / "euroc" / "V1_01_easy_head" / "mav0" / "imu0" / "sensor.yaml"
+
+
+def euroc_imu_yaml():
+    return mav0() / "imu0" / "sensor.yaml"
+
 # P2 Table 1 (consumer-grade IMU of the simulation).
 P2_TABLE1 = dict(gyro=1.2e-3, accel=8e-3, gyro_rw=2e-5, accel_rw=5.5e-5)
 
@@ -46,7 +50,7 @@ def gtsam_covariance_in_forster_order(pim_gtsam, delta_R):
 @pytest.mark.parametrize("variable_dt", [False, True])
 def test_matches_gtsam_manifold_preintegration(noise_source, variable_dt):
     if noise_source == "euroc":
-        noise = read_euroc_imu_yaml(EUROC_IMU_YAML)
+        noise = read_euroc_imu_yaml(euroc_imu_yaml())
         sigma_g, sigma_a = noise.gyroscope_noise_density, noise.accelerometer_noise_density
     else:
         sigma_g, sigma_a = P2_TABLE1["gyro"], P2_TABLE1["accel"]
@@ -130,3 +134,53 @@ def test_rejects_bad_input():
         preintegrate([0.005, 0.005], np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)
     with pytest.raises(ValueError):
         preintegrate(-0.005, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2)
+
+
+def test_real_euroc_samples_match_gtsam_and_predict():
+    """1 s of the real V1_01 IMU stream in flight (timestamps -> per-sample dt), EuRoC noise, against GTSAM,
+    including the prediction x_{j|i} (Forster eq. 38) of a NavState."""
+    noise = read_euroc_imu_yaml(euroc_imu_yaml())
+    data = np.loadtxt(euroc_imu_yaml().parent / "data.csv", delimiter=",", skiprows=1 + 4000, max_rows=201)
+    dt = np.diff(data[:, 0]) * 1e-9
+    gyro, accel = data[:-1, 1:4], data[:-1, 4:7]
+    bg, ba = np.array([-0.002, 0.021, 0.076]), np.array([-0.013, 0.103, 0.093])
+    sg, sa = noise.gyroscope_noise_density, noise.accelerometer_noise_density
+    ours = preintegrate(dt, gyro, accel, bg, ba, sg, sa)
+    theirs = gtsam_preintegration(dt, gyro, accel, bg, ba, sg, sa)
+    assert ours.delta_t == pytest.approx(1.0, abs=1e-3)
+    np.testing.assert_allclose(ours.delta_R, theirs.deltaRij().matrix(), atol=1e-12)
+    np.testing.assert_allclose(ours.delta_v, theirs.deltaVij(), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ours.delta_p, theirs.deltaPij(), rtol=1e-9, atol=1e-12)
+    C_theirs = gtsam_covariance_in_forster_order(theirs, ours.delta_R)
+    assert np.abs(ours.covariance - C_theirs).max() <= 1e-6 * np.abs(C_theirs).max()
+
+    R_i, v_i, p_i = gtsam.Rot3.RzRyRx(0.1, -0.2, 0.3).matrix(), np.array([0.5, -0.2, 0.1]), np.array([1.0, 2.0, 3.0])
+    b_est = (bg + 1e-3, ba - 2e-3)  # off the linearization point: exercises the first-order bias correction
+    predicted = theirs.predict(gtsam.NavState(gtsam.Rot3(R_i), p_i, v_i), gtsam.imuBias.ConstantBias(b_est[1], b_est[0]))
+    mine = ours.predict(nav_state_storage(R_i, v_i, p_i), *b_est)
+    R, v, p = split_nav_state(mine)
+    np.testing.assert_allclose(R, predicted.attitude().matrix(), atol=1e-12)
+    np.testing.assert_allclose(v, predicted.velocity(), atol=1e-10)
+    np.testing.assert_allclose(p, predicted.position(), atol=1e-10)
+
+
+def test_noise_from_euroc_yaml():
+    noise = imu_noise(read_euroc_imu_yaml(euroc_imu_yaml()))
+    # EuRoC ADIS16448 datasheet values in imu0/sensor.yaml.
+    assert noise.gyroscope_noise_density == pytest.approx(1.6968e-04)
+    assert noise.accelerometer_random_walk == pytest.approx(3.0e-03)
+    pim = ImuPreintegration(noise, np.zeros(3), np.zeros(3))
+    pim.integrate(0.005, np.zeros(3), np.array([0.0, 0.0, 9.81]))
+    np.testing.assert_allclose(np.diag(pim.bias_random_walk_covariance),
+                               np.r_[[1.9393e-05**2 * 0.005] * 3, [3.0e-03**2 * 0.005] * 3], rtol=1e-12)
+
+
+def test_gravity_is_configurable():
+    """predict() uses the gravity given: with (near) zero deltas x_{j|i} = (R_i, v_i + g dt, p_i + v_i dt + g dt^2/2)."""
+    g = np.array([0.0, 0.0, -9.80665])
+    pim = preintegrate(0.01, np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(3), np.zeros(3), 1e-3, 1e-2, gravity=g)
+    np.testing.assert_allclose(pim.gravity, g)
+    R, v, p = split_nav_state(pim.predict(nav_state_storage(np.eye(3), [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+                                          np.zeros(3), np.zeros(3)))
+    np.testing.assert_allclose(v, [1.0, 0.0, -0.0980665], atol=1e-15)
+    np.testing.assert_allclose(p, [0.01, 0.0, -0.5 * 9.80665e-4], atol=1e-15)
