@@ -80,7 +80,7 @@ void bind_estimators(nb::module_& m) {
            [](EngineSettings& s, const std::string& v) { s.marginalize = estimators::parse_marginalization_policy(v); })
       .def("set_chart", [](EngineSettings& s, const std::string& v) { s.chart = manifold::parse_chart_kind(v); })
       .def("set_imu_jacobians",
-           [](EngineSettings& s, const std::string& v) { s.imu_jacobians = cost::parse_imu_jacobian_mode(v); })
+           [](EngineSettings& s, const std::string& v) { s.imu_jacobians = models::parse_imu_jacobian_mode(v); })
       .def("set_robust_loss",
            [](EngineSettings& s, const std::string& name, double scale) { s.loss = cost::make_loss(name, scale); })
       .def("set_imu_noise",

@@ -6,7 +6,7 @@
 #include <set>
 
 #include "slamlens/cost/linear_prior.hpp"
-#include "slamlens/cost/reprojection_residual.hpp"
+#include "slamlens/models/reprojection_residual.hpp"
 #include "slamlens/cost/storage.hpp"
 #include "slamlens/estimators/window_policy.hpp"
 #include "slamlens/models/triangulation.hpp"
@@ -18,9 +18,9 @@ namespace {
 // 95 % chi-square quantiles: the gate is given for one 2-dof observation; a stereo observation has 4 dof.
 constexpr double kChi2Ratio4To2 = 9.488 / 5.991;
 
-cost::ImuErrorConvention convention_of(manifold::ChartKind chart) {
-  return chart == manifold::ChartKind::RightInvariant ? cost::ImuErrorConvention::RightInvariant
-                                                      : cost::ImuErrorConvention::Traditional;
+models::ImuErrorConvention convention_of(manifold::ChartKind chart) {
+  return chart == manifold::ChartKind::RightInvariant ? models::ImuErrorConvention::RightInvariant
+                                                      : models::ImuErrorConvention::Traditional;
 }
 
 bool is_prior(const cost::Problem& problem, cost::ResidualId id) {
@@ -100,7 +100,7 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   problem_.add_variable(nav_id(frame_), cost::VariableKind::NavState, settings_.chart, storage);
   problem_.add_variable(bias_id(frame_), cost::VariableKind::Bias, manifold::ChartKind::TraditionalGlobal,
                         b_prev.data());
-  problem_.add_residual(std::make_unique<cost::ImuResidual>(pim, convention_of(settings_.chart),
+  problem_.add_residual(std::make_unique<models::ImuResidual>(pim, convention_of(settings_.chart),
                                                             settings_.imu_jacobians, x_prev),
                         {nav_id(prev), bias_id(prev), nav_id(frame_), bias_id(frame_)});
   window_.push_back({frame_, t, false});
@@ -130,7 +130,7 @@ void Engine::record_observations(const std::vector<FrameObservation>& observatio
 }
 
 cost::ResidualId Engine::add_reprojection(std::int64_t landmark, TrackObservation& obs) {
-  cost::CameraObservation cams[2];
+  models::CameraObservation cams[2];
   int n = 0;
   for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
     if (!obs.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
@@ -138,7 +138,7 @@ cost::ResidualId Engine::add_reprojection(std::int64_t landmark, TrackObservatio
   }
   if (n == 0) return -1;
   obs.residual = problem_.add_residual(
-      std::make_unique<cost::ReprojectionResidual>(cost::LandmarkModel::WorldPoint, cost::VariableKind::NavState,
+      std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::WorldPoint, cost::VariableKind::NavState,
                                                    cams, n, settings_.pixel_sigma),
       {nav_id(obs.frame), landmark_variable(landmark)}, settings_.loss);
   return obs.residual;

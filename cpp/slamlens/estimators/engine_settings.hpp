@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "slamlens/cost/imu_residual.hpp"
+#include "slamlens/models/imu_residual.hpp"
 #include "slamlens/cost/loss_function.hpp"
 #include "slamlens/manifold/pose.hpp"
 #include "slamlens/models/camera.hpp"
@@ -47,7 +47,7 @@ struct EngineSettings {
   int max_iterations = 10;
   bool levenberg_marquardt = false;
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
-  cost::ImuJacobianMode imu_jacobians = cost::ImuJacobianMode::Exact;
+  models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;
   bool first_estimate_jacobians = false;
   bool stereo = true;
   cost::LossFunction loss;
