@@ -7,5 +7,7 @@ namespace slamlens::bindings {
 void bind_lie(nanobind::module_& m);
 void bind_manifold(nanobind::module_& m);
 void bind_models(nanobind::module_& m);
+void bind_cost(nanobind::module_& m);
+void bind_solve(nanobind::module_& m);
 
 }  // namespace slamlens::bindings

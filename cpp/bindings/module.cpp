@@ -8,4 +8,8 @@ NB_MODULE(_core, m) {
   slamlens::bindings::bind_manifold(manifold);
   auto models = m.def_submodule("models", "camera, IMU and landmark models");
   slamlens::bindings::bind_models(models);
+  auto cost = m.def_submodule("cost", "the running cost: variables, residuals, linear priors");
+  slamlens::bindings::bind_cost(cost);
+  auto solve = m.def_submodule("solve", "Gauss-Newton, Levenberg-Marquardt, marginalization, covariance");
+  slamlens::bindings::bind_solve(solve);
 }

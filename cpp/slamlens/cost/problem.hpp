@@ -47,6 +47,12 @@ struct Residual {
 
 class Problem {
  public:
+  Problem() = default;
+  Problem(const Problem&) = delete;  // owns its residual blocks
+  Problem& operator=(const Problem&) = delete;
+  Problem(Problem&&) = default;
+  Problem& operator=(Problem&&) = default;
+
   // Throws if the id exists or the value has the wrong size (storage_dim(kind) numbers are read).
   void add_variable(VariableId id, VariableKind kind, manifold::ChartKind chart, const double* value,
                     bool fixed = false);

@@ -1,0 +1,115 @@
+// slamlens._core.solve: Gauss-Newton / Levenberg-Marquardt steps, marginalization, covariance (solver.hpp).
+#include <nanobind/eigen/dense.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <stdexcept>
+
+#include "bindings.hpp"
+#include "slamlens/solve/dense_linearization.hpp"
+#include "slamlens/solve/errors.hpp"
+#include "slamlens/solve/solver.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace slamlens::bindings {
+
+void bind_solve(nb::module_& m) {
+  using solve::Solver;
+  nb::exception<solve::RankDeficientError>(m, "RankDeficientError", PyExc_ValueError);
+
+  nb::class_<solve::StepResult>(m, "StepResult")
+      .def_ro("cost_before", &solve::StepResult::cost_before)
+      .def_ro("cost_after", &solve::StepResult::cost_after)
+      .def_ro("step_norm", &solve::StepResult::step_norm)
+      .def_ro("accepted", &solve::StepResult::accepted)
+      .def_ro("damping", &solve::StepResult::lambda)
+      .def_ro("ids", &solve::StepResult::ids)
+      .def_ro("offsets", &solve::StepResult::offsets)
+      .def_ro("information", &solve::StepResult::information)
+      .def_ro("prior", &solve::StepResult::prior);
+
+  nb::class_<solve::SolveSummary>(m, "SolveSummary")
+      .def_ro("iterations", &solve::SolveSummary::iterations)
+      .def_ro("initial_cost", &solve::SolveSummary::initial_cost)
+      .def_ro("final_cost", &solve::SolveSummary::final_cost)
+      .def_ro("converged", &solve::SolveSummary::converged)
+      .def_ro("reason", &solve::SolveSummary::reason);
+
+  nb::class_<solve::MarginalizationResult>(m, "MarginalizationResult")
+      .def_ro("marginalized", &solve::MarginalizationResult::marginalized)
+      .def_ro("blanket", &solve::MarginalizationResult::blanket)
+      .def_ro("blanket_offsets", &solve::MarginalizationResult::blanket_offsets)
+      .def_ro("removed_residuals", &solve::MarginalizationResult::removed_residuals)
+      .def_ro("inactive_residuals", &solve::MarginalizationResult::inactive_residuals)
+      .def_ro("prior", &solve::MarginalizationResult::prior)
+      .def_ro("information", &solve::MarginalizationResult::information)
+      .def_ro("gradient", &solve::MarginalizationResult::gradient)
+      .def_ro("sqrt_information", &solve::MarginalizationResult::sqrt_information)
+      .def_ro("r0", &solve::MarginalizationResult::r0)
+      .def_ro("rank", &solve::MarginalizationResult::rank);
+
+  nb::class_<Solver>(m, "Solver", "Gauss-Newton and marginalization steps on a Problem, with reused buffers")
+      .def(
+          "__init__",
+          [](Solver* self, bool schur_landmarks, int dense_limit, double rank_tolerance) {
+            new (self) Solver(solve::SolverOptions{schur_landmarks, dense_limit, rank_tolerance});
+          },
+          "schur_landmarks"_a = true, "dense_limit"_a = 1000, "rank_tolerance"_a = 1e-12)
+      .def(
+          "gn_step",
+          [](Solver& s, cost::Problem& p, bool want_information, bool replace_with_prior) {
+            return s.gauss_newton_step(p, solve::StepOptions{want_information, replace_with_prior});
+          },
+          "problem"_a, "want_information"_a = false, "replace_with_prior"_a = false,
+          "One Gauss-Newton step (P1 Alg. 3)")
+      .def(
+          "lm_step",
+          [](Solver& s, cost::Problem& p, bool want_information) {
+            return s.levenberg_marquardt_step(p, solve::StepOptions{want_information, false});
+          },
+          "problem"_a, "want_information"_a = false, "One Levenberg-Marquardt step with the solver's damping")
+      .def_prop_rw("damping", &Solver::lambda, &Solver::set_lambda)
+      .def(
+          "solve",
+          [](Solver& s, cost::Problem& p, int max_iterations, double step_tolerance, double relative_cost_tolerance,
+             const std::string& method) {
+            if (method != "gn" && method != "lm") {
+              throw std::invalid_argument("solve: method must be 'gn' or 'lm', got '" + method + "'");
+            }
+            return s.solve(p, solve::ConvergenceCriteria{max_iterations, step_tolerance, relative_cost_tolerance,
+                                                         method == "lm"});
+          },
+          "problem"_a, "max_iterations"_a = 50, "step_tolerance"_a = 1e-10, "relative_cost_tolerance"_a = 1e-12,
+          "method"_a = "gn", "Steps until ||d|| <= step_tolerance or the relative cost decrease <= tolerance")
+      .def(
+          "marginalize",
+          [](Solver& s, cost::Problem& p, const std::vector<cost::VariableId>& ids, bool fej, double regularization,
+             double prior_rank_tolerance) {
+            return s.marginalize(p, ids, solve::MarginalizationOptions{fej, regularization, prior_rank_tolerance});
+          },
+          "problem"_a, "ids"_a, "first_estimate_jacobians"_a = false, "regularization"_a = 0.0,
+          "prior_rank_tolerance"_a = 1e-12, "Marginalization step (P1 Alg. 4): remove `ids`, leave a linear prior")
+      .def("covariance", &Solver::covariance, "problem"_a, "ids"_a,
+           "Joint covariance of `ids`, blocks of (J^T J)^{-1} at the current values")
+      .def(
+          "information",
+          [](Solver& s, const cost::Problem& p) {
+            std::vector<cost::VariableId> ids;
+            std::vector<int> offsets;
+            Eigen::MatrixXd H = s.information(p, &ids, &offsets);
+            return nb::make_tuple(ids, offsets, H);
+          },
+          "problem"_a, "(ids, offsets, J^T J) over all free variables at the current values");
+
+  m.def(
+      "linearize",
+      [](const cost::Problem& p) {
+        const solve::DenseLinearization d = solve::linearize_dense(p);
+        return nb::make_tuple(d.ids, d.offsets, d.J, d.C);
+      },
+      "problem"_a, "(ids, offsets, J, C): dense stacked Jacobian and whitened residual at the current values");
+}
+
+}  // namespace slamlens::bindings
