@@ -69,6 +69,11 @@ void checked_ldlt(const Eigen::SparseMatrix<double>& H_upper, const std::vector<
     }
   }
   if (factored && blamed.empty()) return;
+  if (!factored && H_upper.rows() <= 2000) {
+    // SimplicialLDLT stops at an exactly zero pivot; find the culprits from the dense eigenvectors instead.
+    const std::vector<cost::VariableId> v = null_space_variables(Eigen::MatrixXd(H_upper), row_owner, tolerance);
+    blamed.insert(v.begin(), v.end());
+  }
   if (blamed.empty()) blamed.insert(row_owner.begin(), row_owner.end());
   throw RankDeficientError(context, {blamed.begin(), blamed.end()});
 }
