@@ -76,3 +76,13 @@ def test_fixed_variables_are_held_and_get_no_columns():
     assert 1 not in ids
     Solver().gn_step(p)
     np.testing.assert_array_equal(p.value(1), before)
+
+
+@pytest.mark.parametrize("solver", list(SOLVERS))
+def test_covariance_of_poses_through_the_landmark_schur_complement_equals_inverse_of_jtj(solver):
+    p = nonlinear_problem(1)
+    ids, offsets, J, _ = linearize(p)
+    Sigma = np.linalg.inv(J.T @ J)
+    asked = [2, 0, 201]
+    cols = np.concatenate([block_columns(ids, offsets, p, v) for v in asked])
+    np.testing.assert_allclose(Solver(**SOLVERS[solver]).covariance(p, asked), Sigma[np.ix_(cols, cols)], atol=1e-9)

@@ -1,6 +1,6 @@
 // Solver::information and Solver::covariance: J^T J over all free variables at the current values (P1 Thm 4.1:
 // Sigma = (J^T J)^{-1}), and the blocks of its inverse for chosen variables, solved column by column so that
-// batch-sized problems never form the dense inverse.
+// batch-sized problems never form the dense inverse; landmarks are Schur-eliminated first unless asked for.
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -22,7 +22,14 @@ Eigen::MatrixXd Solver::information(const cost::Problem& problem, std::vector<co
 }
 
 Eigen::MatrixXd Solver::covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids) {
-  const Ordering& o = free_ordering(problem, /*schur=*/false);
+  // When no landmark is asked for, the inverse of the landmark-eliminated (Schur) system is already the
+  // marginal covariance of the reduced variables, at a fraction of the cost.
+  bool wants_landmark = false;
+  for (cost::VariableId id : ids) {
+    const cost::VariableKind k = problem.variable(id).kind;
+    wants_landmark = wants_landmark || k == cost::VariableKind::Point3 || k == cost::VariableKind::InverseDepth;
+  }
+  const Ordering& o = free_ordering(problem, options_.schur_landmarks && !wants_landmark);
   std::vector<int> columns;
   for (cost::VariableId id : ids) {
     const int s = o.find(id);
@@ -35,6 +42,7 @@ Eigen::MatrixXd Solver::covariance(const cost::Problem& problem, const std::vect
   const bool dense = o.reduced_size <= options_.dense_limit;
   equations_.reset(problem, o, dense);
   equations_.accumulate(problem, o, linearizer_);
+  equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
   const int n = o.reduced_size;
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(columns.size()));
   for (std::size_t j = 0; j < columns.size(); ++j) E(columns[j], j) = 1.0;
