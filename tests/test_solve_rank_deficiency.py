@@ -27,8 +27,9 @@ def pose_seeing_a_point(kind, seen_dims):
 def test_gn_step_on_an_undetermined_variable_raises_naming_it(kind, dense_limit):
     p = pose_seeing_a_point(kind, seen_dims=1)
     before = p.value(7).copy()
-    with pytest.raises(RankDeficientError, match=r"variable\(s\) \[7\]"):
+    with pytest.raises(RankDeficientError, match=r"variable\(s\) \[7\]") as error:
         Solver(dense_limit=dense_limit).gn_step(p)
+    assert error.value.variables == [7] and isinstance(error.value, ValueError)
     np.testing.assert_array_equal(p.value(7), before)
 
 

@@ -17,7 +17,19 @@ namespace slamlens::bindings {
 
 void bind_solve(nb::module_& m) {
   using solve::Solver;
-  nb::exception<solve::RankDeficientError>(m, "RankDeficientError", PyExc_ValueError);
+  // RankDeficientError(message) with .variables, the ids to blame (a ValueError).
+  // A raw pointer kept for the process lifetime: a static nb::object would be released after finalization.
+  static PyObject* rank_error = PyErr_NewException("slamlens._core.solve.RankDeficientError", PyExc_ValueError, nullptr);
+  m.attr("RankDeficientError") = nb::borrow(rank_error);
+  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+    try {
+      std::rethrow_exception(p);
+    } catch (const solve::RankDeficientError& e) {
+      nb::object error = nb::borrow(rank_error)(e.what());
+      error.attr("variables") = nb::cast(e.variables());
+      PyErr_SetObject(rank_error, error.ptr());
+    }
+  });
 
   nb::class_<solve::StepResult>(m, "StepResult")
       .def_ro("cost_before", &solve::StepResult::cost_before)
