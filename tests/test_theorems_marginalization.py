@@ -116,3 +116,23 @@ def test_marginalizing_everything_a_residual_touches_leaves_no_prior():
     p = unicycle_chain(2)
     result = Solver().marginalize(p, [0, 1, 50])
     assert result.blanket == [] and result.prior == -1 and p.num_residuals == 0 and p.num_variables == 0
+
+
+def test_fixed_variables_are_constants_when_marginalized_and_kept_in_the_blanket_prior():
+    # Fixed blanket member: the prior still covers it (it may be unfixed later); fixed marginalized variable:
+    # its residuals are conditioned on its value.
+    p = unicycle_chain(4)
+    p.set_fixed(2)
+    result = Solver().marginalize(p, [1])
+    assert result.blanket == [0, 2, 50]
+    assert result.information.shape == (8, 8)
+    q = unicycle_chain(4)
+    q.set_fixed(1)
+    ids, offsets, J, C = linearize(q)
+    rows = residual_rows(q)
+    J2 = np.vstack([J[rows[r]] for r in q.residuals_touching([1])])
+    r = Solver().marginalize(q, [1])
+    assert r.blanket == [0, 2, 50] and not q.has_variable(1)
+    cols = np.concatenate([block_columns(ids, offsets, q, v) for v in r.blanket])
+    # Nothing to eliminate: the prior carries J_K^T J_K of the residuals that touched the fixed variable.
+    np.testing.assert_allclose(r.information, J2[:, cols].T @ J2[:, cols], atol=1e-12)
