@@ -72,9 +72,10 @@ def main():
     problem_for = lambda: build(args.poses, args.landmarks, args.observations)  # noqa: E731
     rows.append(("marginalize oldest pose (prior on its landmarks)",
                  median_ms(lambda p: solver.marginalize(p, [0]), max(3, args.repeats // 4), problem_for)))
-    rows.append(("marginalize 20 landmarks (MSCKF update)",
-                 median_ms(lambda p: solver.marginalize(p, list(range(1000, 1020))), max(3, args.repeats // 4),
-                           problem_for)))
+    n_features = min(20, args.landmarks)
+    rows.append((f"marginalize {n_features} landmarks (MSCKF update)",
+                 median_ms(lambda p: solver.marginalize(p, list(range(1000, 1000 + n_features))),
+                           max(3, args.repeats // 4), problem_for)))
     p = build(args.poses, args.landmarks, args.observations)
     rows.append(("covariance of the newest pose", median_ms(lambda _: solver.covariance(p, [args.poses - 1]),
                                                             args.repeats)))
