@@ -1,8 +1,8 @@
 """Micro-benchmark of the engine's two moves (P1 Alg. 3 and Alg. 4) on a window-sized problem.
 
 10 Pose variables (T_WB, traditional global chart) with priors + 200 Point3 landmarks, each observed from 5 random
-poses through the 3-D relative-position residual (a stand-in: the camera reprojection residual is not in the
-models layer yet). Times one Gauss-Newton step (landmarks Schur-eliminated, dense reduced system; and the
+poses through the 3-D relative-position residual (a stand-in: the camera reprojection residual is
+not on this branch). Times one Gauss-Newton step (landmarks Schur-eliminated, dense reduced system; and the
 alternatives), one marginalization of the oldest pose, and one MSCKF-style marginalization of 20 landmarks.
 Median wall time over repeats; single thread. Run: .venv/bin/python benchmarks/core_step.py
 """
@@ -83,7 +83,7 @@ def main():
     n_res = p.num_residuals
     print(f"configuration: {args.poses} poses (6-dof) + {args.landmarks} point3 landmarks x {args.observations} "
           f"observations = {n_res} residuals, {6 * args.poses + 3 * args.landmarks} unknowns; "
-          f"relative_position residual (reprojection not yet available); median of {args.repeats} repeats")
+          f"relative_position residual (no camera reprojection residual in this branch); median of {args.repeats} repeats")
     width = max(len(r[0]) for r in rows)
     print(f"{'operation':<{width}}  {'time [ms]':>10}")
     print(f"{'-' * width}  {'-' * 10}")
