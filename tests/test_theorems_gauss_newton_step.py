@@ -86,3 +86,20 @@ def test_covariance_of_poses_through_the_landmark_schur_complement_equals_invers
     asked = [2, 0, 201]
     cols = np.concatenate([block_columns(ids, offsets, p, v) for v in asked])
     np.testing.assert_allclose(Solver(**SOLVERS[solver]).covariance(p, asked), Sigma[np.ix_(cols, cols)], atol=1e-9)
+
+
+def test_a_reused_sparse_solver_follows_structure_changes():
+    # The sparse factorization's symbolic analysis is reused while the pattern stays; it must be redone when a
+    # residual or variable goes away (sliding window).
+    a, b = nonlinear_problem(2), nonlinear_problem(2)
+    sparse, dense = Solver(dense_limit=0), Solver()
+    for step in range(4):
+        if step == 2:
+            for p in (a, b):
+                for rid in p.residuals_touching([3]):
+                    p.remove_residual(rid)
+                p.remove_variable(3)
+        sparse.gn_step(a)
+        dense.gn_step(b)
+        for vid in a.variable_ids():
+            np.testing.assert_allclose(a.value(vid), b.value(vid), atol=1e-9)

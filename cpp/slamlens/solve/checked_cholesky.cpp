@@ -56,8 +56,9 @@ void checked_llt(const Eigen::MatrixXd& H, const std::vector<cost::VariableId>& 
 
 void checked_ldlt(const Eigen::SparseMatrix<double>& H_upper, const std::vector<cost::VariableId>& row_owner,
                   double tolerance, const std::string& context,
-                  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& ldlt) {
-  ldlt.compute(H_upper);
+                  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& ldlt, bool analyze) {
+  if (analyze) ldlt.analyzePattern(H_upper);
+  ldlt.factorize(H_upper);
   std::set<cost::VariableId> blamed;
   const bool factored = ldlt.info() == Eigen::Success;
   if (factored) {

@@ -18,9 +18,11 @@ namespace slamlens::solve {
 void checked_llt(const Eigen::MatrixXd& H, const std::vector<cost::VariableId>& row_owner, double tolerance,
                  const std::string& context, Eigen::LLT<Eigen::MatrixXd, Eigen::Upper>& llt);
 
+// analyze = false reuses the symbolic factorization (fill-reducing ordering) of the previous call: only valid
+// when H has the same sparsity pattern.
 void checked_ldlt(const Eigen::SparseMatrix<double>& H_upper, const std::vector<cost::VariableId>& row_owner,
                   double tolerance, const std::string& context,
-                  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& ldlt);
+                  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& ldlt, bool analyze = true);
 
 // The variables carrying the (relatively) near-null eigenvectors of a symmetric H (upper triangle read).
 std::vector<cost::VariableId> null_space_variables(const Eigen::MatrixXd& H,

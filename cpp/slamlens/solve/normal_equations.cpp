@@ -1,5 +1,6 @@
 #include "slamlens/solve/normal_equations.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "slamlens/solve/checked_cholesky.hpp"
@@ -195,9 +196,10 @@ void NormalEquations::solve(const Ordering& o, double rank_tolerance, Eigen::Vec
       checked_llt(H_, owner, rank_tolerance, "Gauss-Newton reduced system (dense Cholesky)", llt);
       delta.head(n_) = -llt.solve(b_);
     } else {
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
-      checked_ldlt(reduced_H_sparse(), owner, rank_tolerance, "Gauss-Newton reduced system (sparse LDLT)", ldlt);
-      delta.head(n_) = -ldlt.solve(b_);
+      reduced_H_sparse();
+      const bool analyze = !same_pattern_as_analyzed();
+      checked_ldlt(H_sparse_, owner, rank_tolerance, "Gauss-Newton reduced system (sparse LDLT)", ldlt_, analyze);
+      delta.head(n_) = -ldlt_.solve(b_);
     }
   }
   // Back-substitution: d_l = -H_ll^{-1} (b_l + sum_i H_li d_i).
@@ -210,6 +212,21 @@ void NormalEquations::solve(const Ordering& o, double rank_tolerance, Eigen::Vec
     }
     delta.segment<3>(n_ + 3 * static_cast<int>(l)) = -H_ll_inv_[l] * rhs;
   }
+}
+
+bool NormalEquations::same_pattern_as_analyzed() {
+  H_sparse_.makeCompressed();
+  const int n_outer = static_cast<int>(H_sparse_.outerSize()) + 1;
+  const int nnz = static_cast<int>(H_sparse_.nonZeros());
+  const bool same = static_cast<int>(analyzed_outer_.size()) == n_outer &&
+                    static_cast<int>(analyzed_inner_.size()) == nnz &&
+                    std::equal(analyzed_outer_.begin(), analyzed_outer_.end(), H_sparse_.outerIndexPtr()) &&
+                    std::equal(analyzed_inner_.begin(), analyzed_inner_.end(), H_sparse_.innerIndexPtr());
+  if (!same) {
+    analyzed_outer_.assign(H_sparse_.outerIndexPtr(), H_sparse_.outerIndexPtr() + n_outer);
+    analyzed_inner_.assign(H_sparse_.innerIndexPtr(), H_sparse_.innerIndexPtr() + nnz);
+  }
+  return same;
 }
 
 const Eigen::SparseMatrix<double>& NormalEquations::reduced_H_sparse() {

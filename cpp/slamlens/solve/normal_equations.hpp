@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include "slamlens/cost/residual_linearizer.hpp"
@@ -58,6 +59,11 @@ class NormalEquations {
   Eigen::VectorXd b_;
   std::vector<Eigen::Triplet<double>> triplets_;
   Eigen::SparseMatrix<double> H_sparse_;
+  // The sparse factorization and the pattern it was analyzed for: windows of the same structure reuse the
+  // fill-reducing ordering and only refactorize.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt_;
+  std::vector<int> analyzed_outer_, analyzed_inner_;
+  bool same_pattern_as_analyzed();
   std::vector<Mat3> H_ll_, H_ll_inv_;
   std::vector<Vec3> b_l_;
   std::vector<std::vector<Coupling>> couplings_;
