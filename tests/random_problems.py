@@ -58,7 +58,8 @@ CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
 
 
 def nonlinear_problem(seed, n_poses=4, n_points=6):
-    """Poses 0..n_poses-1 (charts cycling), landmarks 100.., planar robot 200/201 and planar point 300."""
+    """Poses 0..n_poses-1 (charts cycling), landmarks 100.., planar robot 200/201 and planar point 300, a
+    right-invariant nav state 400 and a bias 401 tied to pose 0 by a linear prior taken at a nearby point."""
     rng = np.random.default_rng(seed)
     p = Problem()
     for i in range(n_poses):
@@ -80,6 +81,19 @@ def nonlinear_problem(seed, n_poses=4, n_points=6):
     p.add_residual("planar_unicycle", [200, 201], v=1.0, omega=0.4, dt=1.0, sqrt_information=np.diag([5.0, 5.0, 8.0]))
     for i, z in ((200, [1.8, 1.9]), (201, [1.2, 1.2])):
         p.add_residual("planar_point_body", [i, 300], z=z, sqrt_information=4 * np.eye(2))
+    R = np.asarray(lie.so3_exp(0.2 * rng.normal(size=3)))
+    nav = np.concatenate([R.ravel(order="F"), rng.normal(size=3), rng.normal(size=3)])
+    p.add_variable(400, "nav_state", nav, chart="right_invariant")
+    p.add_variable(401, "bias", 0.1 * rng.normal(size=6))
+    p.add_prior(400, nav, 2 * np.eye(9))
+    p.add_prior(401, np.zeros(6), 10 * np.eye(6))
+    nav_star = nav.copy()
+    nav_star[:9] = (np.asarray(lie.so3_exp(0.05 * rng.normal(size=3))) @ R).ravel(order="F")
+    nav_star[9:] += 0.05 * rng.normal(size=6)
+    pose0_star = p.value(0).copy()
+    pose0_star[9:] += 0.05 * rng.normal(size=3)
+    p.add_linear_prior([400, 401, 0], rng.normal(size=(12, 21)), rng.normal(size=12),
+                       [nav_star, np.zeros(6), pose0_star])
     return p
 
 

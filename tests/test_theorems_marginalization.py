@@ -51,7 +51,7 @@ def test_marginalization_of_a_linear_problem_equals_projector_form_and_keeps_the
 
 
 @pytest.mark.parametrize("seed", range(3))
-@pytest.mark.parametrize("marginalized", [[0], [100, 101], [200], [2, 100, 300]])
+@pytest.mark.parametrize("marginalized", [[0], [100, 101], [200], [2, 100, 300], [400], [401, 1]])
 def test_marginalization_of_a_nonlinear_problem_equals_projector_form(seed, marginalized):
     p = nonlinear_problem(seed)
     ids, offsets, J, C = linearize(p)
@@ -78,7 +78,7 @@ def test_marginalization_of_a_nonlinear_problem_equals_projector_form(seed, marg
 
 
 def tangent_of(vid):
-    return 6 if vid < 100 else (3 if vid < 300 else 2)
+    return {400: 9, 401: 6}.get(vid, 6 if vid < 100 else (3 if vid < 300 else 2))
 
 
 def unicycle_chain(n=5):

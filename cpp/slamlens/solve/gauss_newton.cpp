@@ -138,6 +138,13 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
     }
     s.final_cost = r.cost_after;
     if (!r.accepted) {
+      // Near the minimum no step can lower the cost beyond round-off; a rejected step that is already tiny
+      // means there is nothing left to gain.
+      if (r.step_norm <= criteria.step_tolerance) {
+        s.converged = true;
+        s.reason = "step";
+        return s;
+      }
       if (lambda_ > 1e16) {
         s.reason = "lambda_overflow";
         return s;
