@@ -26,6 +26,18 @@ std::uint64_t Problem::next_instance_id() {
   return ++counter;
 }
 
+Problem& Problem::operator=(Problem&& other) noexcept {
+  variables_ = std::move(other.variables_);
+  residuals_ = std::move(other.residuals_);
+  next_residual_id_ = other.next_residual_id_;
+  structure_version_ = other.structure_version_;
+  instance_id_ = other.instance_id_;
+  other.variables_.clear();
+  other.residuals_.clear();
+  other.instance_id_ = next_instance_id();
+  return *this;
+}
+
 void Problem::add_variable(VariableId id, VariableKind kind, manifold::ChartKind chart, const double* value,
                            bool fixed) {
   if (has_variable(id)) throw std::invalid_argument("variable " + std::to_string(id) + " already exists");

@@ -50,8 +50,9 @@ class Problem {
   Problem() = default;
   Problem(const Problem&) = delete;  // owns its residual blocks
   Problem& operator=(const Problem&) = delete;
-  Problem(Problem&&) = default;
-  Problem& operator=(Problem&&) = default;
+  // A moved-from Problem is empty and gets a fresh instance id, so no solver cache can mistake it for the old one.
+  Problem(Problem&& other) noexcept { *this = std::move(other); }
+  Problem& operator=(Problem&& other) noexcept;
 
   // Throws if the id exists or the value has the wrong size (storage_dim(kind) numbers are read).
   void add_variable(VariableId id, VariableKind kind, manifold::ChartKind chart, const double* value,
