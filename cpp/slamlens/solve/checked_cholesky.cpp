@@ -56,8 +56,9 @@ void checked_llt(const Eigen::MatrixXd& H, const std::vector<cost::VariableId>& 
 
 void checked_ldlt(const Eigen::SparseMatrix<double>& H_upper, const std::vector<cost::VariableId>& row_owner,
                   double tolerance, const std::string& context,
-                  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& ldlt) {
-  ldlt.compute(H_upper);
+                  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& ldlt, bool analyze) {
+  if (analyze) ldlt.analyzePattern(H_upper);
+  ldlt.factorize(H_upper);
   std::set<cost::VariableId> blamed;
   const bool factored = ldlt.info() == Eigen::Success;
   if (factored) {
@@ -69,6 +70,11 @@ void checked_ldlt(const Eigen::SparseMatrix<double>& H_upper, const std::vector<
     }
   }
   if (factored && blamed.empty()) return;
+  if (!factored && H_upper.rows() <= 2000) {
+    // SimplicialLDLT stops at an exactly zero pivot; find the culprits from the dense eigenvectors instead.
+    const std::vector<cost::VariableId> v = null_space_variables(Eigen::MatrixXd(H_upper), row_owner, tolerance);
+    blamed.insert(v.begin(), v.end());
+  }
   if (blamed.empty()) blamed.insert(row_owner.begin(), row_owner.end());
   throw RankDeficientError(context, {blamed.begin(), blamed.end()});
 }
