@@ -197,7 +197,13 @@ std::vector<std::int64_t> Engine::add_msckf_tracks(FrameResult& result) {
     bool seen_by_dropped = false;
     for (const TrackObservation& o : track.observations) seen_by_dropped |= dropping.count(o.frame) > 0;
     if (!lost && !seen_by_dropped) continue;
-    if (try_add_landmark(landmark, track)) {
+    // A track seen from one clone only carries no information on the poses (its stereo rows fix the point
+    // alone): an MSCKF uses matured tracks, seen from at least two clones.
+    std::set<std::int64_t> clones;
+    for (const TrackObservation& o : track.observations) {
+      if (in_window(o.frame)) clones.insert(o.frame);
+    }
+    if (clones.size() >= 2 && try_add_landmark(landmark, track)) {
       used.push_back(landmark);
       ++result.landmarks_used;
     } else if (lost) {

@@ -29,6 +29,7 @@ class Settings:
     robust_scale: float = 1.0  # pixels
     gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
     batch: bool = False  # keep everything: full smoothing
+    pixel_sigma: float = 0.0  # measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)
     min_parallax_deg: float = 1.0  # triangulation gate for new landmarks
     max_triangulation_px: float = 3.0  # largest reprojection error of a new landmark's views
 

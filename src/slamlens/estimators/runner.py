@@ -17,6 +17,9 @@ from slamlens.io.stream import Stream
 
 EstimatorFailure = _core.estimators.EstimatorFailure
 
+# EuRoC imu0/sensor.yaml: gyro and accel white noise, gyro and accel random walk.
+EUROC_IMU_DENSITIES = (1.6968e-04, 2.0e-3, 1.9393e-05, 3.0e-3)
+
 
 def engine_settings(settings, calibration):
     """The C++ EngineSettings of a preset's Settings and a stream's calibration."""
@@ -37,10 +40,14 @@ def engine_settings(settings, calibration):
     s.batch = settings.batch
     s.cameras = [_core.estimators.CameraSetup(c.camera(), c.T_BC) for c in calibration.cameras]
     n = calibration.imu
-    s.set_imu_noise(n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
-                    n.accelerometer_random_walk)  # fmt: skip
+    densities = [n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
+                 n.accelerometer_random_walk]  # fmt: skip
+    # A noise-free stream declares zero noise; the estimator still needs finite weights, so it then assumes
+    # EuRoC's ADIS16448 densities (imu0/sensor.yaml).
+    s.set_imu_noise(*[d if d > 0 else floor for d, floor in zip(densities, EUROC_IMU_DENSITIES)])
     s.gravity = np.asarray(calibration.gravity, dtype=float)
-    s.pixel_sigma = float(calibration.pixel_sigma)
+    # A noise-free stream (sigma 0) still needs a finite weight: 1 px unless the settings say otherwise.
+    s.pixel_sigma = float(settings.pixel_sigma or calibration.pixel_sigma or 1.0)
     s.set_triangulation(settings.min_parallax_deg, 0.1, 100.0, settings.max_triangulation_px)
     s.validate()
     return s
