@@ -3,7 +3,7 @@
 import numpy as np
 
 from slamlens import lie
-from slamlens.eval.states_csv import StateSeries
+from slamlens.io.states import NavStates, seconds_to_ns
 from slamlens.io.tum import Trajectory
 
 T0_NS = 1_403_715_273_262_142_976  # a EuRoC-like absolute clock, to exercise large timestamps
@@ -37,9 +37,9 @@ def transformed(trajectory, s, R, t):
 
 
 def states_of(trajectory, seed=0):
-    """A StateSeries with the trajectory's poses and random velocity and biases."""
+    """NavStates with the trajectory's poses and random velocity and biases."""
     rng = np.random.default_rng(seed)
     n = len(trajectory)
-    return StateSeries(t_ns=np.round(trajectory.t * 1e9).astype(np.int64), p=trajectory.p.copy(),
-                       q_wxyz=trajectory.q_wxyz.copy(), v=rng.normal(size=(n, 3)),
-                       b_g=rng.normal(scale=0.01, size=(n, 3)), b_a=rng.normal(scale=0.1, size=(n, 3)))  # fmt: skip
+    return NavStates(t_ns=seconds_to_ns(trajectory.t), p=trajectory.p.copy(), q_wxyz=trajectory.q_wxyz.copy(),
+                     v=rng.normal(size=(n, 3)), b_g=rng.normal(scale=0.01, size=(n, 3)),
+                     b_a=rng.normal(scale=0.1, size=(n, 3)))  # fmt: skip

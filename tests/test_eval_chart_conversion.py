@@ -7,7 +7,7 @@ import pytest
 
 from slamlens import lie
 from slamlens.eval.chart_conversion import chart_change_jacobian, convert_covariance
-from slamlens.eval.states_csv import StateSeries
+from slamlens.io.states import NavStates
 from slamlens.eval.state_error import state_errors
 from slamlens.manifold import CHART_KINDS, nav_bias_chart
 
@@ -18,7 +18,7 @@ B = np.array([0.01, -0.02, 0.005, 0.1, -0.05, 0.2])
 
 
 def states(R_, v, p, b):
-    return StateSeries(np.array([0]), p[None], lie.rot_to_quat(R_)[None], v[None], b[None, :3], b[None, 3:])
+    return NavStates(np.array([0]), p[None], lie.rot_to_quat(R_)[None], v[None], b[None, :3], b[None, 3:])
 
 
 def delta_in(to_chart, from_chart, d):

@@ -9,7 +9,6 @@ from slamlens import lie
 from slamlens.eval import (
     CovarianceSeries,
     RunInfo,
-    StateSeries,
     monte_carlo_from_dirs,
     nees,
     nees_band,
@@ -18,6 +17,7 @@ from slamlens.eval import (
     write_run_output,
 )
 from slamlens.eval.state_error import POSE, POSITION
+from slamlens.io.states import NavStates
 from slamlens.manifold import CHART_KINDS, nav_bias_chart
 
 
@@ -34,7 +34,7 @@ def truth_from(est, deltas, chart):
         (R, vk, pk), (b,) = product.plus(
             [(lie.quat_to_rot(est.q_wxyz[k]), est.v[k], est.p[k]), (np.hstack([est.b_g[k], est.b_a[k]]),)], deltas[k])
         p.append(pk), q.append(lie.rot_to_quat(R)), v.append(vk), bg.append(b[:3]), ba.append(b[3:])
-    return StateSeries(est.t_ns.copy(), *(np.array(x) for x in (p, q, v, bg, ba)))
+    return NavStates(est.t_ns.copy(), *(np.array(x) for x in (p, q, v, bg, ba)))
 
 
 def test_band_matches_scipy_and_bar_shalom():

@@ -7,8 +7,9 @@ import pytest
 from eval_samples import smooth_trajectory, states_of
 
 from slamlens.datasets.paths import shared_data_dir
-from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, read_states_csv, seconds_to_ns, write_run_output
+from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, write_run_output
 from slamlens.io.errors import InputFileError
+from slamlens.io.states import STATE_COLUMNS, read_states_csv, seconds_to_ns
 
 
 @pytest.fixture
@@ -59,15 +60,16 @@ def test_bad_states_line_is_named(run):
     lines = (folder / "states.csv").read_text().splitlines()
     lines[4] = lines[4].replace(",", ";", 1)
     (folder / "states.csv").write_text("\n".join(lines) + "\n")
-    with pytest.raises(InputFileError, match=r"states\.csv:5: expected 17 columns"):
+    with pytest.raises(InputFileError, match=r"states\.csv:5: expected 17 fields"):
         read_run_output(folder)
 
 
 def test_non_increasing_timestamp_is_named(tmp_path):
     path = tmp_path / "s.csv"
     row = ",0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0"
-    path.write_text(f"#header\n100{row}\n200{row}\n200{row}\n")
-    with pytest.raises(InputFileError, match=r"s\.csv:4: timestamp 200 does not increase"):
+    header = "#" + ",".join(c.name for c in STATE_COLUMNS)
+    path.write_text(f"{header}\n100{row}\n200{row}\n200{row}\n")
+    with pytest.raises(InputFileError, match=r"s\.csv:4: column 't_ns' repeats the previous row \(200 after 200\)"):
         read_states_csv(path)
 
 
@@ -119,7 +121,7 @@ def test_reads_euroc_ground_truth_states():
     path = data / "euroc/groundtruth/V1_01_easy_20hz_states.csv" if data else None
     if path is None or not path.is_file():
         pytest.skip("shared EuRoC ground truth not available")
-    states = read_states_csv(path)
+    states = read_states_csv(path, asl=True)
     assert states.t_ns[0] == 1403715273262142976
     np.testing.assert_allclose(states.q_wxyz[0], np.array([0.069433, -0.824237, -0.106942, -0.551702]) /
                                np.linalg.norm([0.069433, -0.824237, -0.106942, -0.551702]))  # fmt: skip

@@ -13,14 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from slamlens.io.calibration import read_euroc_camera_yaml, read_euroc_imu_yaml
-from slamlens.io.csv_table import TableSpec, columns, read_table
+from slamlens.io.csv_table import columns, read_table, time_table_spec
 from slamlens.io.errors import InputFileError
 from slamlens.io.imu import read_imu_csv
 from slamlens.io.states import read_groundtruth, read_states_csv
 from slamlens.io.stream_calibration import StreamCalibration
 
-IMAGE_LIST_SPEC = TableSpec(tuple(columns("t_ns:int,filename:str")), header="count", order=(("t_ns", "strict"),),
-                            require_newline=False)  # fmt: skip
+IMAGE_LIST_SPEC = time_table_spec(columns("t_ns:int,filename:str"), external=True)
 
 
 @dataclass

@@ -1,5 +1,6 @@
 """Evaluation: association, Umeyama alignment, ATE, RPE, drift vs distance, NEES and Monte Carlo RMSE,
-and the run-output folder every estimator writes. One module per job; the names below are the public API."""
+and the run-output folder every estimator writes. One module per job; the names below are the public API.
+The state series a run holds (NavStates, read/write_states_csv, seconds_to_ns) live in ``slamlens.io.states``."""
 
 from slamlens.eval.alignment import ALIGNMENTS, Alignment, align, umeyama, yaw_alignment
 from slamlens.eval.association import associate, associate_indices, match_timestamps
@@ -17,7 +18,6 @@ from slamlens.eval.run_output import (
     write_run_output,
 )
 from slamlens.eval.state_error import state_errors
-from slamlens.eval.states_csv import StateSeries, read_states_csv, seconds_to_ns, write_states_csv
 
 __all__ = [
     "ALIGNMENTS", "Alignment", "align", "umeyama", "yaw_alignment",
@@ -30,5 +30,4 @@ __all__ = [
     "RpeResult", "relative_pose_error",
     "CovarianceSeries", "RunInfo", "RunOutput", "read_run_output", "write_run_output",
     "state_errors",
-    "StateSeries", "read_states_csv", "seconds_to_ns", "write_states_csv",
 ]  # fmt: skip

@@ -3,20 +3,21 @@
 from pathlib import Path
 
 from slamlens.eval.run_output import INFO_FILE, TRAJECTORY_FILE, read_run_output
-from slamlens.eval.states_csv import read_states_csv
 from slamlens.io.errors import InputFileError
+from slamlens.io.states import read_states_csv
 from slamlens.io.tum import Trajectory, read_tum
 
 
 def load_trajectory(path):
-    """Poses from ``path``: a run folder (its trajectory.txt), ``*.csv`` (states CSV) or a TUM file."""
+    """Poses from ``path``: a run folder (its trajectory.txt), ``*.csv`` (a states CSV, slamlens' or EuRoC's
+    ASL ground truth: header checked by count) or a TUM file."""
     path = Path(path)
     if path.is_dir():
         if not (path / INFO_FILE).is_file():
             raise InputFileError(path, f"a folder must be a run folder holding '{INFO_FILE}'")
         return read_tum(path / TRAJECTORY_FILE)
     if path.suffix.lower() == ".csv":
-        return read_states_csv(path).trajectory()
+        return read_states_csv(path, asl=True).trajectory()
     return read_tum(path)
 
 

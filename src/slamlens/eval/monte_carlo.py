@@ -12,12 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from slamlens.eval.association import associate_indices, subset
+from slamlens.eval.association import associate_indices
 from slamlens.eval.nees import average_last, average_nees, nees_band, rmse_over_runs, rmse_per_axis
-from slamlens.eval.run_output import INFO_FILE, read_groundtruth, read_json_object, read_run_output
+from slamlens.eval.run_output import INFO_FILE, read_json_object, read_run_output
 from slamlens.eval.state_error import ACCEL_BIAS, GYRO_BIAS, ORIENTATION, POSE, POSITION, state_errors
-from slamlens.eval.states_csv import StateSeries
 from slamlens.io.errors import InputFileError
+from slamlens.io.states import NavStates, read_groundtruth, states_from_trajectory
+from slamlens.io.tum import Trajectory
 
 NEES_COMPONENTS = {"position": POSITION, "orientation": ORIENTATION, "pose": POSE}
 RMSE_COMPONENTS = {"position": POSITION, "orientation": ORIENTATION, "gyro_bias": GYRO_BIAS, "accel_bias": ACCEL_BIAS}
@@ -37,18 +38,21 @@ class RunErrors:
     final_position_error_m: float
 
 
-def _pose_only_truth(trajectory, est):
-    """A StateSeries from TUM ground truth: velocity and biases copied from the estimate (unused, flagged)."""
-    return StateSeries(t_ns=np.round(trajectory.t * 1e9).astype(np.int64), p=trajectory.p, q_wxyz=trajectory.q_wxyz,
-                       v=est.v.copy(), b_g=est.b_g.copy(), b_a=est.b_a.copy())  # fmt: skip
+def _pose_only_truth(poses, est):
+    """Full NavStates from poses-only ground truth: velocity and biases copied from the estimate (unused, flagged)."""
+    return NavStates(t_ns=poses.t_ns, p=poses.p, q_wxyz=poses.q_wxyz, v=est.v.copy(), b_g=est.b_g.copy(),
+                     b_a=est.b_a.copy())  # fmt: skip
 
 
 def run_errors(run_dir, groundtruth=None, max_diff=0.01):
-    """RunErrors of a run folder against ``groundtruth`` (a path; default: the run's own ground truth)."""
+    """RunErrors of a run folder against ``groundtruth`` (a path to a TUM file or states CSV; default: the run's
+    own ground truth)."""
     run = read_run_output(run_dir)
     truth = read_groundtruth(groundtruth) if groundtruth is not None else run.groundtruth
     if truth is None:
         raise InputFileError(run.directory, "run has no ground truth: pass one with --ref")
+    if isinstance(truth, Trajectory):  # a run folder's groundtruth.txt
+        truth = states_from_trajectory(truth)
     if run.covariance is None or run.states is None:
         raise InputFileError(run.directory, "run has no covariance.npz or states.csv, so no NEES")
     _, i_states, i_cov = np.intersect1d(run.states.t_ns, run.covariance.t_ns, return_indices=True)
@@ -58,8 +62,8 @@ def run_errors(run_dir, groundtruth=None, max_diff=0.01):
     if i_est.size == 0:
         raise InputFileError(run.directory, f"no covariance epoch has ground truth within {max_diff} s")
     est, covariance = est.select(i_est), covariance[i_est]
-    full_truth = isinstance(truth, StateSeries)
-    truth = truth.select(i_truth) if full_truth else _pose_only_truth(subset(truth, i_truth), est)
+    full_truth = truth.is_full
+    truth = truth.select(i_truth) if full_truth else _pose_only_truth(truth.select(i_truth), est)
     chart = run.covariance.chart
     return RunErrors(
         directory=run.directory, t_ns=est.t_ns, errors=state_errors(truth, est, chart), covariance=covariance,

@@ -4,7 +4,7 @@ A run directory holds (every file written atomically, ``run.json`` last, so a fo
 complete):
 
 - ``trajectory.txt``        TUM poses T_WB (seconds on the input clock; for evo and ``slamlens evaluate``);
-- ``states.csv``            ``timestamp[ns], p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` per frame (states_csv.py);
+- ``states.csv``            ``timestamp[ns], p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` per frame (slamlens.io.states);
 - ``covariance.npz``        optional: ``covariance`` (N, 15, 15) per frame in the error order
                             (dtheta, dv, dp, db_g, db_a) of the chart named by run.json ``covariance_chart``,
                             and ``t`` (N,) int64 nanoseconds on the states' clock;
@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import __version__
-from slamlens.eval.states_csv import StateSeries, read_states_csv, write_states_csv
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
+from slamlens.io.states import NavStates, read_states_csv, write_states_csv
 from slamlens.io.text import read_input_text
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 from slamlens.manifold import CHART_KINDS
@@ -110,10 +110,10 @@ class RunOutput:
     directory: Path
     info: dict
     trajectory: Trajectory | None
-    states: StateSeries | None
+    states: NavStates | None
     covariance: CovarianceSeries | None
     timing: dict
-    groundtruth: StateSeries | Trajectory | None
+    groundtruth: NavStates | Trajectory | None
 
 
 def _check_finite_json(value, where):
@@ -145,8 +145,9 @@ def _json_default(value):
 def write_run_output(run_dir, info, states=None, covariance=None, timing=None, groundtruth=None):
     """Write a run folder (see module docstring). ``states`` may be None only for a failed run.
 
-    ``info`` is a RunInfo; ``covariance`` a CovarianceSeries; ``timing`` a dict; ``groundtruth`` a StateSeries
-    (written as groundtruth_states.csv) or a Trajectory (written as groundtruth.txt). Any stale optional file
+    ``info`` is a RunInfo; ``covariance`` a CovarianceSeries; ``timing`` a dict; ``groundtruth`` NavStates
+    (e.g. a stream's ``groundtruth_states``; written as groundtruth_states.csv when velocity and biases are
+    known, else as groundtruth.txt) or a Trajectory (written as groundtruth.txt). Any stale optional file
     from an earlier run in the same folder is removed, so the folder describes exactly this run.
     """
     run_dir = Path(run_dir)
@@ -170,14 +171,15 @@ def write_run_output(run_dir, info, states=None, covariance=None, timing=None, g
     _write_json(run_dir / TIMING_FILE, dict(timing or {}))
     written.add(TIMING_FILE)
     groundtruth_file = None
-    if isinstance(groundtruth, StateSeries):
+    if isinstance(groundtruth, NavStates) and groundtruth.is_full:
         groundtruth_file = GROUNDTRUTH_STATES_FILE
         write_states_csv(run_dir / groundtruth_file, groundtruth)
-    elif isinstance(groundtruth, Trajectory):
+    elif isinstance(groundtruth, (NavStates, Trajectory)):
         groundtruth_file = GROUNDTRUTH_TUM_FILE
-        write_tum(run_dir / groundtruth_file, groundtruth, header="ground truth timestamp tx ty tz qx qy qz qw")
+        poses = groundtruth.trajectory() if isinstance(groundtruth, NavStates) else groundtruth
+        write_tum(run_dir / groundtruth_file, poses, header="ground truth timestamp tx ty tz qx qy qz qw")
     elif groundtruth is not None:
-        raise TypeError(f"groundtruth must be a StateSeries or a Trajectory, got {type(groundtruth).__name__}")
+        raise TypeError(f"groundtruth must be NavStates or a Trajectory, got {type(groundtruth).__name__}")
     if groundtruth_file:
         written.add(groundtruth_file)
     for stale in set(OPTIONAL_FILES) - written:
@@ -239,8 +241,8 @@ def read_covariance(path, chart):
     return series
 
 
-def read_groundtruth(path):
-    """Ground truth from a states CSV (``.csv``: full states) or a TUM file (anything else: poses)."""
+def _read_run_groundtruth(path):
+    """A run folder's ground truth: its states CSV (``.csv``: full states) or its TUM file (poses)."""
     path = Path(path)
     return read_states_csv(path) if path.suffix.lower() == ".csv" else read_tum(path)
 
@@ -264,6 +266,6 @@ def read_run_output(run_dir):
         gt_path = run_dir / info["groundtruth"]
         if not gt_path.is_file():
             raise InputFileError(run_dir / INFO_FILE, f"field 'groundtruth' names missing file '{info['groundtruth']}'")
-        groundtruth = read_groundtruth(gt_path)
+        groundtruth = _read_run_groundtruth(gt_path)
     return RunOutput(directory=run_dir, info=info, trajectory=trajectory, states=states, covariance=covariance,
                      timing=timing, groundtruth=groundtruth)  # fmt: skip

@@ -30,7 +30,7 @@ ACCEL_BIAS = np.arange(12, 15)
 
 
 def state_errors(truth, est, chart="traditional_global"):
-    """(N, 15) errors ``truth [-] est`` of two StateSeries already associated frame by frame."""
+    """(N, 15) errors ``truth [-] est`` of two full NavStates already associated frame by frame."""
     if chart not in CHART_KINDS:
         raise ValueError(f"unknown chart '{chart}': expected one of {', '.join(CHART_KINDS)}")
     if len(truth) != len(est):

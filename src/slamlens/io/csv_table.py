@@ -58,6 +58,13 @@ class TableSpec:
     require_newline: bool = True
 
 
+def time_table_spec(cols, external=False):
+    """A table keyed by strictly increasing ``t_ns``: written by slamlens (``external=False``: header names
+    checked, final newline required) or by EuRoC (``external=True``: header checked by count, any final newline)."""
+    return TableSpec(tuple(cols), header="count" if external else "names", order=(("t_ns", "strict"),),
+                     require_newline=not external)  # fmt: skip
+
+
 def _error(path, line, problem):
     return InputFileError(path, problem, line=line)
 

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from slamlens.io.csv_table import TableSpec, append_rows, columns, read_table, write_table
+from slamlens.io.csv_table import append_rows, columns, read_table, time_table_spec, write_table
 
 IMU_COLUMNS = tuple(columns("t_ns:int,wx,wy,wz,ax,ay,az"))
 IMU_FORMATS = ["%d"] + ["%.10g"] * 6
@@ -37,9 +37,7 @@ class ImuSamples:
 
 def read_imu_csv(path, euroc=False):
     """Read an IMU table; ``euroc=True`` accepts EuRoC's header names (checked by count) and any final newline."""
-    spec = TableSpec(IMU_COLUMNS, header="count" if euroc else "names", order=(("t_ns", "strict"),),
-                     require_newline=not euroc)  # fmt: skip
-    table = read_table(path, spec)
+    table = read_table(path, time_table_spec(IMU_COLUMNS, external=euroc))
     return ImuSamples(
         t_ns=table["t_ns"],
         omega=np.column_stack([table["wx"], table["wy"], table["wz"]]),

@@ -1,7 +1,9 @@
-"""Ground-truth navigation states: ASL ``state_groundtruth_estimate0`` CSV (t, p, q_wxyz, v, b_g, b_a) or TUM.
+"""Navigation-state series and their CSV file: the ASL ``state_groundtruth_estimate0`` layout (17 columns)
 
-The stream's ``groundtruth_states.csv`` uses the ASL column order, so one reader serves both. TUM files carry
-poses only; :func:`read_groundtruth` tells the two apart by their first data row.
+``t_ns, p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` — int64 nanoseconds, comma-separated, ``#`` header. One type
+(:class:`NavStates`) and one reader/writer serve the stream's ``groundtruth_states.csv``, a run's ``states.csv``
+and ``groundtruth_states.csv``, and EuRoC's own ground-truth files (``asl=True``). TUM files carry poses only;
+:func:`read_groundtruth` tells the two apart by their first data row.
 """
 
 from dataclasses import dataclass
@@ -10,17 +12,22 @@ from pathlib import Path
 import numpy as np
 
 from slamlens.io.atomic import atomic_write
-from slamlens.io.csv_table import TableSpec, columns, read_table, write_table
+from slamlens.io.csv_table import columns, read_table, time_table_spec, write_table
 from slamlens.io.errors import InputFileError
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 
 STATE_COLUMNS = tuple(columns("t_ns:int,px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz"))
-STATE_FORMATS = ["%d"] + ["%.9f"] * 16
+# 15 significant digits: at least the precision of both earlier writers (12 significant digits for run folders,
+# 1e-9 absolute for the stream's ground truth) for any |value| < 1e6.
+STATE_FORMATS = ["%d"] + ["%.15g"] * 16
+_WIDTHS = (("p", 3), ("q_wxyz", 4), ("v", 3), ("b_g", 3), ("b_a", 3))
 
 
 @dataclass
 class NavStates:
-    """True states T_WB (body = IMU) at ``t_ns`` (N,) int64 ns; ``v``, ``b_g``, ``b_a`` are None when unknown."""
+    """States T_WB (body = IMU) at increasing ``t_ns`` (N,) int64 ns: position ``p``, Hamilton quaternion
+    ``q_wxyz`` of R_WB, velocity ``v``, gyro bias ``b_g``, accelerometer bias ``b_a``; the last three are None
+    when unknown (poses-only ground truth)."""
 
     t_ns: np.ndarray
     p: np.ndarray
@@ -33,17 +40,52 @@ class NavStates:
         return self.t_ns.size
 
     @property
+    def t(self):
+        """Timestamps in seconds (float) on the same clock."""
+        return self.t_ns.astype(np.float64) * 1e-9
+
+    @property
     def has_velocity(self):
         return self.v is not None
 
+    @property
+    def is_full(self):
+        """True when velocity and both biases are known (what a states CSV holds)."""
+        return self.v is not None and self.b_g is not None and self.b_a is not None
+
     def trajectory(self, t0_ns=0):
-        """The poses as a TUM Trajectory with times in seconds relative to ``t0_ns``."""
-        return Trajectory(t=(self.t_ns - t0_ns) * 1e-9, p=self.p, q_wxyz=self.q_wxyz)
+        """The poses as a TUM Trajectory (copies) with times in seconds relative to ``t0_ns``."""
+        return Trajectory(t=(self.t_ns - t0_ns) * 1e-9, p=self.p.copy(), q_wxyz=self.q_wxyz.copy())
 
     def select(self, mask_or_index):
+        """The states at ``mask_or_index`` (unknown parts stay None)."""
         pick = lambda a: None if a is None else a[mask_or_index]  # noqa: E731
         return NavStates(self.t_ns[mask_or_index], self.p[mask_or_index], self.q_wxyz[mask_or_index],
                          pick(self.v), pick(self.b_g), pick(self.b_a))  # fmt: skip
+
+    def validate(self, where="state series"):
+        """ValueError naming the first problem: shapes, non-finite values, non-increasing times, non-unit
+        quaternions (unknown parts, None, are skipped)."""
+        n = self.t_ns.size
+        for name, width in _WIDTHS:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if value.shape != (n, width):
+                raise ValueError(f"{where}: '{name}' has shape {value.shape}, expected ({n}, {width})")
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"{where}: '{name}' holds NaN or infinite values")
+        not_increasing = np.diff(self.t_ns) <= 0
+        if np.any(not_increasing):
+            raise ValueError(f"{where}: timestamps do not increase at index {int(np.argmax(not_increasing)) + 1}")
+        off_unit = np.abs(np.linalg.norm(self.q_wxyz, axis=1) - 1.0) > 1e-6
+        if np.any(off_unit):
+            raise ValueError(f"{where}: quaternion {int(np.argmax(off_unit))} is not unit")
+
+
+def seconds_to_ns(t, t0_ns=0):
+    """Times in seconds relative to ``t0_ns`` -> int64 nanoseconds on the file clock (rounded to 1 ns)."""
+    return np.int64(t0_ns) + np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64)
 
 
 def _check_quaternions(path, q, lines):
@@ -56,10 +98,14 @@ def _check_quaternions(path, q, lines):
 
 
 def read_states_csv(path, asl=False):
-    """Read a states table (``asl=True``: EuRoC/ASL header names, checked by count)."""
-    spec = TableSpec(STATE_COLUMNS, header="count" if asl else "names", order=(("t_ns", "strict"),),
-                     require_newline=not asl)  # fmt: skip
-    t = read_table(path, spec)
+    """Read a states CSV; InputFileError names file and line of any malformed row (field count, number, NaN,
+    non-increasing time, quaternion norm off by more than 1e-3). Quaternions are normalized.
+
+    ``asl=False``: a file slamlens wrote (header names checked, final newline required); ``asl=True``: EuRoC's
+    ASL files (any 17 header names, any final newline)."""
+    t = read_table(path, time_table_spec(STATE_COLUMNS, external=asl))
+    if t["t_ns"].size == 0:
+        raise InputFileError(path, "no states in file")
     stack = lambda *names: np.column_stack([t[n] for n in names])  # noqa: E731
     return NavStates(
         t_ns=t["t_ns"],
@@ -72,9 +118,10 @@ def read_states_csv(path, asl=False):
 
 
 def write_states_csv(path, states):
-    """Write full states (velocity and biases required) atomically."""
-    if states.v is None or states.b_g is None or states.b_a is None:
-        raise ValueError("groundtruth_states.csv needs velocity and biases")
+    """Write full states (velocity and biases required) atomically, after :meth:`NavStates.validate`."""
+    if not states.is_full:
+        raise ValueError(f"{path}: a states CSV needs velocity and biases")
+    states.validate(str(path))
     arrays = [states.t_ns, *states.p.T, *states.q_wxyz.T, *states.v.T, *states.b_g.T, *states.b_a.T]
     with atomic_write(path) as f:
         write_table(f, [c.name for c in STATE_COLUMNS], arrays, STATE_FORMATS)
@@ -82,13 +129,12 @@ def write_states_csv(path, states):
 
 def states_from_trajectory(trajectory):
     """NavStates (poses only) from a TUM trajectory whose ``t`` is absolute seconds."""
-    t_ns = np.round(np.asarray(trajectory.t, dtype=np.float64) * 1e9).astype(np.int64)
-    return NavStates(t_ns=t_ns, p=trajectory.p, q_wxyz=trajectory.q_wxyz)
+    return NavStates(t_ns=seconds_to_ns(trajectory.t), p=trajectory.p, q_wxyz=trajectory.q_wxyz)
 
 
 def write_groundtruth_tum(path, states, header="timestamp tx ty tz qx qy qz qw (T_WB, body = IMU)"):
     """Write poses as TUM with absolute timestamps in seconds (what evo expects)."""
-    write_tum(path, Trajectory(t=states.t_ns * 1e-9, p=states.p, q_wxyz=states.q_wxyz), header=header)
+    write_tum(path, states.trajectory(), header=header)
 
 
 def read_groundtruth(path):

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from slamlens.io.imu import read_imu_csv
-from slamlens.io.states import NavStates, read_groundtruth
+from slamlens.io.states import NavStates, read_groundtruth, seconds_to_ns
 from slamlens.io.stream_calibration import STANDARD_GRAVITY, StreamCalibration
 from slamlens.sim.euroc_calibration import euroc_cameras, euroc_imu_noise
 from slamlens.sim.imu_noise import noisy_imu
@@ -181,7 +181,7 @@ def builtin_trajectory(duration=30.0, rate=200.0, t0_ns=1_000_000_000):
     for k in range(t.size):
         tilt = lie.so3_exp([0.08 * np.sin(2.3 * w * t[k]), 0.06 * np.sin(1.7 * w * t[k]), 0.0])
         q.append(lie.rot_to_quat(lie.so3_exp([0, 0, yaw[k]]) @ tilt @ R_base))
-    return NavStates(t_ns=t0_ns + np.round(t * 1e9).astype(np.int64), p=p, q_wxyz=np.array(q))
+    return NavStates(t_ns=seconds_to_ns(t, t0_ns), p=p, q_wxyz=np.array(q))
 
 
 def simulate_builtin_replay(out, seed=0, duration=30.0, config=None, progress=True):
