@@ -4,11 +4,12 @@ import itertools
 
 import numpy as np
 import pytest
+from numdiff import central_jacobian
 
 from slamlens import lie
 from slamlens.eval.chart_conversion import chart_change_jacobian, convert_covariance
-from slamlens.io.states import NavStates
 from slamlens.eval.state_error import state_errors
+from slamlens.io.states import NavStates
 from slamlens.manifold import CHART_KINDS, nav_bias_chart
 
 R = lie.so3_exp([0.3, -1.1, 0.6])
@@ -29,9 +30,7 @@ def delta_in(to_chart, from_chart, d):
 
 @pytest.mark.parametrize("from_chart,to_chart", list(itertools.permutations(CHART_KINDS, 2)))
 def test_chart_change_is_the_derivative(from_chart, to_chart):
-    eps = 1e-6
-    numerical = np.column_stack([(delta_in(to_chart, from_chart, eps * e) - delta_in(to_chart, from_chart, -eps * e))
-                                 / (2 * eps) for e in np.eye(15)])  # fmt: skip
+    numerical = central_jacobian(lambda d: delta_in(to_chart, from_chart, d), np.zeros(15), eps=1e-6)
     # Central differences with eps = 1e-6: truncation ~eps^2 and rounding ~1e-16/eps, so 1e-8 is a safe bound.
     np.testing.assert_allclose(chart_change_jacobian(from_chart, to_chart, R, V, P), numerical, atol=1e-8)
 

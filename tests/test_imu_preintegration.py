@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from imu_motion import ConstantRateMotion
+from numdiff import central_jacobian
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.calibration import read_euroc_imu_yaml
 from slamlens.lie import so3_log
@@ -75,22 +76,19 @@ def test_bias_jacobians_match_reintegration():
     gyro, accel = random_samples(rng, 30)
     bg, ba = np.array([0.02, 0.0, -0.01]), np.array([0.05, -0.05, 0.1])
     base = preintegrate(0.005, gyro, accel, bg, ba, 1e-3, 1e-2)
-    eps = 1e-6
-    for which in ("gyro", "accel"):
-        for axis in range(3):
-            d = np.zeros(3)
-            d[axis] = eps
-            args = [(bg + d, ba), (bg - d, ba)] if which == "gyro" else [(bg, ba + d), (bg, ba - d)]
-            plus, minus = (preintegrate(0.005, gyro, accel, b1, b2, 1e-3, 1e-2) for b1, b2 in args)
-            dv = (plus.delta_v - minus.delta_v) / (2 * eps)
-            dp = (plus.delta_p - minus.delta_p) / (2 * eps)
-            jv = base.d_v_d_bg if which == "gyro" else base.d_v_d_ba
-            jp = base.d_p_d_bg if which == "gyro" else base.d_p_d_ba
-            np.testing.assert_allclose(dv, jv[:, axis], atol=1e-7)
-            np.testing.assert_allclose(dp, jp[:, axis], atol=1e-7)
-            if which == "gyro":
-                dtheta = (so3_log(base.delta_R.T @ plus.delta_R) - so3_log(base.delta_R.T @ minus.delta_R)) / (2 * eps)
-                np.testing.assert_allclose(dtheta, base.d_R_d_bg[:, axis], atol=1e-7)
+
+    def deltas(b_g, b_a):
+        """(dtheta relative to the base delta_R, delta_v, delta_p) of a re-integration with biases b_g, b_a."""
+        m = preintegrate(0.005, gyro, accel, b_g, b_a, 1e-3, 1e-2)
+        return np.concatenate([so3_log(base.delta_R.T @ m.delta_R), m.delta_v, m.delta_p])
+
+    d_bg = central_jacobian(lambda b: deltas(b, ba), bg, eps=1e-6)
+    d_ba = central_jacobian(lambda b: deltas(bg, b), ba, eps=1e-6)
+    np.testing.assert_allclose(d_bg[0:3], base.d_R_d_bg, atol=1e-7)
+    np.testing.assert_allclose(d_bg[3:6], base.d_v_d_bg, atol=1e-7)
+    np.testing.assert_allclose(d_bg[6:9], base.d_p_d_bg, atol=1e-7)
+    np.testing.assert_allclose(d_ba[3:6], base.d_v_d_ba, atol=1e-7)
+    np.testing.assert_allclose(d_ba[6:9], base.d_p_d_ba, atol=1e-7)
 
 
 def test_reintegration_replaces_first_order_correction():

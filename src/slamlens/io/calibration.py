@@ -7,6 +7,7 @@ import numpy as np
 import yaml
 
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import read_input_text
 
 
 @dataclass
@@ -42,11 +43,7 @@ class ImuNoise:
 def read_yaml(path):
     """Parse a YAML file, accepting the OpenCV-style ``%YAML:1.0`` first line that EuRoC files carry."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
-    lines = text.splitlines()
+    lines = read_input_text(path).splitlines()
     if lines and lines[0].startswith("%YAML:"):
         lines[0] = "# " + lines[0]
     try:

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import open_input
 
 KINDS = ("int", "float", "float_or_nan", "str")
 
@@ -162,11 +163,7 @@ def iter_table(path, spec, block_rows=100_000):
     """Yield dicts of column arrays, ``block_rows`` rows at a time, validating as described in the module doc."""
     path = Path(path)
     reader = _Reader(path, spec)
-    try:
-        handle = open(path, newline="")
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
-    with handle:
+    with open_input(path, newline="") as handle:
         numbers, texts = [], []
         header_seen = False
         unterminated = False

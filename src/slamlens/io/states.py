@@ -14,6 +14,7 @@ import numpy as np
 from slamlens.io.atomic import atomic_write
 from slamlens.io.csv_table import columns, read_table, time_table_spec, write_table
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import open_input
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 
 STATE_COLUMNS = tuple(columns("t_ns:int,px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz"))
@@ -140,11 +141,8 @@ def write_groundtruth_tum(path, states, header="timestamp tx ty tz qx qy qz qw (
 def read_groundtruth(path):
     """Read a TUM trajectory or an ASL states CSV, deciding by the field count of the first data row."""
     path = Path(path)
-    try:
-        with open(path) as f:
-            first = next((line for line in f if line.strip() and not line.startswith("#")), "")
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
+    with open_input(path) as f:
+        first = next((line for line in f if line.strip() and not line.startswith("#")), "")
     fields = first.replace(",", " ").split()
     if len(fields) == len(STATE_COLUMNS) and "," in first:
         return read_states_csv(path, asl=True)

@@ -12,6 +12,7 @@ import numpy as np
 
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
+from slamlens.io.text import read_input_text
 
 
 @dataclass
@@ -30,10 +31,7 @@ def read_tum(path):
     """Read a TUM trajectory; raises InputFileError naming the line for any malformed row."""
     path = Path(path)
     rows = []
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
+    lines = read_input_text(path).splitlines()
     for number, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith("#"):
