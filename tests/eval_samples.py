@@ -16,7 +16,7 @@ def smooth_trajectory(n=400, seed=0, rate_hz=20.0):
     phase = rng.uniform(0, 2 * np.pi, 3)
     p = np.stack([3 * np.sin(0.3 * s + phase[0]), 2 * np.sin(0.6 * s + phase[1]), 0.5 * np.sin(0.2 * s + phase[2])], 1)
     q = np.array([lie.rot_to_quat(lie.so3_exp([0.3 * np.sin(0.5 * x), 0.2 * np.cos(0.4 * x), 0.7 * x])) for x in s])
-    t = (T0_NS + np.round(s * 1e9).astype(np.int64)).astype(np.float64) * 1e-9
+    t = seconds_to_ns(s, T0_NS).astype(np.float64) * 1e-9
     return Trajectory(t=t, p=p, q_wxyz=q)
 
 

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from slamlens.io.states import seconds_to_ns
 from slamlens.io.stream import Stream
 
 
@@ -65,7 +66,7 @@ def summarize_stream(path):
     gt = stream.groundtruth_states
     gt_t = gt.t_ns if gt is not None else None
     if gt_t is None and stream.groundtruth is not None:
-        gt_t = np.round(stream.groundtruth.t * 1e9).astype(np.int64) + t0
+        gt_t = seconds_to_ns(stream.groundtruth.t, t0)
     ends = [t for t in (stream.imu.t_ns[-1:], stream.frame_times_ns[-1:]) if len(t)]
     duration = (max(int(t[0]) for t in ends) - t0) * 1e-9 if ends else 0.0
     return {

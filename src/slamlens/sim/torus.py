@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from slamlens.io.calibration import CameraCalibration, ImuNoise
-from slamlens.io.states import NavStates
+from slamlens.io.states import NavStates, seconds_to_ns
 from slamlens.io.stream_calibration import StreamCalibration
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import Kinematics, ideal_imu
@@ -158,7 +158,7 @@ def simulate_torus(out, seed=0, duration=None, config=None, progress=True):
     sg, sa = c.bias_prior_sigma
     b_g0, b_a0 = rng.normal(scale=sg, size=3), rng.normal(scale=sa, size=3)
     omega_m, accel_m, b_g, b_a = noisy_imu(omega, accel, P2_IMU_NOISE, c.imu_rate, rng, b_g0, b_a0, c.imu_noise)
-    t_ns = c.t0_ns + np.round(t * 1e9).astype(np.int64)
+    t_ns = seconds_to_ns(t, c.t0_ns)
     q = kin.quaternions()
     truth = NavStates(t_ns=t_ns, p=kin.p, q_wxyz=q, v=kin.v, b_g=b_g, b_a=b_a)
     step = int(round(c.imu_rate / c.camera_rate))
