@@ -70,7 +70,8 @@ def reprojection_check(stream):
             uv, valid = cam.camera().project(p_C)
             seen = np.isfinite(uv_obs[:, 0])
             assert valid[seen].all() and (p_C[seen, 2] > 0).all()
-            # Pixels are written with 6 decimals and poses with 9, so the reprojection agrees to about 1e-6 px.
+            # Pixels are written with 6 decimals and landmarks with 9 (poses with 15 digits), so the reprojection agrees
+            # to about 1e-6 px.
             np.testing.assert_allclose(uv_obs[seen], uv[seen], atol=1e-5)
         stereo_seen += int(frame.stereo_mask.sum())
     return stereo_seen

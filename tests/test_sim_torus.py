@@ -49,7 +49,8 @@ def test_noise_free_pixels_reproject_exactly(noise_free):
         p_C = ((xyz[frame.landmark_ids] - gt.p[k]) @ R_WB - p_BC) @ R_BC
         uv, valid = camera.project(p_C)
         assert valid.all()
-        # Pixels are written with 6 decimals, poses with 9 (1e-9 rad * 460 px ~ 5e-7 px).
+        # Pixels are written with 6 decimals (5e-7 px), poses with 15 significant digits and landmarks with 9 decimals
+        # (1e-9 m at >= 1 m depth * 460 px ~ 5e-7 px).
         np.testing.assert_allclose(frame.uv_left, uv, atol=2e-6)
         checked += len(frame)
     assert checked > 3000
