@@ -9,7 +9,7 @@ from eval_samples import smooth_trajectory, states_of
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, write_run_output
 from slamlens.io.errors import InputFileError
-from slamlens.io.states import STATE_COLUMNS, read_states_csv, seconds_to_ns
+from slamlens.io.states import STATE_COLUMNS, NavStates, read_states_csv, seconds_to_ns, write_states_csv
 
 
 @pytest.fixture
@@ -48,6 +48,36 @@ def test_rewrite_removes_stale_files(run):
     out = read_run_output(folder)
     assert out.covariance is None and out.groundtruth is None
     assert not (folder / "covariance.npz").exists() and not (folder / "groundtruth_states.csv").exists()
+
+
+def test_groundtruth_of_a_stream_is_accepted_as_is(tmp_path):
+    """A stream's ground truth (NavStates, as Stream.groundtruth_states returns) goes in directly: full states as
+    groundtruth_states.csv, poses-only states (EuRoC TUM ground truth) as groundtruth.txt."""
+    states = states_of(smooth_trajectory(n=10), seed=1)
+    gt_file = tmp_path / "gt.csv"
+    write_states_csv(gt_file, states)
+    stream_truth = read_states_csv(gt_file)  # what Stream.groundtruth_states does
+    write_run_output(tmp_path / "full", RunInfo(estimator="x"), states, groundtruth=stream_truth)
+    out = read_run_output(tmp_path / "full")
+    assert out.info["groundtruth"] == "groundtruth_states.csv"
+    np.testing.assert_array_equal(out.groundtruth.t_ns, states.t_ns)
+    np.testing.assert_allclose(out.groundtruth.b_a, states.b_a, rtol=1e-11, atol=1e-13)
+    poses_only = NavStates(states.t_ns, states.p, states.q_wxyz)
+    write_run_output(tmp_path / "poses", RunInfo(estimator="x"), states, groundtruth=poses_only)
+    out = read_run_output(tmp_path / "poses")
+    assert out.info["groundtruth"] == "groundtruth.txt" and not (tmp_path / "poses" / "groundtruth_states.csv").exists()
+    np.testing.assert_allclose(out.groundtruth.t, states.t, atol=1e-6)  # TUM seconds: 9 decimals of ~1.4e9 s
+    np.testing.assert_allclose(out.groundtruth.p, states.p, atol=1e-9)
+
+
+def test_states_writer_refuses_missing_velocity_and_bad_quaternions(tmp_path):
+    states = states_of(smooth_trajectory(n=5))
+    with pytest.raises(ValueError, match="needs velocity and biases"):
+        write_states_csv(tmp_path / "a.csv", NavStates(states.t_ns, states.p, states.q_wxyz))
+    states.q_wxyz[3] *= 1.01
+    with pytest.raises(ValueError, match="quaternion 3 is not unit"):
+        write_states_csv(tmp_path / "b.csv", states)
+    assert not (tmp_path / "b.csv").exists()
 
 
 def test_seconds_to_ns_is_exact_on_large_clocks():
