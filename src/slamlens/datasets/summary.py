@@ -113,5 +113,5 @@ def summarize_euroc(path, groundtruth=None):
         "groundtruth": groundtruth_coverage(None if seq.groundtruth is None else seq.groundtruth.t_ns,
                                             seq.images.t_ns, t0),  # fmt: skip
         "groundtruth_file": None if seq.groundtruth_path is None else str(seq.groundtruth_path),
-        "groundtruth_has_velocity": bool(seq.groundtruth is not None and seq.groundtruth.v is not None),
+        "groundtruth_has_velocity": bool(seq.groundtruth is not None and seq.groundtruth.has_velocity),
     }

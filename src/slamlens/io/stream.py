@@ -327,7 +327,7 @@ class StreamWriter:
     def set_groundtruth(self, states):
         """Write ``groundtruth.txt`` (TUM) and, when velocity and biases are known, ``groundtruth_states.csv``."""
         write_groundtruth_tum(self.path / "groundtruth.txt", states)
-        if states.v is not None and states.b_g is not None and states.b_a is not None:
+        if states.is_full:
             write_states_csv(self.path / "groundtruth_states.csv", states)
 
     def set_initial_state(self, prior):
