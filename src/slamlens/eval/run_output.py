@@ -4,7 +4,7 @@ A run directory holds (every file written atomically, ``run.json`` last, so a fo
 complete):
 
 - ``trajectory.txt``        TUM poses T_WB (seconds on the input clock; for evo and ``slamlens evaluate``);
-- ``states.csv``            ``timestamp[ns], p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` per frame (slamlens.io.states);
+- ``states.csv``            ``t_ns, p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` per frame (slamlens.io.states);
 - ``covariance.npz``        optional: ``covariance`` (N, 15, 15) per frame in the error order
                             (dtheta, dv, dp, db_g, db_a) of the chart named by run.json ``covariance_chart``,
                             and ``t`` (N,) int64 nanoseconds on the states' clock;
