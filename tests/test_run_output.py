@@ -7,8 +7,9 @@ import pytest
 from eval_samples import smooth_trajectory, states_of
 
 from slamlens.datasets.paths import shared_data_dir
-from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, read_states_csv, seconds_to_ns, write_run_output
+from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, write_run_output
 from slamlens.io.errors import InputFileError
+from slamlens.io.states import STATE_COLUMNS, NavStates, read_states_csv, seconds_to_ns, write_states_csv
 
 
 @pytest.fixture
@@ -49,6 +50,36 @@ def test_rewrite_removes_stale_files(run):
     assert not (folder / "covariance.npz").exists() and not (folder / "groundtruth_states.csv").exists()
 
 
+def test_groundtruth_of_a_stream_is_accepted_as_is(tmp_path):
+    """A stream's ground truth (NavStates, as Stream.groundtruth_states returns) goes in directly: full states as
+    groundtruth_states.csv, poses-only states (EuRoC TUM ground truth) as groundtruth.txt."""
+    states = states_of(smooth_trajectory(n=10), seed=1)
+    gt_file = tmp_path / "gt.csv"
+    write_states_csv(gt_file, states)
+    stream_truth = read_states_csv(gt_file)  # what Stream.groundtruth_states does
+    write_run_output(tmp_path / "full", RunInfo(estimator="x"), states, groundtruth=stream_truth)
+    out = read_run_output(tmp_path / "full")
+    assert out.info["groundtruth"] == "groundtruth_states.csv"
+    np.testing.assert_array_equal(out.groundtruth.t_ns, states.t_ns)
+    np.testing.assert_allclose(out.groundtruth.b_a, states.b_a, rtol=1e-11, atol=1e-13)
+    poses_only = NavStates(states.t_ns, states.p, states.q_wxyz)
+    write_run_output(tmp_path / "poses", RunInfo(estimator="x"), states, groundtruth=poses_only)
+    out = read_run_output(tmp_path / "poses")
+    assert out.info["groundtruth"] == "groundtruth.txt" and not (tmp_path / "poses" / "groundtruth_states.csv").exists()
+    np.testing.assert_allclose(out.groundtruth.t, states.t, atol=1e-6)  # TUM seconds: 9 decimals of ~1.4e9 s
+    np.testing.assert_allclose(out.groundtruth.p, states.p, atol=1e-9)
+
+
+def test_states_writer_refuses_missing_velocity_and_bad_quaternions(tmp_path):
+    states = states_of(smooth_trajectory(n=5))
+    with pytest.raises(ValueError, match="needs velocity and biases"):
+        write_states_csv(tmp_path / "a.csv", NavStates(states.t_ns, states.p, states.q_wxyz))
+    states.q_wxyz[3] *= 1.01
+    with pytest.raises(ValueError, match="quaternion 3 is not unit"):
+        write_states_csv(tmp_path / "b.csv", states)
+    assert not (tmp_path / "b.csv").exists()
+
+
 def test_seconds_to_ns_is_exact_on_large_clocks():
     np.testing.assert_array_equal(seconds_to_ns([0.0, 0.05, 1.000000001], t0_ns=1_403_715_273_262_142_976),
                                   [1_403_715_273_262_142_976, 1_403_715_273_312_142_976, 1_403_715_274_262_142_977])
@@ -59,15 +90,16 @@ def test_bad_states_line_is_named(run):
     lines = (folder / "states.csv").read_text().splitlines()
     lines[4] = lines[4].replace(",", ";", 1)
     (folder / "states.csv").write_text("\n".join(lines) + "\n")
-    with pytest.raises(InputFileError, match=r"states\.csv:5: expected 17 columns"):
+    with pytest.raises(InputFileError, match=r"states\.csv:5: expected 17 fields"):
         read_run_output(folder)
 
 
 def test_non_increasing_timestamp_is_named(tmp_path):
     path = tmp_path / "s.csv"
     row = ",0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0"
-    path.write_text(f"#header\n100{row}\n200{row}\n200{row}\n")
-    with pytest.raises(InputFileError, match=r"s\.csv:4: timestamp 200 does not increase"):
+    header = "#" + ",".join(c.name for c in STATE_COLUMNS)
+    path.write_text(f"{header}\n100{row}\n200{row}\n200{row}\n")
+    with pytest.raises(InputFileError, match=r"s\.csv:4: column 't_ns' repeats the previous row \(200 after 200\)"):
         read_states_csv(path)
 
 
@@ -119,7 +151,7 @@ def test_reads_euroc_ground_truth_states():
     path = data / "euroc/groundtruth/V1_01_easy_20hz_states.csv" if data else None
     if path is None or not path.is_file():
         pytest.skip("shared EuRoC ground truth not available")
-    states = read_states_csv(path)
+    states = read_states_csv(path, asl=True)
     assert states.t_ns[0] == 1403715273262142976
     np.testing.assert_allclose(states.q_wxyz[0], np.array([0.069433, -0.824237, -0.106942, -0.551702]) /
                                np.linalg.norm([0.069433, -0.824237, -0.106942, -0.551702]))  # fmt: skip
