@@ -12,7 +12,7 @@ from slamlens import _core, lie
 from slamlens.estimators.initialization import start_from_prior, start_static
 from slamlens.estimators.presets import as_dict, resolve
 from slamlens.eval.run_output import CovarianceSeries, RunInfo, write_run_output
-from slamlens.eval.states_csv import StateSeries
+from slamlens.io.states import NavStates
 from slamlens.io.stream import Stream
 
 EstimatorFailure = _core.estimators.EstimatorFailure
@@ -131,17 +131,12 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     if states:
         a = np.array(states)
         stamps = np.array(t_ns, dtype=np.int64)
-        series = StateSeries(t_ns=stamps, p=a[:, 0:3], q_wxyz=a[:, 3:7], v=a[:, 7:10], b_g=a[:, 10:13],
+        series = NavStates(t_ns=stamps, p=a[:, 0:3], q_wxyz=a[:, 3:7], v=a[:, 7:10], b_g=a[:, 10:13],
                              b_a=a[:, 13:16])  # fmt: skip
         covariance = CovarianceSeries(t_ns=stamps, covariance=np.array(covariances), chart=settings.chart)
     timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
               "per_frame_seconds": [float(s) for s in seconds], "start": result.start_source}  # fmt: skip
-    write_run_output(out_dir, info, series, covariance, timing, _groundtruth_for_output(stream))
+    write_run_output(out_dir, info, series, covariance, timing, stream.groundtruth_states)
     return result
 
 
-def _groundtruth_for_output(stream):
-    gt = stream.groundtruth_states
-    if gt is not None and gt.v is not None:
-        return StateSeries(t_ns=gt.t_ns, p=gt.p, q_wxyz=gt.q_wxyz, v=gt.v, b_g=gt.b_g, b_a=gt.b_a)
-    return None
