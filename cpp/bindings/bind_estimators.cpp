@@ -129,6 +129,7 @@ void bind_estimators(nb::module_& m) {
           "t"_a, "imu"_a, "ids"_a, "uv_left"_a, "uv_right"_a,
           "One frame: IMU rows (t, w, a) since the previous frame; landmark ids with left/right pixels (NaN = not "
           "seen). Raises EstimatorFailure with the frame and reason.")
+      .def("finalize", &Engine::finalize, "Gauss-Newton until converged on the window (batch: the whole run).")
       .def("window_states", [](const Engine& e) {
         std::vector<std::tuple<std::int64_t, double, Mat3, Vec3, Vec3, Vec6>> out;
         for (const auto& s : e.window_states()) out.emplace_back(s.frame, s.t, s.x.R, s.x.v, s.x.p, s.bias);

@@ -47,6 +47,17 @@ std::vector<StateEstimate> Engine::window_states() const {
   return out;
 }
 
+int Engine::finalize() {
+  solve::ConvergenceCriteria criteria;
+  criteria.max_iterations = std::max(settings_.max_iterations, 20);
+  criteria.levenberg_marquardt = settings_.levenberg_marquardt;
+  try {
+    return solver_.solve(problem_, criteria).iterations;
+  } catch (const std::exception& e) {
+    throw EstimatorFailure(frame_, t_, std::string("final solve failed: ") + e.what());
+  }
+}
+
 FrameResult Engine::initialize(double t, const manifold::NavState& x0, const Vec6& bias0, const Mat15& P0,
                                const std::vector<TimedImuSample>& imu,
                                const std::vector<FrameObservation>& observations) {

@@ -85,6 +85,9 @@ class Engine {
 
   // The states in the window now (for batch: every frame, smoothed).
   std::vector<StateEstimate> window_states() const;
+  // End of the stream: Gauss-Newton until converged on what the window holds (batch: the full smoothing
+  // problem, which per frame only took one step). Returns the iterations taken.
+  int finalize();
   const EngineSettings& settings() const { return settings_; }
   const cost::Problem& problem() const { return problem_; }
 

@@ -57,7 +57,8 @@ PRESETS = {
                     solver="lm"),  # fmt: skip
     "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", marginalize="oldest", gauss_newton="converged",
                        solver="lm", chart="right_invariant", imu_jacobians="identity"),  # fmt: skip
-    "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="converged", batch=True),
+    # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
+    "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }
 
 DESCRIPTIONS = {
@@ -69,7 +70,7 @@ DESCRIPTIONS = {
     "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",
     "fls": "fixed-lag smoother: 1 s horizon, GN/LM until converged, traditional chart",
     "ri-fls": "right-invariant FLS (P2): right-invariant chart, identity-approximated IMU Jacobians (eq. 25)",
-    "batch": "batch: nothing marginalized, full smoothing (offline accuracy reference)",
+    "batch": "batch: nothing marginalized; one GN step per frame, then GN until converged on the whole run",
 }
 
 

@@ -118,7 +118,13 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     finally:
         bar.close()
     if settings.batch and not result.failure:
-        # Full smoothing: the trajectory is the final estimate of every state, not the causal one.
+        # Full smoothing: the trajectory is the final (converged) estimate of every state, not the causal one;
+        # the covariances stay the per-frame marginals of the newest state (what an incremental smoother reports).
+        try:
+            engine.finalize()
+        except EstimatorFailure as exc:
+            result.failure = str(exc)
+    if settings.batch and not result.failure:
         smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
                     for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
         states = [smoothed[k] for k in range(len(states))]

@@ -1,0 +1,69 @@
+"""``slamlens run``: one estimator on one input, written as a run folder (trajectory.txt, states.csv,
+covariance.npz, timing.json, run.json).
+
+INPUT is a measurement-stream folder, or a EuRoC ASL folder (the front end runs first, or its cache is reused).
+Estimators are the presets (``slamlens presets``) or the GTSAM peers ``gtsam-isam2``, ``gtsam-inc-fls`` and
+``gtsam-batch-fls``.
+"""
+
+import sys
+from pathlib import Path
+
+from slamlens.estimators.presets import PRESETS
+
+PEERS = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
+
+
+def register(subparsers):
+    p = subparsers.add_parser("run", help="run an estimator preset (or a GTSAM peer) on a stream or EuRoC folder")
+    p.add_argument("input", help="measurement-stream folder or EuRoC ASL folder")
+    p.add_argument("--estimator", required=True, metavar="NAME",
+                   help=f"one of {', '.join(PRESETS)}, {', '.join(PEERS)}")  # fmt: skip
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a preset setting (repeatable)")  # fmt: skip
+    p.add_argument("--out", required=True, help="run folder to write")
+    p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--tracker", default="brisk", choices=("brisk", "klt"), help="front end for EuRoC input")
+    p.add_argument("--cache", default=None, help="front-end cache folder for EuRoC input (default: OUT/../.cache)")
+    p.add_argument("--groundtruth", default=None, help="ground truth for EuRoC input (TUM or ASL states CSV)")
+    p.add_argument("--seed", type=int, default=None, help="recorded in run.json")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run)
+
+
+def _stream_folder(args):
+    from slamlens.datasets.euroc import is_euroc_folder
+
+    path = Path(args.input)
+    if (path / "stream.yaml").exists():
+        return path
+    if is_euroc_folder(path):
+        from slamlens.frontend import ensure_frontend_stream
+
+        cache = Path(args.cache) if args.cache else Path(args.out).resolve().parent / ".cache"
+        return ensure_frontend_stream(path, cache, tracker=args.tracker, groundtruth=args.groundtruth,
+                                      progress=not args.no_progress,
+                                      log=lambda msg: print(msg, file=sys.stderr))  # fmt: skip
+    raise ValueError(f"{path}: neither a measurement stream (no stream.yaml) nor a EuRoC ASL folder (no mav0/)")
+
+
+def run(args):
+    stream = _stream_folder(args)
+    if args.estimator in PEERS:
+        from slamlens.peers import run_peer
+
+        result = run_peer(args.estimator, stream, args.out, dict(o.split("=", 1) for o in args.overrides))
+        failure = getattr(result, "failure", "")
+    elif args.estimator in PRESETS:
+        from slamlens.estimators.runner import run_stream
+
+        result = run_stream(stream, args.out, args.estimator, args.overrides, progress=not args.no_progress,
+                            max_frames=args.max_frames, seed=args.seed)  # fmt: skip
+        failure = result.failure
+    else:
+        raise ValueError(f"unknown estimator '{args.estimator}': expected one of {', '.join((*PRESETS, *PEERS))}")
+    if failure:
+        print(f"slamlens run: estimator failed: {failure} (partial run written to {args.out})", file=sys.stderr)
+        return 3
+    print(f"wrote {args.out}")
+    return 0
