@@ -1,0 +1,39 @@
+"""Small simulated streams for the estimator tests (made once per session, seconds each)."""
+
+import dataclasses
+import shutil
+
+import numpy as np
+
+from slamlens.io.initial_state import InitialState, read_initial_state, write_initial_state
+from slamlens.io.stream import Stream
+from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay
+
+
+def replay_stream(folder, seed=0, duration=3.0, noise=True, landmarks=60, exact_prior=False):
+    """A built-in stereo replay (EuRoC calibration, 20 Hz). ``exact_prior``: the prior mean is the true state
+    (the simulator's P2-style prior has a noisy velocity and zero biases, which a noise-free test must not have)."""
+    config = ReplayConfig(pixel_sigma=1.0 if noise else 0.0, imu_noise=noise, target_per_frame=landmarks)
+    simulate_builtin_replay(folder, seed=seed, duration=duration, config=config, progress=False)
+    if exact_prior:
+        stream = Stream.open(folder)
+        truth, prior = stream.groundtruth_states, read_initial_state(folder / "initial_state.yaml")
+        k = int(np.searchsorted(truth.t_ns, prior.t_ns))
+        exact = InitialState(t_ns=prior.t_ns, p=truth.p[k], q_wxyz=truth.q_wxyz[k], v=truth.v[k], b_g=truth.b_g[k],
+                             b_a=truth.b_a[k], sigma=prior.sigma)  # fmt: skip
+        write_initial_state(folder / "initial_state.yaml", exact)
+    return folder
+
+
+def without_observations(source, folder, after_frame):
+    """A copy of a stream whose frames after ``after_frame`` see no landmark (the front end lost everything)."""
+    shutil.copytree(source, folder)
+    lines = (folder / "observations.csv").read_text().splitlines(keepends=True)
+    kept = [lines[0]] + [row for row in lines[1:] if int(row.split(",", 1)[0]) <= after_frame]
+    (folder / "observations.csv").write_text("".join(kept))
+    return folder
+
+
+def replace_prior(folder, **changes):
+    prior = read_initial_state(folder / "initial_state.yaml")
+    write_initial_state(folder / "initial_state.yaml", dataclasses.replace(prior, **changes))

@@ -1,0 +1,81 @@
+"""Every preset runs on the simulated streams; with noise off it recovers the truth, with noise its error stays
+below a measured bound; failures are reported with the frame and reason, not as NaNs."""
+
+import numpy as np
+import pytest
+
+from estimator_streams import replay_stream, without_observations
+from slamlens.estimators.presets import PRESETS
+from slamlens.estimators.runner import run_stream
+from slamlens.eval import absolute_trajectory_error
+from slamlens.eval.run_output import read_run_output
+
+
+@pytest.fixture(scope="session")
+def clean_replay(tmp_path_factory):
+    return replay_stream(tmp_path_factory.mktemp("clean") / "stream", noise=False, exact_prior=True)
+
+
+@pytest.fixture(scope="session")
+def noisy_replay(tmp_path_factory):
+    return replay_stream(tmp_path_factory.mktemp("noisy") / "stream", seed=3, noise=True)
+
+
+def _ate(run_dir):
+    out = read_run_output(run_dir)
+    assert out.info["status"] == "ok", out.info["message"]
+    ate = absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none")
+    return ate, out
+
+
+# Noise-free bound. The simulator's IMU is the exact derivative of a quintic spline; the engine integrates the
+# samples with the midpoint rule at 200 Hz, an O(dt^2) scheme whose position error over a 0.05 s frame interval
+# is ~1e-5 m. What remains is that discretization, propagated through the window: measured 4e-4 m (SWF-type,
+# EKF, FLS, batch), 1.5e-3 m (OKVIS: it drops non-keyframe visual terms) and 2.2e-3 m (MSCKF: each feature is
+# used once, linearized at its triangulation) over 3 s. A wrong Jacobian, chart or time alignment gives
+# centimetres to metres here.
+CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "okvis": 4e-3}
+
+
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_every_preset_recovers_a_noise_free_trajectory(preset, clean_replay, tmp_path):
+    result = run_stream(clean_replay, tmp_path / preset, preset, progress=False)
+    assert result.failure == ""
+    ate, out = _ate(tmp_path / preset)
+    assert len(out.trajectory) == 61
+    assert ate.translation_rmse_m < CLEAN_BOUND_M.get(preset, 1.5e-3), ate.translation_rmse_m
+    assert ate.rotation_rmse_deg < 0.05
+    assert np.all(np.isfinite(out.covariance.covariance))
+
+
+# With 1 px noise and the ADIS16448 IMU over 3 s (about 4 m travelled), measured translation RMSE (seed 3):
+# 2-6 mm for the smoothers and SWF, 1-3 cm for the filters; the bound leaves a factor ~3 for other seeds.
+NOISY_BOUND_M = {"ekf": 0.06, "iekf": 0.06, "msckf": 0.06, "imsckf": 0.06}
+
+
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_every_preset_stays_accurate_on_a_noisy_replay(preset, noisy_replay, tmp_path):
+    result = run_stream(noisy_replay, tmp_path / preset, preset, progress=False)
+    assert result.failure == ""
+    ate, _ = _ate(tmp_path / preset)
+    assert ate.translation_rmse_m < NOISY_BOUND_M.get(preset, 0.03), ate.translation_rmse_m
+
+
+def test_losing_all_landmarks_is_reported_as_a_failed_run(clean_replay, tmp_path):
+    blind = without_observations(clean_replay, tmp_path / "blind", after_frame=5)
+    result = run_stream(blind, tmp_path / "run", "swf", ["window=5"], progress=False)
+    assert "no usable landmarks" in result.failure and "frame" in result.failure
+    out = read_run_output(tmp_path / "run")
+    assert out.info["status"] == "failed" and "no usable landmarks" in out.info["message"]
+    # The states up to the failure are kept, and none is NaN.
+    assert 5 < len(out.trajectory) < 61
+    assert np.all(np.isfinite(out.trajectory.p))
+
+
+def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
+    with pytest.raises(ValueError, match="unknown setting 'windw'"):
+        run_stream(clean_replay, tmp_path / "x", "swf", ["windw=3"], progress=False)
+    with pytest.raises(ValueError, match="landmarks=msckf goes with marginalize=msckf_third"):
+        run_stream(clean_replay, tmp_path / "x", "swf", ["landmarks=msckf"], progress=False)
+    with pytest.raises(ValueError, match="smart .* is not implemented yet"):
+        run_stream(clean_replay, tmp_path / "x", "ri-fls", ["landmarks=smart"], progress=False)
