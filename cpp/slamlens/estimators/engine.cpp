@@ -10,6 +10,7 @@
 #include "slamlens/cost/storage.hpp"
 #include "slamlens/estimators/window_policy.hpp"
 #include "slamlens/models/triangulation.hpp"
+#include "slamlens/solve/errors.hpp"
 
 namespace slamlens::estimators {
 
@@ -227,7 +228,7 @@ std::vector<std::int64_t> Engine::add_msckf_tracks(FrameResult& result) {
 
 int Engine::update(FrameResult& result) {
   int iterations = 0;
-  auto steps = [&]() {
+  auto solve_once = [&]() {
     if (settings_.until_converged) {
       solve::ConvergenceCriteria criteria;
       criteria.max_iterations = settings_.max_iterations;
@@ -242,9 +243,44 @@ int Engine::update(FrameResult& result) {
       ++iterations;
     }
   };
+  // A landmark whose views are (nearly) degenerate -- low parallax in a mono window, or views lost to OKVIS'
+  // dropped terms -- makes its 3x3 block singular; it is dropped like an outlier and the step retried.
+  auto steps = [&]() {
+    for (int attempt = 0;; ++attempt) {
+      try {
+        solve_once();
+        return;
+      } catch (const solve::RankDeficientError& e) {
+        const int dropped = drop_undetermined_landmarks(e.variables());
+        if (dropped == 0 || attempt >= 3) throw;
+        result.landmarks_rejected += dropped;
+        result.landmarks_used -= std::min(result.landmarks_used, dropped);
+      }
+    }
+  };
   steps();
   if (gate_outliers(result) > 0) steps();
   return iterations;
+}
+
+int Engine::drop_undetermined_landmarks(const std::vector<cost::VariableId>& variables) {
+  int dropped = 0;
+  for (cost::VariableId id : variables) {
+    if (id < kLandmarkBase || !problem_.has_variable(id)) continue;
+    auto it = tracks_.find(id - kLandmarkBase);
+    if (it == tracks_.end()) continue;
+    bool has_prior = false;
+    for (cost::ResidualId r : problem_.variable(id).residuals) has_prior |= is_prior(problem_, r);
+    if (has_prior) continue;  // a prior fixes it: the deficiency is elsewhere
+    for (TrackObservation& o : it->second.observations) {
+      if (o.residual >= 0) problem_.remove_residual(o.residual);
+      o.residual = -1;
+    }
+    problem_.remove_variable(id);
+    tracks_.erase(it);
+    ++dropped;
+  }
+  return dropped;
 }
 
 // Chi-square gating after the update: a reprojection residual of the newest frame whose whitened squared norm

@@ -125,6 +125,7 @@ class Engine {
   cost::ResidualId add_reprojection(std::int64_t landmark, TrackObservation& obs);
   int update(FrameResult& result);
   int gate_outliers(FrameResult& result);
+  int drop_undetermined_landmarks(const std::vector<cost::VariableId>& variables);
   std::vector<std::int64_t> frames_leaving_before_update() const;
   void apply_okvis_policy();
   void marginalize_frames(const std::vector<std::int64_t>& frames);
