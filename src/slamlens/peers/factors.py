@@ -1,0 +1,180 @@
+"""Builds, frame by frame, the GTSAM factors and initial values that a peer's ``update()`` receives.
+
+One key set per frame k: Pose3 ``x_k`` (T_WB), velocity ``v_k``, ConstantBias ``b_k``. Frame 0 gets priors from
+the initial state; frame k > 0 gets a ``CombinedImuFactor`` from the preintegrated samples since frame k-1
+(predicted from the previous estimate, which is also the initial value of the new state). Landmarks ``l_n``
+enter through :mod:`slamlens.peers.tracks`' gate; each observation is a ``GenericProjectionFactorCal3_S2`` on
+the undistorted pixel (``Camera.unproject`` then the ideal K), with the observing camera's T_BC as
+body_P_sensor (the right camera of a stereo rig is simply a second projection factor).
+"""
+
+import numpy as np
+
+from slamlens import lie
+from slamlens.peers.covariance import covariance_to_gtsam
+from slamlens.peers.imu import ImuIntervals, combined_params
+from slamlens.peers.tracks import Observation, Track, TrackGate
+
+
+def pose3(gtsam, R, p):
+    return gtsam.Pose3(gtsam.Rot3(np.asarray(R, dtype=float)), np.asarray(p, dtype=float))
+
+
+class FrameFactors:
+    """Holds the adapter's state between frames (tracks, pose cache, IMU carry) and builds each frame's update."""
+
+    def __init__(self, gtsam, calibration, settings, prior, backend):
+        self.g = gtsam
+        self.s = settings
+        self.prior = prior
+        self.backend = backend
+        self.imu = ImuIntervals(gtsam, combined_params(gtsam, calibration, settings))
+        self.cameras = [c.camera() for c in calibration.cameras]
+        self.K = [gtsam.Cal3_S2(c.intrinsics[0], c.intrinsics[1], 0.0, c.intrinsics[2], c.intrinsics[3])
+                  for c in calibration.cameras]  # fmt: skip
+        self.body_P_cam = [pose3(gtsam, c.T_BC[:3, :3], c.T_BC[:3, 3]) for c in calibration.cameras]
+        self.gate = TrackGate([c.T_BC for c in calibration.cameras], settings)
+        sigma = max(calibration.pixel_sigma, settings.pixel_sigma_floor)
+        noise = gtsam.noiseModel.Isotropic.Sigma(2, sigma)
+        if settings.huber_px > 0:
+            noise = gtsam.noiseModel.Robust.Create(gtsam.noiseModel.mEstimator.Huber.Create(settings.huber_px), noise)
+        self.pixel_noise = noise
+        self.tracks = {}  # landmark id -> Track
+        self.poses = {}  # frame index -> (R_WB, p_WB): latest estimates of recent frames (for triangulation)
+        self.frame_t = {}  # frame index -> seconds
+        self.num_landmarks = 0
+        self.num_projection_factors = 0
+        self.previous = None  # (index, t_ns) of the previous frame
+
+    # -- keys -------------------------------------------------------------------------------------------------
+    def X(self, k):
+        return self.g.symbol("x", k)
+
+    def V(self, k):
+        return self.g.symbol("v", k)
+
+    def B(self, k):
+        return self.g.symbol("b", k)
+
+    def nav_keys(self, k):
+        return [self.X(k), self.V(k), self.B(k)]
+
+    # -- one frame --------------------------------------------------------------------------------------------
+    def build(self, frame):
+        """``(factors, values, stamps)`` for ``frame``: the new state, its IMU factor or priors, landmarks."""
+        g = self.g
+        graph, values, stamps = g.NonlinearFactorGraph(), g.Values(), {}
+        k = frame.index
+        if self.previous is None:
+            pose, velocity, bias = self._add_priors(graph)
+            self.imu.remember(frame.imu)
+        else:
+            pose, velocity, bias = self._add_imu(graph, frame)
+        values.insert(self.X(k), pose)
+        values.insert(self.V(k), velocity)
+        values.insert(self.B(k), bias)
+        for key in self.nav_keys(k):
+            stamps[key] = frame.t
+        self.frame_t[k] = frame.t
+        self.poses[k] = (pose.rotation().matrix(), pose.translation())
+        self._add_observations(frame, graph, values, stamps)
+        self.previous = (k, frame.t_ns)
+        return graph, values, stamps
+
+    def _add_priors(self, graph):
+        g, prior = self.g, self.prior
+        R = lie.quat_to_rot(prior.q_wxyz)
+        P = covariance_to_gtsam(prior.covariance, R)  # (omega, rho, v, b_a, b_g)
+        pose = pose3(g, R, prior.p)
+        velocity = np.asarray(prior.v, dtype=float)
+        bias = g.imuBias.ConstantBias(np.asarray(prior.b_a, dtype=float), np.asarray(prior.b_g, dtype=float))
+        graph.add(g.PriorFactorPose3(self.X(0), pose, g.noiseModel.Gaussian.Covariance(P[:6, :6])))
+        graph.add(g.PriorFactorVector(self.V(0), velocity, g.noiseModel.Gaussian.Covariance(P[6:9, 6:9])))
+        graph.add(g.PriorFactorConstantBias(self.B(0), bias, g.noiseModel.Gaussian.Covariance(P[9:, 9:])))
+        return pose, velocity, bias
+
+    def _add_imu(self, graph, frame):
+        g = self.g
+        i, t_prev_ns = self.previous
+        pose_i = self.backend.pose(self.X(i))
+        velocity_i = self.backend.velocity(self.V(i))
+        bias_i = self.backend.bias(self.B(i))
+        pim = self.imu.integrate(frame.imu, t_prev_ns, frame.t_ns, bias_i)
+        if pim is None:
+            raise ValueError("no IMU sample before this frame: the IMU factor cannot be built")
+        graph.add(g.CombinedImuFactor(self.X(i), self.V(i), self.X(frame.index), self.V(frame.index), self.B(i),
+                                      self.B(frame.index), pim))  # fmt: skip
+        predicted = pim.predict(g.NavState(pose_i, velocity_i), bias_i)
+        return predicted.pose(), predicted.velocity(), bias_i
+
+    def _observations(self, frame, camera, uv):
+        """Observation objects of one camera's pixels (rows of NaN are skipped)."""
+        rows = np.flatnonzero(np.isfinite(uv[:, 0]))
+        if rows.size == 0:
+            return {}
+        xy = self.cameras[camera].unproject(uv[rows])[:, :2]
+        fx, fy, cx, cy = self.K[camera].fx(), self.K[camera].fy(), self.K[camera].px(), self.K[camera].py()
+        ideal = np.column_stack([fx * xy[:, 0] + cx, fy * xy[:, 1] + cy])
+        return {int(r): Observation(frame.index, frame.t, camera, ideal[n], np.array([xy[n, 0], xy[n, 1], 1.0]))
+                for n, r in enumerate(rows)}  # fmt: skip
+
+    def _add_observations(self, frame, graph, values, stamps):
+        per_camera = [self._observations(frame, 0, frame.uv_left)]
+        if len(self.cameras) > 1:
+            per_camera.append(self._observations(frame, 1, frame.uv_right))
+        for row, lid in enumerate(frame.landmark_ids):
+            obs = [cam[row] for cam in per_camera if row in cam]
+            track = self.tracks.setdefault(int(lid), Track())
+            if track.key is not None and not self.backend.exists(track.key):
+                # A fixed-lag smoother marginalized it: the landmark starts over as a new variable.
+                track.key, track.pending = None, []
+                track.generation += 1
+            if track.key is None:
+                track.pending.extend(obs)
+                self._try_insert(track, graph, values)
+            else:
+                self._add_projections(graph, track.key, obs)
+            if track.key is not None:
+                stamps[track.key] = frame.t  # a fixed-lag smoother keeps a landmark while it is observed
+        self._forget_old(frame.t)
+
+    def _try_insert(self, track, graph, values):
+        """Insert the landmark with all its buffered observations if the track passes the gate."""
+        alive = {ob.frame: self.poses[ob.frame] for ob in track.pending if ob.frame in self.poses}
+        point = self.gate.try_point(track.pending, alive)
+        if point is None:
+            return
+        track.key = self.g.symbol("l", self.num_landmarks)
+        self.num_landmarks += 1
+        values.insert(track.key, self.g.Point3(*point))
+        self._add_projections(graph, track.key, [ob for ob in track.pending if ob.frame in alive])
+        track.pending = []
+
+    def _add_projections(self, graph, key, observations):
+        for ob in observations:
+            graph.add(self.g.GenericProjectionFactorCal3_S2(ob.uv, self.pixel_noise, self.X(ob.frame), key,
+                                                            self.K[ob.camera], self.body_P_cam[ob.camera]))  # fmt: skip
+        self.num_projection_factors += len(observations)
+
+    def _forget_old(self, t):
+        """Drop buffered observations and cached poses older than ``max_track_age_s`` or outside the smoother."""
+        horizon = t - self.s.max_track_age_s
+        for k in [k for k, tk in self.frame_t.items() if tk < horizon]:
+            self.poses.pop(k, None)
+            self.frame_t.pop(k)
+        for lid in [lid for lid, tr in self.tracks.items() if tr.key is None]:
+            track = self.tracks[lid]
+            track.pending = [ob for ob in track.pending if ob.frame in self.poses]
+            if not track.pending:
+                del self.tracks[lid]
+
+    def refresh_poses(self):
+        """After an update: the cached poses take the smoother's new estimates; marginalized frames leave."""
+        for k in list(self.poses):
+            key = self.X(k)
+            if self.backend.exists(key):
+                pose = self.backend.pose(key)
+                self.poses[k] = (pose.rotation().matrix(), pose.translation())
+            else:
+                self.poses.pop(k)
+                self.frame_t.pop(k, None)

@@ -1,0 +1,171 @@
+"""``run_peer``: feed a measurement stream to one GTSAM back end, frame by frame, and write the run folder that
+``slamlens run`` writes (``slamlens.eval.run_output``).
+
+Per frame: the adapter builds factors and values (timed as ``adapter_seconds``), the back end's ``update()``
+runs (``update_seconds``), the newest state is read back (``estimate_seconds``) and, with
+``settings.covariance``, its 15x15 joint marginal is queried and converted to slamlens' order and chart
+(``covariance_seconds``). The states written are the online ones: frame k's state as estimated right after
+frame k's update (a filter's view, what NEES over time compares).
+
+Any exception inside a frame (GTSAM's IndeterminantLinearSystemException arrives as RuntimeError) or a
+non-finite estimate ends the run as an estimator failure: run.json gets ``status: failed`` and a message with
+the frame index and the reason; the states of the frames before it are still written.
+"""
+
+import importlib.metadata
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from slamlens import lie
+from slamlens.eval.run_output import CovarianceSeries, RunInfo, write_run_output
+from slamlens.eval.states_csv import StateSeries
+from slamlens.io.stream import Stream
+from slamlens.peers.covariance import CHART, covariance_to_slamlens
+from slamlens.peers.factors import FrameFactors
+from slamlens.peers.gtsam_import import require_gtsam
+from slamlens.peers.prior import initial_prior
+from slamlens.peers.settings import PEER_NAMES, PeerSettings
+from slamlens.peers.smoothers import make_backend
+
+TIMING_KEYS = ("adapter_seconds", "update_seconds", "estimate_seconds", "covariance_seconds")
+
+
+@dataclass
+class PeerResult:
+    """What ``run_peer`` returns: ``status`` "ok" or "failed"; ``failed_frame`` is None on success."""
+
+    estimator: str
+    status: str
+    message: str
+    frames: int  # frames estimated (written)
+    failed_frame: int | None
+    out_dir: Path
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+
+class EstimatorFailure(RuntimeError):
+    def __init__(self, frame, t, reason):
+        super().__init__(f"frame {frame} (t = {t:.3f} s): {reason}")
+        self.frame = frame
+
+
+class _Recorder:
+    """Collects the per-frame states, covariances and timings."""
+
+    def __init__(self):
+        self.t_ns, self.rows, self.covariances = [], [], []
+        self.timing = {key: [] for key in TIMING_KEYS}
+
+    def add(self, t_ns, pose, velocity, bias, covariance, seconds):
+        q = lie.rot_to_quat(pose.rotation().matrix())
+        row = np.concatenate([pose.translation(), q, velocity, bias.gyroscope(), bias.accelerometer()])
+        if not np.all(np.isfinite(row)):
+            raise FloatingPointError("the estimate holds NaN or infinite values")
+        if covariance is not None and not np.all(np.isfinite(covariance)):
+            raise FloatingPointError("the marginal covariance holds NaN or infinite values")
+        self.t_ns.append(t_ns)
+        self.rows.append(row)
+        if covariance is not None:
+            self.covariances.append(covariance)
+        for key, value in zip(TIMING_KEYS, seconds):
+            self.timing[key].append(value)
+
+    def states(self):
+        if not self.rows:
+            return None
+        rows = np.asarray(self.rows)
+        return StateSeries(t_ns=np.asarray(self.t_ns, dtype=np.int64), p=rows[:, 0:3], q_wxyz=rows[:, 3:7],
+                           v=rows[:, 7:10], b_g=rows[:, 10:13], b_a=rows[:, 13:16])  # fmt: skip
+
+    def covariance(self):
+        if not self.covariances or len(self.covariances) != len(self.rows):
+            return None
+        return CovarianceSeries(np.asarray(self.t_ns, dtype=np.int64), np.asarray(self.covariances), chart=CHART)
+
+    def timing_dict(self, name):
+        per_frame = [a + u + e for a, u, e in zip(*(self.timing[k] for k in TIMING_KEYS[:3]))]
+        return {"backend": name, "frames": len(per_frame), "total_seconds": float(sum(per_frame)),
+                "per_frame_seconds": per_frame,
+                "note": "per_frame_seconds = adapter + update + estimate (covariance excluded); update_seconds is "
+                        "GTSAM's update() alone", **self.timing}  # fmt: skip
+
+
+def _groundtruth(stream):
+    truth = stream.groundtruth_states
+    if truth is not None and truth.has_velocity and truth.b_g is not None:
+        return StateSeries(truth.t_ns, truth.p, truth.q_wxyz, truth.v, truth.b_g, truth.b_a)
+    trajectory = stream.groundtruth
+    if trajectory is not None:  # TUM poses; back on the input clock (absolute seconds)
+        trajectory.t = trajectory.t + stream.t0_ns * 1e-9
+    return trajectory
+
+
+def _step(backend, factors, frame, recorder, want_covariance):
+    tic = time.perf_counter()
+    graph, values, stamps = factors.build(frame)
+    t_adapter = time.perf_counter() - tic
+    tic = time.perf_counter()
+    backend.update(graph, values, stamps)
+    t_update = time.perf_counter() - tic
+    tic = time.perf_counter()
+    keys = factors.nav_keys(frame.index)
+    pose, velocity, bias = backend.pose(keys[0]), backend.velocity(keys[1]), backend.bias(keys[2])
+    factors.refresh_poses()
+    t_estimate = time.perf_counter() - tic
+    covariance = None
+    tic = time.perf_counter()
+    if want_covariance:
+        covariance = covariance_to_slamlens(backend.joint_covariance(keys), pose.rotation().matrix())
+    t_cov = time.perf_counter() - tic
+    recorder.add(frame.t_ns, pose, velocity, bias, covariance, (t_adapter, t_update, t_estimate, t_cov))
+
+
+def run_peer(name, stream_dir, out_dir, settings=None):
+    """Run GTSAM peer ``name`` (one of PEER_NAMES) on the stream in ``stream_dir``; write the run to ``out_dir``.
+
+    ``settings``: dict of PeerSettings overrides (ValueError on unknown names). Returns a PeerResult; an
+    estimator failure is reported there and in run.json, never raised. Bad input (no stream, no prior) raises
+    InputFileError / ValueError before anything runs; a missing gtsam raises PeerUnavailableError.
+    """
+    if name not in PEER_NAMES:
+        raise ValueError(f"unknown GTSAM peer '{name}'; expected one of {', '.join(PEER_NAMES)}")
+    peer_settings = PeerSettings.from_dict(settings)
+    gtsam = require_gtsam()
+    stream = Stream.open(stream_dir)
+    prior, prior_source = initial_prior(stream, peer_settings)
+    backend = make_backend(gtsam, name, peer_settings)
+    factors = FrameFactors(gtsam, stream.calibration, peer_settings, prior, backend)
+    recorder = _Recorder()
+    failure = None
+    for frame in stream:
+        try:
+            _step(backend, factors, frame, recorder, peer_settings.covariance)
+        except Exception as exc:  # noqa: BLE001 - any GTSAM/numeric error is this estimator's failure
+            reason = " ".join(str(exc).split()) or type(exc).__name__
+            failure = EstimatorFailure(frame.index, frame.t, f"{type(exc).__name__}: {reason}")
+            break
+    recorded = {**peer_settings.to_dict(), "lag_s": None if name == "gtsam-isam2" else peer_settings.lag_s}
+    info = RunInfo(
+        estimator=name,
+        settings={**recorded, "prior_source": prior_source, "gtsam_version": importlib.metadata.version("gtsam"),
+                  "camera_factors": "GenericProjectionFactorCal3_S2 on undistorted pixels",
+                  "imu_factor": "CombinedImuFactor (PreintegratedCombinedMeasurements, midpoint readings)",
+                  "landmarks_inserted": factors.num_landmarks,
+                  "projection_factors": factors.num_projection_factors},  # fmt: skip
+        input=str(Path(stream_dir).resolve()),
+        seed=stream.meta.get("seed"),
+        t0_ns=stream.t0_ns,
+        status="failed" if failure else "ok",
+        message=str(failure) if failure else "",
+    )
+    states = recorder.states()
+    write_run_output(out_dir, info, states=states, covariance=recorder.covariance(),
+                     timing=recorder.timing_dict(name), groundtruth=_groundtruth(stream))  # fmt: skip
+    return PeerResult(estimator=name, status=info.status, message=info.message, frames=len(recorder.rows),
+                      failed_frame=failure.frame if failure else None, out_dir=Path(out_dir))  # fmt: skip

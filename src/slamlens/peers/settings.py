@@ -1,0 +1,62 @@
+"""Settings of the GTSAM peers: defaults, validation of user overrides, and the three estimator names."""
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+# P2 "Estimator Setup": Inc. FLS and Batch FLS with a 1 s horizon; iSAM2 keeps every variable.
+PEER_NAMES = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
+
+
+@dataclass
+class PeerSettings:
+    """What a peer run can be told (``run_peer(..., settings={...})`` overrides these by name)."""
+
+    lag_s: float = 1.0  # fixed-lag smoothers' horizon (P2: 1 s); ignored by gtsam-isam2
+    min_track_length: int = 3  # observations (frames) before a landmark enters the graph
+    min_parallax_deg: float = 1.0  # largest angle between the track's rays before insertion (DESIGN.md Sec. 7)
+    min_depth_m: float = 0.1  # triangulated point must be this far in front of every camera of its track
+    max_depth_m: float = 200.0  # ... and no farther (a near-parallel track triangulates to infinity)
+    max_track_age_s: float = 3.0  # buffered observations of a not-yet-inserted landmark are kept this long
+    # Noise floors: a noise-free stream writes zero densities / pixel sigma, which no Gaussian can carry. Much
+    # smaller walk floors (1e-7, 1e-6) make the bias chain so stiff next to the prior that GTSAM reports an
+    # indeterminant system at frame 1 (tried); these are ~10x below P2 Table 1 / EuRoC values.
+    pixel_sigma_floor: float = 0.1  # px
+    gyro_noise_floor: float = 1e-4  # rad/s/sqrt(Hz)
+    accel_noise_floor: float = 1e-3  # m/s^2/sqrt(Hz)
+    gyro_walk_floor: float = 1e-5  # rad/s^2/sqrt(Hz)
+    accel_walk_floor: float = 1e-4  # m/s^3/sqrt(Hz)
+    integration_sigma: float = 1e-4  # GTSAM IntegrationCovariance (position integration error)
+    prior_sigma_floor: float = 1e-6  # initial prior (a zero sigma in initial_state.yaml)
+    groundtruth_prior_sigma: tuple = (1e-3, 0.05, 1e-3, 2e-3, 2e-2)  # (theta, v, p, b_g, b_a) when no prior file
+    huber_px: float = 0.0  # Huber threshold on pixel residuals in sigmas; 0 = plain Gaussian
+    relinearize_threshold: float = 0.1  # iSAM2 (also inside the incremental FLS)
+    relinearize_skip: int = 1
+    covariance: bool = True  # per-frame 15x15 joint marginal of the newest state (costs a Bayes-tree query)
+
+    @classmethod
+    def from_dict(cls, overrides=None):
+        """Defaults updated by ``overrides``; unknown names or bad values raise ValueError naming the setting."""
+        overrides = dict(overrides or {})
+        known = {f.name: f for f in fields(cls)}
+        unknown = sorted(set(overrides) - set(known))
+        if unknown:
+            raise ValueError(f"unknown peer setting(s) {', '.join(unknown)}; known: {', '.join(known)}")
+        settings = cls(**overrides)
+        settings._validate()
+        return settings
+
+    def _validate(self):
+        for name, value in asdict(self).items():
+            values = value if isinstance(value, tuple) else (value,)
+            for x in values:
+                if isinstance(x, bool):
+                    continue
+                if not isinstance(x, (int, float)) or not math.isfinite(x) or x < 0:
+                    raise ValueError(f"peer setting '{name}' must be a finite non-negative number, got {value!r}")
+        if len(self.groundtruth_prior_sigma) != 5:
+            raise ValueError("peer setting 'groundtruth_prior_sigma' needs 5 values (theta, v, p, b_g, b_a)")
+        if self.min_track_length < 1:
+            raise ValueError("peer setting 'min_track_length' must be at least 1")
+
+    def to_dict(self):
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}

@@ -1,0 +1,94 @@
+"""The three GTSAM back ends behind one small interface: ``update(factors, values, stamps)``, ``exists(key)``,
+``pose/velocity/bias(key)`` and ``joint_covariance(keys)``.
+
+- ``gtsam-isam2``: ``ISAM2`` keeping every variable (P2's "iSAM2");
+- ``gtsam-inc-fls``: ``IncrementalFixedLagSmoother`` (iSAM2 inside; P2's "Inc. FLS");
+- ``gtsam-batch-fls``: ``BatchFixedLagSmoother`` (Levenberg-Marquardt on the window, P2's "Batch FLS").
+"""
+
+import numpy as np
+
+
+def _isam2_params(gtsam, settings):
+    params = gtsam.ISAM2Params()
+    params.setRelinearizeThreshold(settings.relinearize_threshold)
+    params.relinearizeSkip = int(settings.relinearize_skip)
+    return params
+
+
+def joint_blocks(joint, keys):
+    """The full covariance of ``keys`` in the order given, assembled block by block (``JointMarginal.at``)."""
+    return np.block([[joint.at(a, b) for b in keys] for a in keys])
+
+
+class _Queries:
+    """Per-key estimates (cheaper than a full ``calculateEstimate()`` on iSAM2's growing graph)."""
+
+    solver = None
+
+    def pose(self, key):
+        return self.solver.calculateEstimatePose3(key)
+
+    def velocity(self, key):
+        return self.solver.calculateEstimateVector(key)
+
+    def bias(self, key):
+        return self.solver.calculateEstimateConstantBias(key)
+
+
+class Isam2Backend(_Queries):
+    def __init__(self, gtsam, settings):
+        self.gtsam = gtsam
+        self.solver = gtsam.ISAM2(_isam2_params(gtsam, settings))
+
+    def update(self, factors, values, stamps):
+        self.solver.update(factors, values)
+
+    def exists(self, key):
+        return self.solver.valueExists(key)
+
+    def joint_covariance(self, keys):
+        return joint_blocks(self.solver.jointMarginalCovariance(list(keys)), keys)
+
+
+class _FixedLagBackend(_Queries):
+    """Both fixed-lag smoothers: ``stamps`` (key -> seconds) tell them which variables left the horizon."""
+
+    alive = frozenset()
+
+    def update(self, factors, values, stamps):
+        self.solver.update(factors, values, stamps)
+        self.alive = frozenset(self.solver.timestamps())  # the window's keys after marginalization
+
+    def exists(self, key):
+        return key in self.alive
+
+
+class IncrementalFlsBackend(_FixedLagBackend):
+    def __init__(self, gtsam, settings):
+        self.gtsam = gtsam
+        self.solver = gtsam.IncrementalFixedLagSmoother(settings.lag_s, _isam2_params(gtsam, settings))
+
+    def joint_covariance(self, keys):
+        return joint_blocks(self.solver.getISAM2().jointMarginalCovariance(list(keys)), keys)
+
+
+class BatchFlsBackend(_FixedLagBackend):
+    def __init__(self, gtsam, settings):
+        self.gtsam = gtsam
+        self.solver = gtsam.BatchFixedLagSmoother(settings.lag_s, gtsam.LevenbergMarquardtParams())
+
+    def joint_covariance(self, keys):
+        # The window graph holds the marginalization prior; linearize it at the current estimate.
+        marginals = self.gtsam.Marginals(self.solver.getFactors(), self.solver.calculateEstimate())
+        return joint_blocks(marginals.jointMarginalCovariance(list(keys)), keys)
+
+
+BACKENDS = {"gtsam-isam2": Isam2Backend, "gtsam-inc-fls": IncrementalFlsBackend, "gtsam-batch-fls": BatchFlsBackend}
+
+
+def make_backend(gtsam, name, settings):
+    if name not in BACKENDS:
+        raise ValueError(f"unknown GTSAM peer '{name}'; expected one of {', '.join(BACKENDS)}")
+    return BACKENDS[name](gtsam, settings)
+
