@@ -1,0 +1,130 @@
+"""The GTSAM peers on small streams: near-exact on noise-free data, bounded error on noisy data, stereo,
+covariance output, clean failure reports, the prior fallback, and the missing-gtsam message."""
+
+import json
+
+import numpy as np
+import pytest
+
+from peer_streams import hover, torus, with_right_camera
+from slamlens import lie
+from slamlens.eval import read_run_output
+from slamlens.peers import PEER_NAMES, run_peer
+from slamlens.peers.gtsam_import import PeerUnavailableError, require_gtsam
+from slamlens.peers.prior import PriorUnavailableError
+
+gtsam = pytest.importorskip("gtsam")
+
+
+@pytest.fixture(scope="module")
+def exact_stream(tmp_path_factory):
+    """10 s noise-free torus (exact IMU and pixels) started at the exact state."""
+    return torus(tmp_path_factory.mktemp("exact"), seed=1, noise=False, exact_prior=True)
+
+
+@pytest.fixture(scope="module")
+def noisy_stream(tmp_path_factory):
+    """10 s torus with P2's IMU and 1 px pixel noise and P2's noisy initial velocity."""
+    return torus(tmp_path_factory.mktemp("noisy"), seed=3, noise=True)
+
+
+def errors(run):
+    """Per-frame position [m], velocity [m/s] and attitude [rad] errors of a run against its ground truth."""
+    gt, est = run.groundtruth, run.states
+    k = np.searchsorted(gt.t_ns, est.t_ns)
+    assert np.array_equal(gt.t_ns[k], est.t_ns)
+    attitude = [np.linalg.norm(lie.so3_log(lie.quat_to_rot(a).T @ lie.quat_to_rot(b)))
+                for a, b in zip(gt.q_wxyz[k], est.q_wxyz)]  # fmt: skip
+    return np.linalg.norm(gt.p[k] - est.p, axis=1), np.linalg.norm(gt.v[k] - est.v, axis=1), np.array(attitude)
+
+
+@pytest.mark.parametrize("name", PEER_NAMES)
+def test_noise_free_stream_is_recovered_nearly_exactly(name, exact_stream, tmp_path):
+    result = run_peer(name, exact_stream, tmp_path / name)
+    assert result.ok, result.message
+    run = read_run_output(tmp_path / name)
+    assert result.frames == len(run.states) == 101
+    p_err, v_err, r_err = errors(run)
+    # Measured (all three peers): 5.4e-4 m, 1.5e-4 m/s, after 10 s. What remains is the IMU readings' linear
+    # interpolation inside each 10 ms step (h^2/8 |a''| ~ 1e-4 m/s^2 on the torus) drifting along the four
+    # unobservable directions of mono VIO. Bounds leave ~4x; integrating the specific force at the start
+    # attitude (GTSAM's plain step, no half-rotation) gives 4e-2 m here, a frame or sign error metres.
+    assert p_err.max() < 2e-3
+    assert v_err.max() < 1e-3
+    assert r_err.max() < 1e-3
+    assert run.covariance is not None and run.info["covariance_chart"] == "traditional_global"
+    assert run.covariance.covariance.shape == (101, 15, 15)
+    assert run.info["settings"]["prior_source"] == "initial_state.yaml"
+    timing = run.timing
+    for key in ("update_seconds", "adapter_seconds", "estimate_seconds", "covariance_seconds", "per_frame_seconds"):
+        assert len(timing[key]) == 101
+    np.testing.assert_allclose(timing["per_frame_seconds"], np.add(np.add(timing["adapter_seconds"],
+                               timing["update_seconds"]), timing["estimate_seconds"]))  # fmt: skip
+
+
+def test_stereo_stream_uses_the_right_camera(exact_stream, tmp_path):
+    stereo = with_right_camera(exact_stream, tmp_path / "stereo")
+    mono = run_peer("gtsam-inc-fls", exact_stream, tmp_path / "mono-run")
+    both = run_peer("gtsam-inc-fls", stereo, tmp_path / "stereo-run")
+    assert mono.ok and both.ok, both.message
+    info = lambda d: json.loads((d / "run.json").read_text())["settings"]  # noqa: E731
+    # Each stereo observation adds a second projection factor (right camera's T_BC as body_P_sensor).
+    assert info(tmp_path / "stereo-run")["projection_factors"] > 1.5 * info(tmp_path / "mono-run")["projection_factors"]
+    # Measured 3.7e-4 m (mono: 5.4e-4 m): a wrong right extrinsic would pull the estimate centimetres away.
+    assert errors(read_run_output(tmp_path / "stereo-run"))[0].max() < 2e-3
+
+
+@pytest.mark.parametrize("name", PEER_NAMES)
+def test_noisy_stream_error_is_bounded(name, noisy_stream, tmp_path):
+    result = run_peer(name, noisy_stream, tmp_path / name)
+    assert result.ok, result.message
+    p_err, v_err, _ = errors(read_run_output(tmp_path / name))
+    # Measured over seeds 1-8 of this 10 s torus (iSAM2 and Inc. FLS): largest position error 0.148 m, this seed
+    # 0.137 m; the initial velocity alone is off by N(0, 0.05^2) per axis. Bound: ~2x the worst seed.
+    assert p_err.max() < 0.3
+    assert np.all(np.isfinite(p_err)) and np.all(np.isfinite(v_err))
+
+
+@pytest.mark.parametrize("name", PEER_NAMES)
+def test_ungated_degenerate_tracks_are_reported_as_a_failure(name, tmp_path):
+    """A hovering platform never gains parallax: with the gate it runs (IMU + gated landmarks), without it the
+    landmarks' depths are unconstrained and GTSAM throws; the run reports the frame and reason, no NaN."""
+    stream = hover(tmp_path / "hover")
+    gated = run_peer(name, stream, tmp_path / "gated")
+    assert gated.ok, gated.message
+    ungated = run_peer(name, stream, tmp_path / "ungated", {"min_parallax_deg": 0.0, "min_track_length": 2,
+                                                            "min_depth_m": 0.0, "max_depth_m": 1e12})  # fmt: skip
+    assert not ungated.ok and ungated.failed_frame == 1
+    assert ungated.message.startswith("frame 1 (t = 0.100 s): RuntimeError: Indeterminate linear system")
+    run = read_run_output(tmp_path / "ungated")
+    assert run.info["status"] == "failed" and run.info["message"] == ungated.message
+    assert len(run.states) == 1 and np.all(np.isfinite(run.states.p))
+
+
+def test_prior_falls_back_to_groundtruth_and_says_so(exact_stream, tmp_path):
+    import shutil
+
+    stream = tmp_path / "no-prior"
+    shutil.copytree(exact_stream, stream)
+    (stream / "initial_state.yaml").unlink()
+    result = run_peer("gtsam-isam2", stream, tmp_path / "run")
+    assert result.ok, result.message
+    assert read_run_output(tmp_path / "run").info["settings"]["prior_source"].startswith("groundtruth_states.csv")
+    (stream / "groundtruth_states.csv").unlink()
+    with pytest.raises(PriorUnavailableError, match="no initial_state.yaml and no groundtruth_states.csv"):
+        run_peer("gtsam-isam2", stream, tmp_path / "run2")
+
+
+def test_bad_names_and_settings_raise(exact_stream, tmp_path):
+    with pytest.raises(ValueError, match="unknown GTSAM peer 'gtsam-foo'"):
+        run_peer("gtsam-foo", exact_stream, tmp_path)
+    with pytest.raises(ValueError, match="unknown peer setting"):
+        run_peer("gtsam-isam2", exact_stream, tmp_path, {"lag": 2.0})
+    with pytest.raises(ValueError, match="'lag_s' must be a finite non-negative number"):
+        run_peer("gtsam-isam2", exact_stream, tmp_path, {"lag_s": -1.0})
+
+
+def test_missing_gtsam_gives_an_install_hint(monkeypatch):
+    monkeypatch.setitem(__import__("sys").modules, "gtsam", None)  # makes `import gtsam` raise ImportError
+    with pytest.raises(PeerUnavailableError, match=r"pip install 'slamlens\[peers\]'"):
+        require_gtsam()
