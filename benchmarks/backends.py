@@ -1,0 +1,145 @@
+"""Back-end benchmark (issue 7, part 5): run back ends on the same measurement stream and print one table of
+per-frame back-end time (median, p90, total), GTSAM's ``update()`` time apart from the adapter's factor
+building, and ATE beside it, with ratios against a reference back end.
+
+    python benchmarks/backends.py --stream DIR [--backends a,b,...] [--reference NAME] [--out DIR] [--json FILE]
+    python benchmarks/backends.py --torus 30          # simulate a 30 s P2 torus stream first (seed 0)
+
+Back ends are pluggable: ``BACKENDS`` maps a name to a run function with ``run_peer``'s signature
+``fn(name, stream_dir, out_dir, settings) -> object with .ok/.message`` that writes a run folder
+(``slamlens.eval.run_output``) whose timing.json has ``per_frame_seconds`` and, where the back end has them,
+``update_seconds`` / ``adapter_seconds``. slamlens' own presets join with ``register_backend("fls", fn)`` once
+the engine lands. Speed is reported as ratios measured in the same run (DESIGN.md Sec. 5), never asserted.
+"""
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from slamlens.eval import absolute_trajectory_error, read_run_output
+from slamlens.eval.inputs import load_reference
+from slamlens.peers import PEER_NAMES, run_peer
+
+BACKENDS = {name: run_peer for name in PEER_NAMES}
+# timing.json keys -> table parts. For the peers, "estimate" is reading the new state back, which includes
+# iSAM2's deferred back-substitution (ISAM2 solves for the delta lazily, on the first estimate query).
+PARTS = (("per_frame_seconds", "per_frame"), ("update_seconds", "update"), ("estimate_seconds", "estimate"),
+         ("adapter_seconds", "adapter"))  # fmt: skip
+
+
+def register_backend(name, run):
+    """Add a back end: ``run(name, stream_dir, out_dir, settings)`` writing a run folder."""
+    BACKENDS[name] = run
+
+
+def _stats(values):
+    if values is None or len(values) == 0:
+        return None
+    values = np.asarray(values, dtype=float)
+    return {"median_ms": 1e3 * float(np.median(values)), "p90_ms": 1e3 * float(np.percentile(values, 90)),
+            "total_s": float(values.sum())}  # fmt: skip
+
+
+def measure(name, stream_dir, out_dir, settings=None, align="posyaw"):
+    """Run back end ``name`` and summarize its run folder: timing statistics and ATE (``align`` as in evaluate)."""
+    result = BACKENDS[name](name, stream_dir, out_dir, settings)
+    run = read_run_output(out_dir)
+    row = {"backend": name, "status": run.info["status"], "message": run.info.get("message", ""),
+           "frames": len(run.states) if run.states is not None else 0}  # fmt: skip
+    for key, label in PARTS:
+        row[label] = _stats(run.timing.get(key))
+    row["ate_m"] = row["ate_deg"] = None
+    if run.states is not None and getattr(result, "ok", True):
+        ate = absolute_trajectory_error(load_reference(None, out_dir), run.trajectory, align_method=align)
+        row["ate_m"], row["ate_deg"] = ate.translation_rmse_m, ate.rotation_rmse_deg
+    return row
+
+
+def _ratio(value, ref):
+    return value / ref if value is not None and ref not in (None, 0) else None
+
+
+def add_ratios(rows, reference):
+    """Each row's total back-end time, update time and ATE divided by the reference row's."""
+    ref = next((r for r in rows if r["backend"] == reference), None)
+    if ref is None:
+        raise ValueError(f"reference back end '{reference}' is not among {', '.join(r['backend'] for r in rows)}")
+    for row in rows:
+        total = lambda r, part: r[part]["total_s"] if r[part] else None  # noqa: E731
+        row["ratio_backend"] = _ratio(total(row, "per_frame"), total(ref, "per_frame"))
+        row["ratio_update"] = _ratio(total(row, "update"), total(ref, "update"))
+        row["ratio_ate"] = _ratio(row["ate_m"], ref["ate_m"])
+    return rows
+
+
+def format_table(rows, reference):
+    """One Markdown table (a row per back end)."""
+    def cell(value, fmt):
+        return "-" if value is None else format(value, fmt)
+
+    def part(row, name, key):
+        return cell(row[name][key] if row[name] else None, ".2f" if key != "total_s" else ".3f")
+
+    head = ("| back end | status | frames | back end median [ms] | p90 [ms] | total [s] | update() median [ms] | "
+            "update() total [s] | estimate total [s] | adapter median [ms] | adapter total [s] | ATE [m] | ATE [deg] | "
+            f"time / {reference} | update() / {reference} | ATE / {reference} |")  # fmt: skip
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        lines.append(f"| {r['backend']} | {r['status']} | {r['frames']} | {part(r, 'per_frame', 'median_ms')} | "
+                     f"{part(r, 'per_frame', 'p90_ms')} | {part(r, 'per_frame', 'total_s')} | "
+                     f"{part(r, 'update', 'median_ms')} | {part(r, 'update', 'total_s')} | {part(r, 'estimate', 'total_s')} | "
+                     f"{part(r, 'adapter', 'median_ms')} | {part(r, 'adapter', 'total_s')} | "
+                     f"{cell(r['ate_m'], '.4f')} | {cell(r['ate_deg'], '.3f')} | {cell(r['ratio_backend'], '.2f')} | "
+                     f"{cell(r['ratio_update'], '.2f')} | {cell(r['ratio_ate'], '.2f')} |")  # fmt: skip
+    return "\n".join(lines)
+
+
+def benchmark(stream_dir, names, out_root, reference=None, settings=None, align="posyaw"):
+    """Rows (with ratios against ``reference``, default the first name) for back ends ``names``."""
+    unknown = [n for n in names if n not in BACKENDS]
+    if unknown:
+        raise ValueError(f"unknown back end(s) {', '.join(unknown)}; registered: {', '.join(BACKENDS)}")
+    rows = [measure(n, stream_dir, Path(out_root) / n, settings, align) for n in names]
+    return add_ratios(rows, reference or names[0])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--stream", type=Path, help="measurement stream directory")
+    source.add_argument("--torus", type=float, metavar="SECONDS", help="simulate P2's torus for SECONDS first")
+    parser.add_argument("--seed", type=int, default=0, help="torus seed (default 0)")
+    parser.add_argument("--backends", default=",".join(BACKENDS), help="comma-separated names (default: all)")
+    parser.add_argument("--reference", help="back end the ratios are taken against (default: the first)")
+    parser.add_argument("--align", default="posyaw", help="ATE alignment: se3, sim3, posyaw, none (default posyaw)")
+    parser.add_argument("--covariance", action="store_true", help="also compute per-frame covariances (peers)")
+    parser.add_argument("--out", type=Path, help="keep the run folders here (default: a temporary folder)")
+    parser.add_argument("--json", type=Path, help="also write the rows as JSON")
+    args = parser.parse_args(argv)
+    names = [n.strip() for n in args.backends.split(",") if n.strip()]
+    with tempfile.TemporaryDirectory(prefix="slamlens-bench-") as tmp:
+        out = args.out or Path(tmp)
+        stream = args.stream
+        if stream is None:
+            from slamlens.sim.torus import simulate_torus
+
+            stream = out / "torus-stream"
+            simulate_torus(stream, seed=args.seed, duration=args.torus, progress=False)
+        rows = benchmark(stream, names, out, args.reference, {"covariance": bool(args.covariance)}, args.align)
+        print(f"stream: {stream if args.stream else f'P2 torus, {args.torus:g} s, seed {args.seed}'}; "
+              f"per-frame back-end time = adapter + update() + estimate (reading the new state); ATE aligned {args.align}")
+        print(format_table(rows, args.reference or names[0]))
+        for r in rows:
+            if r["status"] != "ok":
+                print(f"{r['backend']}: {r['message']}", file=sys.stderr)
+        if args.json:
+            args.json.write_text(json.dumps(rows, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
