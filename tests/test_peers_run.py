@@ -128,3 +128,14 @@ def test_missing_gtsam_gives_an_install_hint(monkeypatch):
     monkeypatch.setitem(__import__("sys").modules, "gtsam", None)  # makes `import gtsam` raise ImportError
     with pytest.raises(PeerUnavailableError, match=r"pip install 'slamlens\[peers\]'"):
         require_gtsam()
+
+
+def test_run_spec_adapter_returns_a_json_summary(exact_stream, tmp_path):
+    from types import SimpleNamespace
+
+    from slamlens.peers import run_peer_spec
+
+    spec = SimpleNamespace(estimator="gtsam-isam2", input=str(exact_stream), settings={"covariance": False})
+    summary = run_peer_spec(spec, tmp_path / "run")
+    assert json.loads(json.dumps(summary)) == {"status": "ok", "message": "", "frames": 101, "failed_frame": None}
+    assert read_run_output(tmp_path / "run").covariance is None

@@ -3,11 +3,12 @@
 (BatchFixedLagSmoother). GTSAM is imported only when a peer runs (optional extra ``slamlens[peers]``).
 
 ``run_peer(name, stream_dir, out_dir, settings=None) -> PeerResult`` is the entry point ``slamlens run``
-dispatches ``--estimator gtsam-*`` to.
+dispatches ``--estimator gtsam-*`` to;
+``run_peer_spec(spec, run_dir)`` is the same for the experiment runner's ``run_fn``.
 """
 
 from slamlens.peers.gtsam_import import PeerUnavailableError
-from slamlens.peers.run import PeerResult, run_peer
+from slamlens.peers.run import PeerResult, run_peer, run_peer_spec
 from slamlens.peers.settings import PEER_NAMES, PeerSettings
 
-__all__ = ["PEER_NAMES", "PeerResult", "PeerSettings", "PeerUnavailableError", "run_peer"]
+__all__ = ["PEER_NAMES", "PeerResult", "PeerSettings", "PeerUnavailableError", "run_peer", "run_peer_spec"]

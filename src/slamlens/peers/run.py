@@ -169,3 +169,11 @@ def run_peer(name, stream_dir, out_dir, settings=None):
                      timing=recorder.timing_dict(name), groundtruth=_groundtruth(stream))  # fmt: skip
     return PeerResult(estimator=name, status=info.status, message=info.message, frames=len(recorder.rows),
                       failed_frame=failure.frame if failure else None, out_dir=Path(out_dir))  # fmt: skip
+
+
+def run_peer_spec(spec, run_dir):
+    """``run_peer`` for the experiment runner's ``run_fn(spec, run_dir)`` (a spec with ``estimator``, ``input``,
+    ``settings``); returns a JSON-ready summary for its ``done`` marker."""
+    result = run_peer(spec.estimator, spec.input, run_dir, spec.settings)
+    return {"status": result.status, "message": result.message, "frames": result.frames,
+            "failed_frame": result.failed_frame}  # fmt: skip
