@@ -76,25 +76,29 @@ def add_ratios(rows, reference):
     return rows
 
 
+def _cell(value, fmt):
+    return "-" if value is None else format(value, fmt)
+
+
 def format_table(rows, reference):
     """One Markdown table (a row per back end)."""
-    def cell(value, fmt):
-        return "-" if value is None else format(value, fmt)
-
-    def part(row, name, key):
-        return cell(row[name][key] if row[name] else None, ".2f" if key != "total_s" else ".3f")
-
-    head = ("| back end | status | frames | back end median [ms] | p90 [ms] | total [s] | update() median [ms] | "
-            "update() total [s] | estimate total [s] | adapter median [ms] | adapter total [s] | ATE [m] | ATE [deg] | "
-            f"time / {reference} | update() / {reference} | ATE / {reference} |")  # fmt: skip
-    lines = [head, "|" + "---|" * (head.count("|") - 1)]
-    for r in rows:
-        lines.append(f"| {r['backend']} | {r['status']} | {r['frames']} | {part(r, 'per_frame', 'median_ms')} | "
-                     f"{part(r, 'per_frame', 'p90_ms')} | {part(r, 'per_frame', 'total_s')} | "
-                     f"{part(r, 'update', 'median_ms')} | {part(r, 'update', 'total_s')} | {part(r, 'estimate', 'total_s')} | "
-                     f"{part(r, 'adapter', 'median_ms')} | {part(r, 'adapter', 'total_s')} | "
-                     f"{cell(r['ate_m'], '.4f')} | {cell(r['ate_deg'], '.3f')} | {cell(r['ratio_backend'], '.2f')} | "
-                     f"{cell(r['ratio_update'], '.2f')} | {cell(r['ratio_ate'], '.2f')} |")  # fmt: skip
+    columns = [  # (header, row -> value, format)
+        ("back end", lambda r: r["backend"], "s"), ("status", lambda r: r["status"], "s"),
+        ("frames", lambda r: r["frames"], "d"),
+    ]  # fmt: skip
+    for part, label in (("per_frame", "back end"), ("update", "update()"), ("estimate", "estimate"),
+                        ("adapter", "adapter")):  # fmt: skip
+        for key, unit, fmt in (("median_ms", "median [ms]", ".2f"), ("p90_ms", "p90 [ms]", ".2f"),
+                               ("total_s", "total [s]", ".3f")):  # fmt: skip
+            if part != "per_frame" and key == "p90_ms":
+                continue
+            columns.append((f"{label} {unit}", lambda r, p=part, k=key: r[p][k] if r[p] else None, fmt))
+    columns += [("ATE [m]", lambda r: r["ate_m"], ".4f"), ("ATE [deg]", lambda r: r["ate_deg"], ".3f"),
+                (f"time / {reference}", lambda r: r["ratio_backend"], ".2f"),
+                (f"update() / {reference}", lambda r: r["ratio_update"], ".2f"),
+                (f"ATE / {reference}", lambda r: r["ratio_ate"], ".2f")]  # fmt: skip
+    lines = ["| " + " | ".join(h for h, _, _ in columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(_cell(get(r), fmt) for _, get, fmt in columns) + " |" for r in rows]
     return "\n".join(lines)
 
 
@@ -130,8 +134,9 @@ def main(argv=None):
             stream = out / "torus-stream"
             simulate_torus(stream, seed=args.seed, duration=args.torus, progress=False)
         rows = benchmark(stream, names, out, args.reference, {"covariance": bool(args.covariance)}, args.align)
-        print(f"stream: {stream if args.stream else f'P2 torus, {args.torus:g} s, seed {args.seed}'}; "
-              f"per-frame back-end time = adapter + update() + estimate (reading the new state); ATE aligned {args.align}")
+        what = stream if args.stream else f"P2 torus, {args.torus:g} s, seed {args.seed}"
+        print(f"stream: {what}; per-frame back-end time = adapter + update() + estimate (reading the new state); "
+              f"ATE aligned {args.align}")
         print(format_table(rows, args.reference or names[0]))
         for r in rows:
             if r["status"] != "ok":

@@ -27,9 +27,10 @@ def test_frame_intervals_predict_the_true_state(tmp_path):
             imu.remember(frame.imu)
         else:
             predicted = imu.integrate(frame.imu, previous[0], frame.t_ns, previous[2]).predict(previous[1], previous[2])
+            rotation = gtsam.Rot3.Logmap(predicted.attitude().between(state.attitude()))
             worst = np.maximum(worst, [np.linalg.norm(predicted.position() - state.position()),
                                        np.linalg.norm(predicted.velocity() - state.velocity()),
-                                       np.linalg.norm(gtsam.Rot3.Logmap(predicted.attitude().between(state.attitude())))])  # fmt: skip
+                                       np.linalg.norm(rotation)])  # fmt: skip
         previous = (frame.t_ns, state, bias)
     # Measured over 0.1 s frame intervals: 4.5e-6 m, 1.2e-5 m/s, 6e-7 rad (midpoint readings, second order);
     # without the half-step attitude the velocity is off by 2.6e-3 m/s, holding the start reading 2.7e-3 m/s.
