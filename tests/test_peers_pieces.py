@@ -50,7 +50,7 @@ def test_parallax_and_midpoint_triangulation(rng):
 
 def test_gate_waits_for_track_length_and_parallax():
     settings = PeerSettings.from_dict({"min_track_length": 3, "min_parallax_deg": 2.0})
-    gate = TrackGate([np.eye(4)], settings)
+    gate = TrackGate([np.eye(4)], [(400.0, 400.0)], settings)
     point = np.array([0.0, 0.0, 10.0])  # 10 m ahead of cameras looking along +z (T_BC = I, R_WB = I)
 
     def observation(frame, x):
@@ -63,3 +63,8 @@ def test_gate_waits_for_track_length_and_parallax():
     np.testing.assert_allclose(gate.try_point(obs(wide), wide), point, atol=1e-9)
     assert gate.try_point(obs(wide)[:2], dict(list(wide.items())[:2])) is None  # too short
     assert gate.try_point(obs(narrow), narrow) is None  # too little parallax
+    mismatch = obs(wide)
+    mismatch[1].bearing = mismatch[1].bearing + [0.02, 0.0, 0.0]  # 8 px off at f = 400 px
+    assert gate.try_point(mismatch, wide) is None
+    mismatch[1].bearing[0] -= 0.015  # 2 px off: accepted, the point moves slightly
+    assert np.linalg.norm(gate.try_point(mismatch, wide) - point) < 0.5

@@ -33,7 +33,8 @@ class FrameFactors:
         self.K = [gtsam.Cal3_S2(c.intrinsics[0], c.intrinsics[1], 0.0, c.intrinsics[2], c.intrinsics[3])
                   for c in calibration.cameras]  # fmt: skip
         self.body_P_cam = [pose3(gtsam, c.T_BC[:3, :3], c.T_BC[:3, 3]) for c in calibration.cameras]
-        self.gate = TrackGate([c.T_BC for c in calibration.cameras], settings)
+        cams = calibration.cameras
+        self.gate = TrackGate([c.T_BC for c in cams], [c.intrinsics[:2] for c in cams], settings)
         sigma = max(calibration.pixel_sigma, settings.pixel_sigma_floor)
         noise = gtsam.noiseModel.Isotropic.Sigma(2, sigma)
         if settings.huber_px > 0:

@@ -16,6 +16,7 @@ class PeerSettings:
     min_parallax_deg: float = 1.0  # largest angle between the track's rays before insertion (DESIGN.md Sec. 7)
     min_depth_m: float = 0.1  # triangulated point must be this far in front of every camera of its track
     max_depth_m: float = 200.0  # ... and no farther (a near-parallel track triangulates to infinity)
+    max_reprojection_px: float = 5.0  # ... and reproject within this of every observation (5 sigma at 1 px)
     max_track_age_s: float = 3.0  # buffered observations of a not-yet-inserted landmark are kept this long
     # Noise floors: a noise-free stream writes zero densities / pixel sigma, which no Gaussian can carry. Much
     # smaller walk floors (1e-7, 1e-6) make the bias chain so stiff next to the prior that GTSAM reports an

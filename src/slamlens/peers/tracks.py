@@ -4,8 +4,9 @@ enough to triangulate well, then hand the landmark to the graph.
 Why gate: a landmark inserted from two nearly parallel rays has an almost unconstrained depth, and GTSAM's
 ISAM2-based smoothers throw IndeterminantLinearSystemException on it (DESIGN.md Sec. 7; P2, "RI-FLS variants").
 A track enters the graph when it has ``min_track_length`` observations, the largest angle between two of its
-rays is at least ``min_parallax_deg``, and the midpoint triangulation lies between ``min_depth_m`` and
-``max_depth_m`` in front of every camera that saw it.
+rays is at least ``min_parallax_deg``, the midpoint triangulation lies between ``min_depth_m`` and
+``max_depth_m`` in front of every camera that saw it, and it reprojects within ``max_reprojection_px`` of every
+observation (a track holding a front-end mismatch is kept out rather than pulling the poses).
 """
 
 from dataclasses import dataclass, field
@@ -49,11 +50,23 @@ def triangulate_midpoint(origins, directions):
 
 
 class TrackGate:
-    """Decides when a buffered track becomes a landmark; ``T_BC`` is the list of camera extrinsics (4x4)."""
+    """Decides when a buffered track becomes a landmark; ``T_BC``: camera extrinsics (4x4) per camera,
+    ``focal``: (fx, fy) per camera, to state reprojection errors in pixels."""
 
-    def __init__(self, T_BC, settings):
+    def __init__(self, T_BC, focal, settings):
         self.T_BC = [np.asarray(T, dtype=float) for T in T_BC]
+        self.focal = [np.asarray(f, dtype=float) for f in focal]
         self.s = settings
+
+    def reprojection_px(self, point, observations, poses):
+        """Largest pixel distance between an observation and the projection of ``point`` (world)."""
+        worst = 0.0
+        for ob in observations:
+            R_WB, p_WB = poses[ob.frame]
+            T = self.T_BC[ob.camera]
+            p_C = T[:3, :3].T @ (R_WB.T @ (point - p_WB) - T[:3, 3])
+            worst = max(worst, float(np.linalg.norm((p_C[:2] / p_C[2] - ob.bearing[:2]) * self.focal[ob.camera])))
+        return worst
 
     def rays(self, observations, poses):
         """World origins and unit directions of the observations whose frame has a pose in ``poses``."""
@@ -81,5 +94,8 @@ class TrackGate:
             return None
         depths = np.einsum("ij,ij->i", point - origins, directions)
         if depths.min() < self.s.min_depth_m or depths.max() > self.s.max_depth_m:
+            return None
+        seen = [ob for ob in observations if ob.frame in poses]
+        if self.reprojection_px(point, seen, poses) > self.s.max_reprojection_px:
             return None
         return point
