@@ -86,3 +86,16 @@ def hover(out, seconds=3.0, pixel_sigma=1.0, seed=0):
                                               sigma=np.array([1e-3] * 3 + [0.05] * 3 + [1e-3] * 3 + [2e-3] * 3
                                                              + [2e-2] * 3)))  # fmt: skip
     return out
+
+
+def without_observations(src, out, frames):
+    """A copy of stream ``src`` in which the frames in ``frames`` (a range) see no landmark (IMU only)."""
+    stream = Stream.open(src)
+    with StreamWriter(out, stream.calibration, source="test: observation gap", meta=stream.meta) as writer:
+        writer.add_imu(stream.imu.t_ns, stream.imu.omega, stream.imu.accel)
+        for frame in stream:
+            keep = slice(0, 0) if frame.index in frames else slice(None)
+            writer.add_frame(frame.t_ns, frame.landmark_ids[keep], frame.uv_left[keep], frame.uv_right[keep])
+        writer.set_groundtruth(stream.groundtruth_states)
+        writer.set_initial_state(stream.initial_state)
+    return out

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from peer_streams import hover, torus, with_right_camera
+from peer_streams import hover, torus, with_right_camera, without_observations
 from slamlens import lie
 from slamlens.eval import read_run_output
 from slamlens.peers import PEER_NAMES, run_peer
@@ -83,6 +83,18 @@ def test_noisy_stream_error_is_bounded(name, noisy_stream, tmp_path):
     # 0.137 m; the initial velocity alone is off by N(0, 0.05^2) per axis. Bound: ~2x the worst seed.
     assert p_err.max() < 0.3
     assert np.all(np.isfinite(p_err)) and np.all(np.isfinite(v_err))
+
+
+@pytest.mark.parametrize("name", ["gtsam-isam2", "gtsam-inc-fls"])
+def test_three_seconds_without_landmarks_are_bridged_by_the_imu(name, exact_stream, tmp_path):
+    """Frames 30-59 see nothing: the smoothers coast on the IMU (the fixed-lag window then holds no landmark at
+    all) and pick up new tracks afterwards."""
+    stream = without_observations(exact_stream, tmp_path / "gap", range(30, 60))
+    result = run_peer(name, stream, tmp_path / "run")
+    assert result.ok, result.message
+    p_err, _, _ = errors(read_run_output(tmp_path / "run"))
+    # Measured 7.8e-4 m (5.4e-4 m without the gap): exact IMU data bridges the gap; bound as for the full stream.
+    assert p_err.max() < 2e-3
 
 
 @pytest.mark.parametrize("name", PEER_NAMES)
