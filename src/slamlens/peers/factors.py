@@ -129,7 +129,6 @@ class FrameFactors:
             if track.key is not None and not self.backend.exists(track.key):
                 # A fixed-lag smoother marginalized it: the landmark starts over as a new variable.
                 track.key, track.pending = None, []
-                track.generation += 1
             if track.key is None:
                 track.pending.extend(obs)
                 self._try_insert(track, graph, values)
@@ -158,7 +157,7 @@ class FrameFactors:
         self.num_projection_factors += len(observations)
 
     def _forget_old(self, t):
-        """Drop buffered observations and cached poses older than ``max_track_age_s`` or outside the smoother."""
+        """Drop cached poses older than ``max_track_age_s`` and buffered observations on frames no longer cached."""
         horizon = t - self.s.max_track_age_s
         for k in [k for k, tk in self.frame_t.items() if tk < horizon]:
             self.poses.pop(k, None)

@@ -26,8 +26,7 @@ class Observation:
 @dataclass
 class Track:
     pending: list = field(default_factory=list)  # observations not yet in the graph
-    key: int | None = None  # GTSAM key once inserted
-    generation: int = 0  # re-insertions after a fixed-lag smoother marginalized it
+    key: int | None = None  # GTSAM key once inserted (reset when a fixed-lag smoother marginalizes it)
 
 
 def max_parallax_deg(directions):
