@@ -13,6 +13,7 @@ import numpy as np
 from slamlens import lie
 from slamlens.peers.covariance import covariance_to_gtsam
 from slamlens.peers.imu import ImuIntervals, combined_params
+from slamlens.peers.settings import nonzero
 from slamlens.peers.tracks import Observation, Track, TrackGate
 
 
@@ -35,7 +36,7 @@ class FrameFactors:
         self.body_P_cam = [pose3(gtsam, c.T_BC[:3, :3], c.T_BC[:3, 3]) for c in calibration.cameras]
         cams = calibration.cameras
         self.gate = TrackGate([c.T_BC for c in cams], [c.intrinsics[:2] for c in cams], settings)
-        sigma = max(calibration.pixel_sigma, settings.pixel_sigma_floor)
+        sigma = float(nonzero(calibration.pixel_sigma, settings.pixel_sigma_if_zero))
         noise = gtsam.noiseModel.Isotropic.Sigma(2, sigma)
         if settings.huber_px > 0:
             noise = gtsam.noiseModel.Robust.Create(gtsam.noiseModel.mEstimator.Huber.Create(settings.huber_px), noise)

@@ -15,17 +15,19 @@ piece's mid attitude; that makes the velocity second order (measured: 1.2e-5 m/s
 import numpy as np
 
 from slamlens import lie
+from slamlens.peers.settings import nonzero
 
 
 def combined_params(gtsam, calibration, settings):
-    """PreintegrationCombinedParams from calibration.yaml's continuous-time densities (floored, see settings)."""
+    """PreintegrationCombinedParams from calibration.yaml's continuous-time densities (zeros replaced, see
+    PeerSettings)."""
     imu = calibration.imu
     params = gtsam.PreintegrationCombinedParams(np.asarray(calibration.gravity, dtype=float))
-    sigma = lambda value, floor: max(float(value), floor) ** 2 * np.eye(3)  # noqa: E731
-    params.setGyroscopeCovariance(sigma(imu.gyroscope_noise_density, settings.gyro_noise_floor))
-    params.setAccelerometerCovariance(sigma(imu.accelerometer_noise_density, settings.accel_noise_floor))
-    params.setBiasOmegaCovariance(sigma(imu.gyroscope_random_walk, settings.gyro_walk_floor))
-    params.setBiasAccCovariance(sigma(imu.accelerometer_random_walk, settings.accel_walk_floor))
+    sigma = lambda value, if_zero: nonzero(value, if_zero) ** 2 * np.eye(3)  # noqa: E731
+    params.setGyroscopeCovariance(sigma(imu.gyroscope_noise_density, settings.gyro_noise_if_zero))
+    params.setAccelerometerCovariance(sigma(imu.accelerometer_noise_density, settings.accel_noise_if_zero))
+    params.setBiasOmegaCovariance(sigma(imu.gyroscope_random_walk, settings.gyro_walk_if_zero))
+    params.setBiasAccCovariance(sigma(imu.accelerometer_random_walk, settings.accel_walk_if_zero))
     params.setIntegrationCovariance(settings.integration_sigma**2 * np.eye(3))
     return params
 

@@ -5,6 +5,7 @@ state at the first frame with the fixed sigmas of ``PeerSettings.groundtruth_pri
 import numpy as np
 
 from slamlens.io.initial_state import InitialState
+from slamlens.peers.settings import nonzero
 
 MAX_PRIOR_OFFSET_NS = 2_500_000  # the prior must sit at the first frame (half an EuRoC IMU period of slack)
 
@@ -36,7 +37,7 @@ def initial_prior(stream, settings):
         raise PriorUnavailableError(f"{stream.path}: the initial state is at t_ns={prior.t_ns}, "
                                     f"{offset * 1e-6:.3f} ms from the first frame (at most "
                                     f"{MAX_PRIOR_OFFSET_NS * 1e-6} ms allowed)")  # fmt: skip
-    sigma = np.maximum(prior.sigma, settings.prior_sigma_floor)
+    sigma = nonzero(prior.sigma, settings.prior_sigma_if_zero)
     prior = InitialState(t_ns=prior.t_ns, p=prior.p, q_wxyz=prior.q_wxyz, v=prior.v, b_g=prior.b_g, b_a=prior.b_a,
                          sigma=sigma)  # fmt: skip
     return prior, source

@@ -3,8 +3,15 @@
 import math
 from dataclasses import asdict, dataclass, fields
 
+import numpy as np
+
 # P2 "Estimator Setup": Inc. FLS and Batch FLS with a 1 s horizon; iSAM2 keeps every variable.
 PEER_NAMES = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
+
+
+def nonzero(value, if_zero):
+    """``value``, or ``if_zero`` where it is zero (noise-free streams); works on arrays too."""
+    return np.where(np.asarray(value, dtype=float) > 0, value, if_zero).astype(float)[()]
 
 
 @dataclass
@@ -18,16 +25,17 @@ class PeerSettings:
     max_depth_m: float = 200.0  # ... and no farther (a near-parallel track triangulates to infinity)
     max_reprojection_px: float = 5.0  # ... and reproject within this of every observation (5 sigma at 1 px)
     max_track_age_s: float = 3.0  # buffered observations of a not-yet-inserted landmark are kept this long
-    # Noise floors: a noise-free stream writes zero densities / pixel sigma, which no Gaussian can carry. Much
-    # smaller walk floors (1e-7, 1e-6) make the bias chain so stiff next to the prior that GTSAM reports an
-    # indeterminant system at frame 1 (tried); these are ~10x below P2 Table 1 / EuRoC values.
-    pixel_sigma_floor: float = 0.1  # px
-    gyro_noise_floor: float = 1e-4  # rad/s/sqrt(Hz)
-    accel_noise_floor: float = 1e-3  # m/s^2/sqrt(Hz)
-    gyro_walk_floor: float = 1e-5  # rad/s^2/sqrt(Hz)
-    accel_walk_floor: float = 1e-4  # m/s^3/sqrt(Hz)
+    # Stand-ins for zero noise: a noise-free stream writes zero densities / pixel sigma, which no Gaussian can
+    # carry; only a zero is replaced, any positive calibration value is used as it is. Much smaller walks
+    # (1e-7, 1e-6) make the bias chain so stiff next to the prior that GTSAM reports an indeterminant system at
+    # frame 1 (tried); these are a few times below P2 Table 1's values.
+    pixel_sigma_if_zero: float = 0.1  # px
+    gyro_noise_if_zero: float = 1e-4  # rad/s/sqrt(Hz)
+    accel_noise_if_zero: float = 1e-3  # m/s^2/sqrt(Hz)
+    gyro_walk_if_zero: float = 1e-5  # rad/s^2/sqrt(Hz)
+    accel_walk_if_zero: float = 1e-4  # m/s^3/sqrt(Hz)
     integration_sigma: float = 1e-4  # GTSAM IntegrationCovariance (position integration error)
-    prior_sigma_floor: float = 1e-6  # initial prior (a zero sigma in initial_state.yaml)
+    prior_sigma_if_zero: float = 1e-6  # replaces a zero sigma of initial_state.yaml
     groundtruth_prior_sigma: tuple = (1e-3, 0.05, 1e-3, 2e-3, 2e-2)  # (theta, v, p, b_g, b_a) when no prior file
     huber_px: float = 0.0  # Huber threshold on pixel residuals in sigmas; 0 = plain Gaussian
     relinearize_threshold: float = 0.1  # iSAM2 (also inside the incremental FLS)
@@ -56,6 +64,9 @@ class PeerSettings:
                     raise ValueError(f"peer setting '{name}' must be a finite non-negative number, got {value!r}")
         if len(self.groundtruth_prior_sigma) != 5:
             raise ValueError("peer setting 'groundtruth_prior_sigma' needs 5 values (theta, v, p, b_g, b_a)")
+        zeros = [n for n, v in asdict(self).items() if n.endswith("_if_zero") and not v > 0]
+        if zeros:
+            raise ValueError(f"peer setting '{zeros[0]}' must be positive")
         if self.min_track_length < 1:
             raise ValueError("peer setting 'min_track_length' must be at least 1")
 
