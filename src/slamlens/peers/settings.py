@@ -38,8 +38,10 @@ class PeerSettings:
     prior_sigma_if_zero: float = 1e-6  # replaces a zero sigma of initial_state.yaml
     groundtruth_prior_sigma: tuple = (1e-3, 0.05, 1e-3, 2e-3, 2e-2)  # (theta, v, p, b_g, b_a) when no prior file
     huber_px: float = 0.0  # Huber threshold on pixel residuals in sigmas; 0 = plain Gaussian
-    relinearize_threshold: float = 0.1  # iSAM2 (also inside the incremental FLS)
-    relinearize_skip: int = 1
+    # iSAM2 (also inside the incremental FLS): GTSAM's ISAM2Params defaults. relinearize_skip = 1 costs 5x the
+    # update() time of iSAM2 on a 60 s torus for the same ATE (0.076 m; Inc. FLS 0.076 m vs 0.086 m with 10).
+    relinearize_threshold: float = 0.1
+    relinearize_skip: int = 10
     covariance: bool = True  # per-frame 15x15 joint marginal of the newest state (costs a Bayes-tree query)
 
     @classmethod
