@@ -69,19 +69,21 @@ def test_stereo_stream_uses_the_right_camera(exact_stream, tmp_path):
     assert mono.ok and both.ok, both.message
     info = lambda d: json.loads((d / "run.json").read_text())["settings"]  # noqa: E731
     # Each stereo observation adds a second projection factor (right camera's T_BC as body_P_sensor).
-    assert info(tmp_path / "stereo-run")["projection_factors"] > 1.5 * info(tmp_path / "mono-run")["projection_factors"]
+    added = {name: info(tmp_path / name)["camera_factors_added"] for name in ("mono-run", "stereo-run")}
+    assert added["stereo-run"] > 1.5 * added["mono-run"]
     # Measured 3.7e-4 m (mono: 5.4e-4 m): a wrong right extrinsic would pull the estimate centimetres away.
     assert errors(read_run_output(tmp_path / "stereo-run"))[0].max() < 2e-3
 
 
-@pytest.mark.parametrize("name", PEER_NAMES)
-def test_noisy_stream_error_is_bounded(name, noisy_stream, tmp_path):
-    result = run_peer(name, noisy_stream, tmp_path / name)
+@pytest.mark.parametrize("name,landmarks", [(n, "projection") for n in PEER_NAMES] + [("gtsam-inc-fls", "smart")])
+def test_noisy_stream_error_is_bounded(name, landmarks, noisy_stream, tmp_path):
+    result = run_peer(name, noisy_stream, tmp_path / name, {"landmarks": landmarks})
     assert result.ok, result.message
     p_err, v_err, _ = errors(read_run_output(tmp_path / name))
-    # Measured over seeds 1-8 of this 10 s torus (iSAM2 and Inc. FLS): largest position error 0.148 m, this seed
-    # 0.137 m; the initial velocity alone is off by N(0, 0.05^2) per axis. Bound: ~2x the worst seed.
-    assert p_err.max() < 0.3
+    # Measured over seeds 1-8 of this 10 s torus: largest position error 0.148 m (iSAM2, Inc. FLS), 0.276 m
+    # (Inc. FLS with smart factors); this seed 0.137 m and 0.142 m. The initial velocity alone is off by
+    # N(0, 0.05^2) per axis. Bound: ~2x the worst seed.
+    assert p_err.max() < {"projection": 0.3, "smart": 0.55}[landmarks]
     assert np.all(np.isfinite(p_err)) and np.all(np.isfinite(v_err))
 
 
@@ -151,3 +153,22 @@ def test_run_spec_adapter_returns_a_json_summary(exact_stream, tmp_path):
     summary = run_peer_spec(spec, tmp_path / "run")
     assert json.loads(json.dumps(summary)) == {"status": "ok", "message": "", "frames": 101, "failed_frame": None}
     assert read_run_output(tmp_path / "run").covariance is None
+
+
+@pytest.mark.parametrize("name", ["gtsam-isam2", "gtsam-inc-fls"])
+def test_smart_factors_recover_the_noise_free_stream_and_survive_degenerate_tracks(name, exact_stream, tmp_path):
+    result = run_peer(name, exact_stream, tmp_path / "run", {"landmarks": "smart"})
+    assert result.ok, result.message
+    run = read_run_output(tmp_path / "run")
+    assert run.info["settings"]["camera_factors"].startswith("SmartProjectionRigFactor")
+    # Measured 5.4e-4 m (iSAM2), 5.8e-4 m (Inc. FLS): as with projection factors (same IMU-limited drift).
+    assert errors(run)[0].max() < 2e-3
+    # The hovering platform's zero-parallax tracks give zero factors (ZERO_ON_DEGENERACY), not an exception.
+    assert run_peer(name, hover(tmp_path / "hover"), tmp_path / "hover-run", {"landmarks": "smart"}).ok
+
+
+def test_batch_smoother_refuses_smart_factors(exact_stream, tmp_path):
+    with pytest.raises(ValueError, match="gtsam-batch-fls cannot run smart factors"):
+        run_peer("gtsam-batch-fls", exact_stream, tmp_path, {"landmarks": "smart"})
+    with pytest.raises(ValueError, match="'landmarks' must be one of projection, smart"):
+        run_peer("gtsam-isam2", exact_stream, tmp_path, {"landmarks": "points"})

@@ -2,10 +2,11 @@
 
 One key set per frame k: Pose3 ``x_k`` (T_WB), velocity ``v_k``, ConstantBias ``b_k``. Frame 0 gets priors from
 the initial state; frame k > 0 gets a ``CombinedImuFactor`` from the preintegrated samples since frame k-1
-(predicted from the previous estimate, which is also the initial value of the new state). Landmarks ``l_n``
-enter through :mod:`slamlens.peers.tracks`' gate; each observation is a ``GenericProjectionFactorCal3_S2`` on
-the undistorted pixel (``Camera.unproject`` then the ideal K), with the observing camera's T_BC as
-body_P_sensor (the right camera of a stereo rig is simply a second projection factor).
+(predicted from the previous estimate, which is also the initial value of the new state). Observations are
+undistorted (``Camera.unproject``, then the ideal K) and go to the landmark model chosen by
+``settings.landmarks``: ``"projection"`` (:mod:`slamlens.peers.landmarks`: Point3 variables behind the
+insertion gate, a ``GenericProjectionFactorCal3_S2`` per observation with the camera's T_BC as body_P_sensor, so
+the right camera of a stereo rig is simply a second factor) or ``"smart"`` (:mod:`slamlens.peers.smart`).
 """
 
 import numpy as np
@@ -13,8 +14,10 @@ import numpy as np
 from slamlens import lie
 from slamlens.peers.covariance import covariance_to_gtsam
 from slamlens.peers.imu import ImuIntervals, combined_params
+from slamlens.peers.landmarks import ProjectionLandmarks
 from slamlens.peers.settings import nonzero
-from slamlens.peers.tracks import Observation, Track, TrackGate
+from slamlens.peers.smart import SmartLandmarks
+from slamlens.peers.tracks import Observation, TrackGate
 
 
 def pose3(gtsam, R, p):
@@ -34,18 +37,18 @@ class FrameFactors:
         self.K = [gtsam.Cal3_S2(c.intrinsics[0], c.intrinsics[1], 0.0, c.intrinsics[2], c.intrinsics[3])
                   for c in calibration.cameras]  # fmt: skip
         self.body_P_cam = [pose3(gtsam, c.T_BC[:3, :3], c.T_BC[:3, 3]) for c in calibration.cameras]
-        cams = calibration.cameras
-        self.gate = TrackGate([c.T_BC for c in cams], [c.intrinsics[:2] for c in cams], settings)
         sigma = float(nonzero(calibration.pixel_sigma, settings.pixel_sigma_if_zero))
         noise = gtsam.noiseModel.Isotropic.Sigma(2, sigma)
         if settings.huber_px > 0:
             noise = gtsam.noiseModel.Robust.Create(gtsam.noiseModel.mEstimator.Huber.Create(settings.huber_px), noise)
-        self.pixel_noise = noise
-        self.tracks = {}  # landmark id -> Track
+        if settings.landmarks == "smart":
+            self.landmarks = SmartLandmarks(gtsam, self.X, self.K, self.body_P_cam, noise, settings, backend)
+        else:
+            cams = calibration.cameras
+            gate = TrackGate([c.T_BC for c in cams], [c.intrinsics[:2] for c in cams], settings)
+            self.landmarks = ProjectionLandmarks(gtsam, self.X, self.K, self.body_P_cam, noise, gate, backend)
         self.poses = {}  # frame index -> (R_WB, p_WB): latest estimates of recent frames (for triangulation)
         self.frame_t = {}  # frame index -> seconds
-        self.num_landmarks = 0
-        self.num_projection_factors = 0
         self.previous = None  # (index, t_ns) of the previous frame
 
     # -- keys -------------------------------------------------------------------------------------------------
@@ -63,7 +66,8 @@ class FrameFactors:
 
     # -- one frame --------------------------------------------------------------------------------------------
     def build(self, frame):
-        """``(factors, values, stamps)`` for ``frame``: the new state, its IMU factor or priors, landmarks."""
+        """``(factors, values, stamps, remove)`` for ``frame``: the new state, its IMU factor or priors, the
+        landmarks' factors, and the slots of factors they replace."""
         g = self.g
         graph, values, stamps = g.NonlinearFactorGraph(), g.Values(), {}
         k = frame.index
@@ -81,7 +85,7 @@ class FrameFactors:
         self.poses[k] = (pose.rotation().matrix(), pose.translation())
         self._add_observations(frame, graph, values, stamps)
         self.previous = (k, frame.t_ns)
-        return graph, values, stamps
+        return graph, values, stamps, self.landmarks.removals()
 
     def _add_priors(self, graph):
         g, prior = self.g, self.prior
@@ -125,52 +129,22 @@ class FrameFactors:
         if len(self.cameras) > 1:
             per_camera.append(self._observations(frame, 1, frame.uv_right))
         for row, lid in enumerate(frame.landmark_ids):
-            obs = [cam[row] for cam in per_camera if row in cam]
-            track = self.tracks.setdefault(int(lid), Track())
-            if track.key is not None and not self.backend.exists(track.key):
-                # A fixed-lag smoother marginalized it: the landmark starts over as a new variable.
-                track.key, track.pending = None, []
-            if track.key is None:
-                track.pending.extend(obs)
-                self._try_insert(track, graph, values)
-            else:
-                self._add_projections(graph, track.key, obs)
-            if track.key is not None:
-                stamps[track.key] = frame.t  # a fixed-lag smoother keeps a landmark while it is observed
+            observations = [cam[row] for cam in per_camera if row in cam]
+            if observations:
+                self.landmarks.observe(int(lid), observations, self.poses, graph, values, stamps)
         self._forget_old(frame.t)
 
-    def _try_insert(self, track, graph, values):
-        """Insert the landmark with all its buffered observations if the track passes the gate."""
-        alive = {ob.frame: self.poses[ob.frame] for ob in track.pending if ob.frame in self.poses}
-        point = self.gate.try_point(track.pending, alive)
-        if point is None:
-            return
-        track.key = self.g.symbol("l", self.num_landmarks)
-        self.num_landmarks += 1
-        values.insert(track.key, self.g.Point3(*point))
-        self._add_projections(graph, track.key, [ob for ob in track.pending if ob.frame in alive])
-        track.pending = []
-
-    def _add_projections(self, graph, key, observations):
-        for ob in observations:
-            graph.add(self.g.GenericProjectionFactorCal3_S2(ob.uv, self.pixel_noise, self.X(ob.frame), key,
-                                                            self.K[ob.camera], self.body_P_cam[ob.camera]))  # fmt: skip
-        self.num_projection_factors += len(observations)
-
     def _forget_old(self, t):
-        """Drop cached poses older than ``max_track_age_s`` and buffered observations on frames no longer cached."""
+        """Drop cached poses older than ``max_track_age_s`` (and the landmarks' buffered observations on them)."""
         horizon = t - self.s.max_track_age_s
         for k in [k for k, tk in self.frame_t.items() if tk < horizon]:
             self.poses.pop(k, None)
             self.frame_t.pop(k)
-        for lid in [lid for lid, tr in self.tracks.items() if tr.key is None]:
-            track = self.tracks[lid]
-            track.pending = [ob for ob in track.pending if ob.frame in self.poses]
-            if not track.pending:
-                del self.tracks[lid]
+        self.landmarks.forget(self.poses)
 
     def refresh_poses(self):
         """After an update: the cached poses take the smoother's new estimates; marginalized frames leave."""
+        self.landmarks.after_update()
         for k in list(self.poses):
             key = self.X(k)
             if self.backend.exists(key):

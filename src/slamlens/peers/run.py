@@ -30,6 +30,8 @@ from slamlens.peers.prior import initial_prior
 from slamlens.peers.settings import PEER_NAMES, PeerSettings
 from slamlens.peers.smoothers import make_backend
 
+CAMERA_FACTORS = {"projection": "GenericProjectionFactorCal3_S2 on undistorted pixels",
+                  "smart": "SmartProjectionRigFactorPinholePoseCal3_S2 on undistorted pixels (one per landmark)"}
 TIMING_KEYS = ("adapter_seconds", "update_seconds", "estimate_seconds", "covariance_seconds")
 
 
@@ -108,10 +110,10 @@ def _groundtruth(stream):
 
 def _step(backend, factors, frame, recorder, want_covariance):
     tic = time.perf_counter()
-    graph, values, stamps = factors.build(frame)
+    graph, values, stamps, remove = factors.build(frame)
     t_adapter = time.perf_counter() - tic
     tic = time.perf_counter()
-    backend.update(graph, values, stamps)
+    backend.update(graph, values, stamps, remove)
     t_update = time.perf_counter() - tic
     tic = time.perf_counter()
     keys = factors.nav_keys(frame.index)
@@ -136,6 +138,9 @@ def run_peer(name, stream_dir, out_dir, settings=None):
     if name not in PEER_NAMES:
         raise ValueError(f"unknown GTSAM peer '{name}'; expected one of {', '.join(PEER_NAMES)}")
     peer_settings = PeerSettings.from_dict(settings)
+    if peer_settings.landmarks == "smart" and name == "gtsam-batch-fls":
+        raise ValueError("gtsam-batch-fls cannot run smart factors (it does not report factor slots); use "
+                         "landmarks: projection")  # fmt: skip
     gtsam = require_gtsam()
     stream = Stream.open(stream_dir)
     prior, prior_source = initial_prior(stream, peer_settings)
@@ -154,10 +159,10 @@ def run_peer(name, stream_dir, out_dir, settings=None):
     info = RunInfo(
         estimator=name,
         settings={**recorded, "prior_source": prior_source, "gtsam_version": importlib.metadata.version("gtsam"),
-                  "camera_factors": "GenericProjectionFactorCal3_S2 on undistorted pixels",
+                  "camera_factors": CAMERA_FACTORS[peer_settings.landmarks],
                   "imu_factor": "CombinedImuFactor (PreintegratedCombinedMeasurements, midpoint readings)",
-                  "landmarks_inserted": factors.num_landmarks,
-                  "projection_factors": factors.num_projection_factors},  # fmt: skip
+                  "landmarks_inserted": factors.landmarks.num_landmarks,
+                  "camera_factors_added": factors.landmarks.num_factors},  # fmt: skip
         input=str(Path(stream_dir).resolve()),
         seed=stream.meta.get("seed"),
         t0_ns=stream.t0_ns,

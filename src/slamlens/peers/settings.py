@@ -7,6 +7,7 @@ import numpy as np
 
 # P2 "Estimator Setup": Inc. FLS and Batch FLS with a 1 s horizon; iSAM2 keeps every variable.
 PEER_NAMES = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
+LANDMARK_MODELS = ("projection", "smart")  # Point3 variables with projection factors, or smart factors
 
 
 def nonzero(value, if_zero):
@@ -18,6 +19,7 @@ def nonzero(value, if_zero):
 class PeerSettings:
     """What a peer run can be told (``run_peer(..., settings={...})`` overrides these by name)."""
 
+    landmarks: str = "projection"  # or "smart" (gtsam-isam2, gtsam-inc-fls; see peers/smart.py)
     lag_s: float = 1.0  # fixed-lag smoothers' horizon (P2: 1 s); ignored by gtsam-isam2
     min_track_length: int = 3  # observations (frames) before a landmark enters the graph
     min_parallax_deg: float = 1.0  # largest angle between the track's rays before insertion (DESIGN.md Sec. 7)
@@ -57,7 +59,12 @@ class PeerSettings:
         return settings
 
     def _validate(self):
+        if self.landmarks not in LANDMARK_MODELS:
+            raise ValueError(f"peer setting 'landmarks' must be one of {', '.join(LANDMARK_MODELS)}, "
+                             f"got {self.landmarks!r}")  # fmt: skip
         for name, value in asdict(self).items():
+            if name == "landmarks":
+                continue
             values = value if isinstance(value, tuple) else (value,)
             for x in values:
                 if isinstance(x, bool):

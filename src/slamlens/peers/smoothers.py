@@ -1,5 +1,6 @@
-"""The three GTSAM back ends behind one small interface: ``update(factors, values, stamps)``, ``exists(key)``,
-``pose/velocity/bias(key)`` and ``joint_covariance(keys)``.
+"""The three GTSAM back ends behind one small interface: ``update(factors, values, stamps, remove)``,
+``exists(key)``, ``pose/velocity/bias(key)``, ``joint_covariance(keys)`` and, for smart factors,
+``new_factor_slots()`` / ``factor_exists(slot)``.
 
 - ``gtsam-isam2``: ``ISAM2`` keeping every variable (P2's "iSAM2");
 - ``gtsam-inc-fls``: ``IncrementalFixedLagSmoother`` (iSAM2 inside; P2's "Inc. FLS");
@@ -40,12 +41,19 @@ class Isam2Backend(_Queries):
     def __init__(self, gtsam, settings):
         self.gtsam = gtsam
         self.solver = gtsam.ISAM2(_isam2_params(gtsam, settings))
+        self.result = None
 
-    def update(self, factors, values, stamps):
-        self.solver.update(factors, values)
+    def update(self, factors, values, stamps, remove=()):
+        self.result = self.solver.update(factors, values, list(remove))
 
     def exists(self, key):
         return self.solver.valueExists(key)
+
+    def new_factor_slots(self):
+        return self.result.getNewFactorsIndices()
+
+    def factor_exists(self, slot):
+        return True  # iSAM2 keeps every factor (no marginalization)
 
     def joint_covariance(self, keys):
         return joint_blocks(self.solver.jointMarginalCovariance(list(keys)), keys)
@@ -55,19 +63,30 @@ class _FixedLagBackend(_Queries):
     """Both fixed-lag smoothers: ``stamps`` (key -> seconds) tell them which variables left the horizon."""
 
     alive = frozenset()
+    _graph = None
 
-    def update(self, factors, values, stamps):
-        self.solver.update(factors, values, stamps)
+    def update(self, factors, values, stamps, remove=()):
+        self.solver.update(factors, values, stamps, list(remove))
         self.alive = frozenset(self.solver.timestamps())  # the window's keys after marginalization
+        self._graph = None
 
     def exists(self, key):
         return key in self.alive
+
+    def factor_exists(self, slot):
+        """False once marginalization took the factor out (the window's graph, fetched once per update)."""
+        if self._graph is None:
+            self._graph = self.solver.getFactors()
+        return self._graph.exists(slot)
 
 
 class IncrementalFlsBackend(_FixedLagBackend):
     def __init__(self, gtsam, settings):
         self.gtsam = gtsam
         self.solver = gtsam.IncrementalFixedLagSmoother(settings.lag_s, _isam2_params(gtsam, settings))
+
+    def new_factor_slots(self):
+        return self.solver.getISAM2Result().getNewFactorsIndices()
 
     def joint_covariance(self, keys):
         return joint_blocks(self.solver.getISAM2().jointMarginalCovariance(list(keys)), keys)
@@ -77,6 +96,9 @@ class BatchFlsBackend(_FixedLagBackend):
     def __init__(self, gtsam, settings):
         self.gtsam = gtsam
         self.solver = gtsam.BatchFixedLagSmoother(settings.lag_s, gtsam.LevenbergMarquardtParams())
+
+    def new_factor_slots(self):
+        raise ValueError("gtsam-batch-fls does not report factor slots, so it cannot replace smart factors")
 
     def joint_covariance(self, keys):
         # The window graph holds the marginalization prior; linearize it at the current estimate.

@@ -1,0 +1,64 @@
+"""Landmarks as variables: ``Point3`` keys ``l_n`` with one ``GenericProjectionFactorCal3_S2`` per observation,
+inserted through :class:`slamlens.peers.tracks.TrackGate` (track length, parallax, depth, reprojection)."""
+
+from slamlens.peers.tracks import Track
+
+
+class ProjectionLandmarks:
+    """The adapter's landmark bookkeeping for projection factors; ``poses`` is the adapter's pose cache."""
+
+    def __init__(self, gtsam, keys, K, body_P_cam, noise, gate, backend):
+        self.g = gtsam
+        self.X = keys
+        self.K = K
+        self.body_P_cam = body_P_cam
+        self.noise = noise
+        self.gate = gate
+        self.backend = backend
+        self.tracks = {}  # landmark id -> Track
+        self.num_landmarks = 0
+        self.num_factors = 0
+
+    def observe(self, lid, observations, poses, graph, values, stamps):
+        """Add this frame's observations of landmark ``lid`` (inserting it if its track passes the gate)."""
+        track = self.tracks.setdefault(lid, Track())
+        if track.key is not None and not self.backend.exists(track.key):
+            track.key, track.pending = None, []  # a fixed-lag smoother marginalized it: start over
+        if track.key is None:
+            track.pending.extend(observations)
+            self._try_insert(track, poses, graph, values)
+        else:
+            self._add(graph, track.key, observations)
+        if track.key is not None:
+            stamps[track.key] = observations[0].t  # a fixed-lag smoother keeps a landmark while it is observed
+
+    def _try_insert(self, track, poses, graph, values):
+        alive = {ob.frame: poses[ob.frame] for ob in track.pending if ob.frame in poses}
+        point = self.gate.try_point(track.pending, alive)
+        if point is None:
+            return
+        track.key = self.g.symbol("l", self.num_landmarks)
+        self.num_landmarks += 1
+        values.insert(track.key, self.g.Point3(*point))
+        self._add(graph, track.key, [ob for ob in track.pending if ob.frame in alive])
+        track.pending = []
+
+    def _add(self, graph, key, observations):
+        for ob in observations:
+            graph.add(self.g.GenericProjectionFactorCal3_S2(ob.uv, self.noise, self.X(ob.frame), key, self.K[ob.camera],
+                                                            self.body_P_cam[ob.camera]))  # fmt: skip
+        self.num_factors += len(observations)
+
+    def forget(self, poses):
+        """Drop buffered observations on frames no longer cached, and tracks left with none."""
+        for lid in [lid for lid, tr in self.tracks.items() if tr.key is None]:
+            track = self.tracks[lid]
+            track.pending = [ob for ob in track.pending if ob.frame in poses]
+            if not track.pending:
+                del self.tracks[lid]
+
+    def removals(self):
+        return []
+
+    def after_update(self):
+        pass
