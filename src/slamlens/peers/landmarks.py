@@ -4,20 +4,36 @@ inserted through :class:`slamlens.peers.tracks.TrackGate` (track length, paralla
 from slamlens.peers.tracks import Track
 
 
-class ProjectionLandmarks:
-    """The adapter's landmark bookkeeping for projection factors; ``poses`` is the adapter's pose cache."""
+class LandmarkModel:
+    """What both landmark models share: ``observe(lid, observations, poses, graph, values, stamps)`` per
+    observed landmark, ``forget(poses)``, ``removals()`` before and ``after_update()`` after each update.
+    ``keys(k)`` is the pose key of frame k; ``poses`` the adapter's cache of recent pose estimates."""
 
-    def __init__(self, gtsam, keys, K, body_P_cam, noise, gate, backend):
+    def __init__(self, gtsam, keys, noise, backend):
         self.g = gtsam
         self.X = keys
-        self.K = K
-        self.body_P_cam = body_P_cam
         self.noise = noise
-        self.gate = gate
         self.backend = backend
-        self.tracks = {}  # landmark id -> Track
+        self.tracks = {}  # landmark id -> its track
         self.num_landmarks = 0
         self.num_factors = 0
+
+    def removals(self):
+        """Slots of factors to remove in this frame's update (none unless factors are replaced)."""
+        return []
+
+    def after_update(self):
+        pass
+
+
+class ProjectionLandmarks(LandmarkModel):
+    """Point3 landmarks behind the insertion gate, one projection factor per observation."""
+
+    def __init__(self, gtsam, keys, K, body_P_cam, noise, gate, backend):
+        super().__init__(gtsam, keys, noise, backend)
+        self.K = K
+        self.body_P_cam = body_P_cam
+        self.gate = gate
 
     def observe(self, lid, observations, poses, graph, values, stamps):
         """Add this frame's observations of landmark ``lid`` (inserting it if its track passes the gate)."""
@@ -56,9 +72,3 @@ class ProjectionLandmarks:
             track.pending = [ob for ob in track.pending if ob.frame in poses]
             if not track.pending:
                 del self.tracks[lid]
-
-    def removals(self):
-        return []
-
-    def after_update(self):
-        pass

@@ -12,6 +12,8 @@ give a zero factor (``ZERO_ON_DEGENERACY``) instead of an indeterminant system.
 
 from dataclasses import dataclass, field
 
+from slamlens.peers.landmarks import LandmarkModel
+
 
 @dataclass
 class SmartTrack:
@@ -20,14 +22,11 @@ class SmartTrack:
     position: int | None = None  # its position in this frame's new-factor graph, until the slot is known
 
 
-class SmartLandmarks:
-    """The adapter's landmark bookkeeping for smart factors (same interface as ProjectionLandmarks)."""
+class SmartLandmarks(LandmarkModel):
+    """One smart factor per landmark, replaced whenever the landmark is observed again."""
 
     def __init__(self, gtsam, keys, K, body_P_cam, noise, settings, backend):
-        self.g = gtsam
-        self.X = keys
-        self.noise = noise
-        self.backend = backend
+        super().__init__(gtsam, keys, noise, backend)
         self.min_track_length = max(2, settings.min_track_length)
         self.rig = gtsam.CameraSetPinholePoseCal3_S2()
         for k, body_P in zip(K, body_P_cam):
@@ -37,11 +36,8 @@ class SmartLandmarks:
         params.setLandmarkDistanceThreshold(settings.max_depth_m)
         params.setDynamicOutlierRejectionThreshold(settings.max_reprojection_px)
         self.params = params
-        self.tracks = {}  # landmark id -> SmartTrack
         self._remove = []
         self._placed = []
-        self.num_landmarks = 0
-        self.num_factors = 0
 
     def observe(self, lid, observations, poses, graph, values, stamps):
         track = self.tracks.setdefault(lid, SmartTrack())
