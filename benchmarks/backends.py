@@ -25,6 +25,18 @@ from slamlens.eval.inputs import load_reference
 from slamlens.peers import PEER_NAMES, run_peer
 
 BACKENDS = {name: run_peer for name in PEER_NAMES}
+
+
+def _smart(peer):
+    """The peer with smart-factor landmarks (slamlens.peers.smart)."""
+
+    def run(name, stream_dir, out_dir, settings):
+        return run_peer(peer, stream_dir, out_dir, {**(settings or {}), "landmarks": "smart"})
+
+    return run
+
+
+BACKENDS.update({f"{peer}-smart": _smart(peer) for peer in ("gtsam-isam2", "gtsam-inc-fls")})
 # timing.json keys -> table parts. For the peers, "estimate" is reading the new state back, which includes
 # iSAM2's deferred back-substitution (ISAM2 solves for the delta lazily, on the first estimate query).
 PARTS = (("per_frame_seconds", "per_frame"), ("update_seconds", "update"), ("estimate_seconds", "estimate"),
