@@ -32,6 +32,7 @@ from slamlens.peers.smoothers import make_backend
 
 CAMERA_FACTORS = {"projection": "GenericProjectionFactorCal3_S2 on undistorted pixels",
                   "smart": "SmartProjectionRigFactorPinholePoseCal3_S2 on undistorted pixels (one per landmark)"}
+IMU_FACTOR = "CombinedImuFactor (PreintegratedCombinedMeasurements; midpoint readings, half-step attitude)"
 TIMING_KEYS = ("adapter_seconds", "update_seconds", "estimate_seconds", "covariance_seconds")
 
 
@@ -160,7 +161,7 @@ def run_peer(name, stream_dir, out_dir, settings=None):
         estimator=name,
         settings={**recorded, "prior_source": prior_source, "gtsam_version": importlib.metadata.version("gtsam"),
                   "camera_factors": CAMERA_FACTORS[peer_settings.landmarks],
-                  "imu_factor": "CombinedImuFactor (PreintegratedCombinedMeasurements, midpoint readings)",
+                  "imu_factor": IMU_FACTOR,
                   "landmarks_inserted": factors.landmarks.num_landmarks,
                   "camera_factors_added": factors.landmarks.num_factors},  # fmt: skip
         input=str(Path(stream_dir).resolve()),
