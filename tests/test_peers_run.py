@@ -55,6 +55,8 @@ def test_noise_free_stream_is_recovered_nearly_exactly(name, exact_stream, tmp_p
     assert run.covariance is not None and run.info["covariance_chart"] == "traditional_global"
     assert run.covariance.covariance.shape == (101, 15, 15)
     assert run.info["settings"]["prior_source"] == "initial_state.yaml"
+    # Per-peer relinearization default, recorded as used (the batch smoother has none).
+    assert run.info["settings"]["relinearize_skip"] == {"gtsam-isam2": 10, "gtsam-inc-fls": 1}.get(name)
     timing = run.timing
     for key in ("update_seconds", "adapter_seconds", "estimate_seconds", "covariance_seconds", "per_frame_seconds"):
         assert len(timing[key]) == 101

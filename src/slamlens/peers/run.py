@@ -138,7 +138,7 @@ def run_peer(name, stream_dir, out_dir, settings=None):
     """
     if name not in PEER_NAMES:
         raise ValueError(f"unknown GTSAM peer '{name}'; expected one of {', '.join(PEER_NAMES)}")
-    peer_settings = PeerSettings.from_dict(settings)
+    peer_settings = PeerSettings.from_dict(settings).for_peer(name)
     if peer_settings.landmarks == "smart" and name == "gtsam-batch-fls":
         raise ValueError("gtsam-batch-fls cannot run smart factors (it does not report factor slots); use "
                          "landmarks: projection")  # fmt: skip

@@ -1,12 +1,13 @@
 """Settings of the GTSAM peers: defaults, validation of user overrides, and the three estimator names."""
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
 # P2 "Estimator Setup": Inc. FLS and Batch FLS with a 1 s horizon; iSAM2 keeps every variable.
 PEER_NAMES = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
+RELINEARIZE_SKIP = {"gtsam-isam2": 10, "gtsam-inc-fls": 1}  # see PeerSettings.relinearize_skip
 LANDMARK_MODELS = ("projection", "smart")  # Point3 variables with projection factors, or smart factors
 
 
@@ -40,10 +41,11 @@ class PeerSettings:
     prior_sigma_if_zero: float = 1e-6  # replaces a zero sigma of initial_state.yaml
     groundtruth_prior_sigma: tuple = (1e-3, 0.05, 1e-3, 2e-3, 2e-2)  # (theta, v, p, b_g, b_a) when no prior file
     huber_px: float = 0.0  # Huber threshold on pixel residuals in sigmas; 0 = plain Gaussian
-    # iSAM2 (also inside the incremental FLS): GTSAM's ISAM2Params defaults. relinearize_skip = 1 costs 5x the
-    # update() time of iSAM2 on a 60 s torus for the same ATE (0.076 m; Inc. FLS 0.076 m vs 0.086 m with 10).
+    # iSAM2 (also inside the incremental FLS). relinearize_skip None = per peer: 10 (GTSAM's default) for
+    # gtsam-isam2, 1 for gtsam-inc-fls. Measured on a 300 s torus: iSAM2 116 s with 10 vs 456 s with 1 for the same
+    # final error (0.20 / 0.23 m); Inc. FLS final error 0.48 m with 10 vs 0.23 m with 1 at a small cost.
     relinearize_threshold: float = 0.1
-    relinearize_skip: int = 10
+    relinearize_skip: int | None = None
     covariance: bool = True  # per-frame 15x15 joint marginal of the newest state (costs a Bayes-tree query)
 
     @classmethod
@@ -63,7 +65,7 @@ class PeerSettings:
             raise ValueError(f"peer setting 'landmarks' must be one of {', '.join(LANDMARK_MODELS)}, "
                              f"got {self.landmarks!r}")  # fmt: skip
         for name, value in asdict(self).items():
-            if name == "landmarks":
+            if name == "landmarks" or value is None and name == "relinearize_skip":
                 continue
             values = value if isinstance(value, tuple) else (value,)
             for x in values:
@@ -78,6 +80,12 @@ class PeerSettings:
             raise ValueError(f"peer setting '{zeros[0]}' must be positive")
         if self.min_track_length < 1:
             raise ValueError("peer setting 'min_track_length' must be at least 1")
+
+    def for_peer(self, name):
+        """These settings with the per-peer defaults filled in (what run.json records)."""
+        if self.relinearize_skip is not None:
+            return self
+        return replace(self, relinearize_skip=RELINEARIZE_SKIP.get(name))  # None: not used (batch)
 
     def to_dict(self):
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
