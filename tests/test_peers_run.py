@@ -131,6 +131,13 @@ def test_prior_falls_back_to_groundtruth_and_says_so(exact_stream, tmp_path):
         run_peer("gtsam-isam2", stream, tmp_path / "run2")
 
 
+def test_settings_round_trip_through_json():
+    from slamlens.peers import PeerSettings
+
+    settings = PeerSettings.from_dict({"groundtruth_prior_sigma": [1e-3, 0.1, 1e-3, 1e-3, 1e-2], "lag_s": 2.0})
+    assert PeerSettings.from_dict(json.loads(json.dumps(settings.to_dict()))) == settings
+
+
 def test_bad_names_and_settings_raise(exact_stream, tmp_path):
     with pytest.raises(ValueError, match="unknown GTSAM peer 'gtsam-foo'"):
         run_peer("gtsam-foo", exact_stream, tmp_path)

@@ -56,6 +56,8 @@ class PeerSettings:
         unknown = sorted(set(overrides) - set(known))
         if unknown:
             raise ValueError(f"unknown peer setting(s) {', '.join(unknown)}; known: {', '.join(known)}")
+        if isinstance(overrides.get("groundtruth_prior_sigma"), list):  # JSON (run specs) has no tuples
+            overrides["groundtruth_prior_sigma"] = tuple(overrides["groundtruth_prior_sigma"])
         settings = cls(**overrides)
         settings._validate()
         return settings
