@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from slamlens.eval import RunInfo, StateSeries, write_run_output
+from slamlens.eval import RunInfo, write_run_output
+from slamlens.io.states import NavStates
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,8 +30,8 @@ def fake_backend(seconds, offset_m):
         p = np.column_stack([np.cos(0.1 * np.arange(n)), np.sin(0.1 * np.arange(n)), np.zeros(n)])
         q = np.tile([1.0, 0, 0, 0], (n, 1))
         zeros = np.zeros((n, 3))
-        truth = StateSeries(t_ns, p, q, zeros, zeros, zeros)
-        est = StateSeries(t_ns, p + [offset_m, 0, 0], q, zeros, zeros, zeros)
+        truth = NavStates(t_ns, p, q, zeros, zeros, zeros)
+        est = NavStates(t_ns, p + [offset_m, 0, 0], q, zeros, zeros, zeros)
         timing = {"per_frame_seconds": [seconds] * n, "update_seconds": [seconds / 2] * n}
         write_run_output(out_dir, RunInfo(estimator=name), states=est, timing=timing, groundtruth=truth)
         return type("Result", (), {"ok": True})()

@@ -21,7 +21,7 @@ import numpy as np
 
 from slamlens import lie
 from slamlens.eval.run_output import CovarianceSeries, RunInfo, write_run_output
-from slamlens.eval.states_csv import StateSeries
+from slamlens.io.states import NavStates
 from slamlens.io.stream import Stream
 from slamlens.peers.covariance import CHART, covariance_to_slamlens
 from slamlens.peers.factors import FrameFactors
@@ -83,7 +83,7 @@ class _Recorder:
         if not self.rows:
             return None
         rows = np.asarray(self.rows)
-        return StateSeries(t_ns=np.asarray(self.t_ns, dtype=np.int64), p=rows[:, 0:3], q_wxyz=rows[:, 3:7],
+        return NavStates(t_ns=np.asarray(self.t_ns, dtype=np.int64), p=rows[:, 0:3], q_wxyz=rows[:, 3:7],
                            v=rows[:, 7:10], b_g=rows[:, 10:13], b_a=rows[:, 13:16])  # fmt: skip
 
     def covariance(self):
@@ -101,8 +101,8 @@ class _Recorder:
 
 def _groundtruth(stream):
     truth = stream.groundtruth_states
-    if truth is not None and truth.has_velocity and truth.b_g is not None:
-        return StateSeries(truth.t_ns, truth.p, truth.q_wxyz, truth.v, truth.b_g, truth.b_a)
+    if truth is not None and truth.is_full:
+        return truth
     trajectory = stream.groundtruth
     if trajectory is not None:  # TUM poses; back on the input clock (absolute seconds)
         trajectory.t = trajectory.t + stream.t0_ns * 1e-9
