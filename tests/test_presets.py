@@ -32,7 +32,7 @@ def test_overrides_are_typed_and_validated():
     assert (s.window, s.fej, s.robust_loss) == (20, True, "huber")
     with pytest.raises(ValueError, match="unknown setting 'windw'"):
         resolve("swf", ["windw=3"])
-    with pytest.raises(ValueError, match="expected a int"):
+    with pytest.raises(ValueError, match="expected an integer"):
         resolve("swf", ["window=three"])
     with pytest.raises(ValueError, match="expected one of"):
         resolve("swf", ["chart=left_invariant"])

@@ -50,10 +50,11 @@ def _stream_folder(args):
 def run(args):
     stream = _stream_folder(args)
     if args.estimator in PEERS:
-        from slamlens.peers import run_peer
+        from slamlens.peers import PeerSettings, run_peer
+        from slamlens.settings_overrides import parse_overrides
 
-        result = run_peer(args.estimator, stream, args.out, dict(o.split("=", 1) for o in args.overrides))
-        failure = getattr(result, "failure", "")
+        result = run_peer(args.estimator, stream, args.out, parse_overrides(PeerSettings, args.overrides))
+        failure = "" if result.ok else result.message
     elif args.estimator in PRESETS:
         from slamlens.estimators.runner import run_stream
 

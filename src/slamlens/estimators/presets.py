@@ -5,7 +5,9 @@ marginalized and which chart each navigation state uses. ``slamlens presets`` pr
 ``--set key=value`` overrides any entry.
 """
 
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
+
+from slamlens.settings_overrides import parse_overrides
 
 
 @dataclass(frozen=True)
@@ -74,39 +76,11 @@ DESCRIPTIONS = {
 }
 
 
-def _parse_value(field, text):
-    if field.type in (bool, "bool"):
-        lowered = text.lower()
-        if lowered in ("1", "true", "yes", "on"):
-            return True
-        if lowered in ("0", "false", "no", "off"):
-            return False
-        raise ValueError(f"--set {field.name}={text}: expected true or false")
-    caster = {"int": int, "float": float, "str": str}.get(field.type if isinstance(field.type, str) else
-                                                          field.type.__name__)  # fmt: skip
-    try:
-        value = caster(text)
-    except ValueError as exc:
-        raise ValueError(f"--set {field.name}={text}: expected a {caster.__name__}") from exc
-    if field.name in CHOICES and value not in CHOICES[field.name]:
-        raise ValueError(f"--set {field.name}={text}: expected one of {', '.join(CHOICES[field.name])}")
-    return value
-
-
 def resolve(preset, overrides=()):
     """Settings of a preset with ``key=value`` overrides applied; unknown names are clear errors."""
     if preset not in PRESETS:
         raise ValueError(f"unknown estimator preset '{preset}': expected one of {', '.join(PRESETS)}")
-    by_name = {f.name: f for f in fields(Settings)}
-    changes = {}
-    for item in overrides:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"--set {item}: expected key=value")
-        if key not in by_name:
-            raise ValueError(f"--set {item}: unknown setting '{key}' (known: {', '.join(by_name)})")
-        changes[key] = _parse_value(by_name[key], value)
-    return replace(PRESETS[preset], **changes)
+    return replace(PRESETS[preset], **parse_overrides(Settings, overrides, CHOICES))
 
 
 def as_dict(settings):
