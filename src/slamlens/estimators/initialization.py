@@ -53,11 +53,12 @@ def gravity_aligned_rotation(mean_accel):
     return lie.so3_exp([0.0, 0.0, -yaw]) @ R
 
 
-def start_static(imu_t, gyro, accel, t_first_frame, window_s=1.0, max_gyro_std=0.05, gravity=9.81):
+def start_static(imu_t, gyro, accel, t_first_frame, window_s=1.0, max_gyro_std=0.25, gravity=9.81):
     """Static initialization from the IMU samples in [t_first_frame - window_s, t_first_frame].
 
     Raises ValueError if there are too few samples or the platform is visibly moving (gyro spread or specific
-    force far from g), naming what was measured.
+    force far from g), naming what was measured. The gyro gate is loose on purpose: spinning rotors shake the
+    IMU (V1_01_easy on the ground: 0.08 rad/s std) while the mean stays an unbiased rate estimate.
     """
     imu_t = np.asarray(imu_t, dtype=float)
     pick = (imu_t >= t_first_frame - window_s) & (imu_t <= t_first_frame + 1e-9)
