@@ -79,3 +79,24 @@ def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
         run_stream(clean_replay, tmp_path / "x", "swf", ["landmarks=msckf"], progress=False)
     with pytest.raises(ValueError, match="smart .* is not implemented yet"):
         run_stream(clean_replay, tmp_path / "x", "ri-fls", ["landmarks=smart"], progress=False)
+
+
+@pytest.fixture(scope="session")
+def mono_torus(tmp_path_factory):
+    from slamlens.sim.torus import simulate_torus
+
+    folder = tmp_path_factory.mktemp("torus") / "stream"
+    simulate_torus(folder, seed=5, duration=4.0, progress=False)
+    return folder
+
+
+# P2's monocular torus (10 Hz, 40 landmarks per image, 1 px, P2 Table 1 IMU), 4 s (~9 m): measured translation
+# RMSE 2.7 cm (msckf), 3.2-3.9 cm (swf, okvis, fls, ri-fls), 2.9 cm (batch). The window-of-one filters (ekf, iekf)
+# are left out: with one state, a mono landmark is triangulated from two consecutive frames only, and on this
+# scene such landmarks make the update singular (a known gap; P1 runs its EKF on stereo EuRoC).
+@pytest.mark.parametrize("preset", ["msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"])
+def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
+    result = run_stream(mono_torus, tmp_path / preset, preset, progress=False)
+    assert result.failure == ""
+    ate, _ = _ate(tmp_path / preset)
+    assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
