@@ -1,0 +1,56 @@
+"""The estimators an experiment compares, by the names the papers give them, and the ``run_fn`` that runs one.
+
+An :class:`Entry` is a row of a paper's table: its label ("OKVIS(n=10;k=5)", "Inc. FLS"), and either a slamlens
+preset with ``key=value`` overrides, a GTSAM peer (``gtsam-*``) with peer settings, or nothing at all (an
+estimator the engine does not implement yet: listed in the table as such, never faked).
+"""
+
+from dataclasses import dataclass, field
+
+from slamlens.experiments.run_spec import RunSpec
+
+PEER_PREFIX = "gtsam-"
+
+
+@dataclass(frozen=True)
+class Entry:
+    label: str  # the paper's name of the estimator
+    estimator: str | None  # slamlens preset or GTSAM peer; None = not implemented
+    settings: dict = field(default_factory=dict)  # peer settings, or {"overrides": [...]} for a preset
+    note: str = ""  # why it is not implemented, or what it stands for
+
+    @property
+    def implemented(self):
+        return self.estimator is not None
+
+    def spec(self, stream_dir, seed):
+        """The run spec of this estimator on one stream (the stream's seed is the run's seed)."""
+        return RunSpec(self.estimator, str(stream_dir), seed, {"label": self.label, **self.settings})
+
+
+def preset(label, name, *overrides, note=""):
+    return Entry(label, name, {"overrides": list(overrides)} if overrides else {}, note)
+
+
+def peer(label, name, note="", **settings):
+    return Entry(label, name, dict(settings), note)
+
+
+def not_implemented(label, note):
+    return Entry(label, None, {}, note)
+
+
+def run_estimator(spec, run_dir):
+    """``run_fn`` of the experiments: a slamlens preset (``run_stream``) or a GTSAM peer (``run_peer``) on the
+    stream ``spec.input``; returns the run's status for the ``done`` marker (failures are results, not crashes)."""
+    settings = {k: v for k, v in spec.settings.items() if k != "label"}
+    if spec.estimator.startswith(PEER_PREFIX):
+        from slamlens.peers import run_peer
+
+        result = run_peer(spec.estimator, spec.input, run_dir, settings)
+        return {"status": result.status, "message": result.message, "frames": result.frames}
+    from slamlens.estimators.runner import run_stream
+
+    result = run_stream(spec.input, run_dir, spec.estimator, settings.get("overrides", ()), progress=False,
+                        seed=spec.seed)  # fmt: skip
+    return {"status": "failed" if result.failure else "ok", "message": result.failure, "frames": result.frames}
