@@ -1,0 +1,75 @@
+"""P2 Table 3: the FLS variants on replayed EuRoC trajectories, mean ATE RMS [m] over 3 runs.
+
+P2 runs monocular VIO on the real EuRoC sequences with smart factors and a 1 s horizon. Here each ground truth
+of the shared data is replayed (slamlens.sim.euroc_replay, mono, synthetic ADIS16448 IMU) with 3 seeds.
+GTSAM's Inc. FLS uses smart factors as in P2; slamlens' RI-FLS variants keep landmarks as variables, because
+the engine does not implement smart landmarks yet. ATE after 4-DOF (position + yaw) alignment, the alignment
+Zhang and Scaramuzza (2018, P2's ATE reference) recommend for VIO.
+"""
+
+from pathlib import Path
+
+from slamlens.experiments.estimators import peer, preset
+from slamlens.experiments.execution import Session, run_ok
+from slamlens.experiments.metrics import count_text, mean_or_none, run_ate
+from slamlens.experiments.report import made_by, size_notes
+from slamlens.experiments.sequences import euroc_sequences, select
+from slamlens.experiments.streams import replay_spec
+from slamlens.experiments.tables import Table, read_published, with_published, write_table
+
+ESTIMATORS = [
+    peer("Inc. FLS", "gtsam-inc-fls", landmarks="smart"),
+    preset("RI-FLS", "ri-fls"),
+    preset("RI-FLS with exact Jacobians", "ri-fls", "imu_jacobians=exact"),
+    preset("FLS (slamlens)", "fls"),
+]
+ALIGN = "posyaw"
+
+FULL = {"runs": 3, "start": 0.0, "duration": None, "landmarks": 100, "sequences": []}
+# Quick: 4 s while the MAV flies (see table1.QUICK), on one Vicon and one Machine Hall sequence.
+QUICK = {"runs": 1, "start": 15.0, "duration": 4.0, "landmarks": 30, "sequences": ["V1_02", "MH_01"]}
+
+
+def _table(sequences, runs, records):
+    """A row per estimator, a column of mean ATE per sequence (P2's layout), and the count of successful runs."""
+    header = ["estimator", "successful runs", *[s.short for s in sequences]]
+    rows = []
+    per_estimator = len(sequences) * runs
+    for k, entry in enumerate(ESTIMATORS):
+        mine = records[k * per_estimator:(k + 1) * per_estimator]
+        cells, ok = [], 0
+        for j in range(len(sequences)):
+            group = mine[j * runs:(j + 1) * runs]
+            ates = [run_ate(r.run_dir, ALIGN).translation_rmse_m for r in group if run_ok(r)]
+            ok += len(ates)
+            cells.append(mean_or_none(ates))
+        rows.append([entry.label, count_text(ok, per_estimator), *cells])
+    return Table(header, rows)
+
+
+def reproduce(options):
+    """Run P2 Table 3; returns the paths written."""
+    sizes = options.sizes(FULL, QUICK)
+    runs = sizes["runs"]
+    sequences = select(euroc_sequences(), sizes["sequences"])
+    config = {"mono": True, "target_per_frame": sizes["landmarks"], "start": float(sizes["start"])}
+    if sizes["duration"] is not None:
+        config["duration"] = float(sizes["duration"])
+    stream_specs = [replay_spec(s.groundtruth, seed, **config) for s in sequences for seed in range(runs)]
+    with Session(options) as session:
+        dirs = session.streams(stream_specs)
+        records = session.runs([e.spec(d, s.seed) for e in ESTIMATORS for d, s in zip(dirs, stream_specs)])
+    ours = _table(sequences, runs, records)
+    published = read_published("p2_table3_ate")
+    missing = [c for c in published.header[1:] if c not in ours.header]
+    ours.notes = size_notes(options, runs=runs, duration_s=sizes["duration"] or "full",
+                            landmarks_per_frame=sizes["landmarks"]) + [
+        f"mean ATE RMS [m] over the successful runs after {ALIGN} alignment; '-' = no successful run",
+        "replayed EuRoC trajectories (simulated mono observations, synthetic IMU); P2 ran on the real images",
+        "Inc. FLS = GTSAM's IncrementalFixedLagSmoother with smart factors (as in P2); the RI-FLS rows and FLS "
+        "(slamlens) keep landmarks as variables: smart landmarks are not implemented by the engine yet",
+    ] + ([f"paper sequences without a ground truth in the shared data: {', '.join(missing)}"] if missing else [])
+    table = with_published(ours, published, ["estimator"])
+    title = f"P2 Table 3: mean ATE RMS [m] over {runs} runs on replayed EuRoC" + (" (QUICK)" if options.quick else "")
+    seeds = [s.seed for s in stream_specs]
+    return list(write_table(Path(options.out), "table3", title, table, made_by(options, seeds)))
