@@ -25,13 +25,14 @@ def plot_drift_curves(curves, path, title):
 
 def plot_nees_histories(results, path, title, component="pose"):
     """P2 Figs. 2 and 4: run-averaged NEES of ``component`` over time per estimator (label -> MonteCarloResult),
-    with the 95 % chi-square band of each estimator's successful run count."""
+    with the 95 % chi-square band of the largest successful run count."""
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
     for label, mc in results.items():
-        line, = ax.semilogy(mc.t, mc.nees[component], lw=1, label=f"{label} ({mc.successful} runs)")
-        low, high = mc.band[component]
-        ax.axhspan(low, high, color=line.get_color(), alpha=0.08)
+        ax.semilogy(mc.t, mc.nees[component], lw=1, label=f"{label} ({mc.successful} runs)")
+    most = max(results.values(), key=lambda mc: mc.successful)
+    low, high = most.band[component]
+    ax.axhspan(low, high, color="0.5", alpha=0.2, label=f"95 % band, {most.successful} runs")
     dof = 6 if component == "pose" else 3
     ax.axhline(dof, color="k", ls="--", lw=1, label=f"expected ({dof})")
     ax.set(xlabel="t [s]", ylabel=f"{component} NEES", title=title)
