@@ -18,18 +18,23 @@ class Entry:
     estimator: str | None  # slamlens preset or GTSAM peer; None = not implemented
     settings: dict = field(default_factory=dict)  # peer settings, or {"overrides": [...]} for a preset
     note: str = ""  # why it is not implemented, or what it stands for
+    max_runs: int | None = None  # run on the first max_runs inputs only (an estimator too slow for all of them)
 
     @property
     def implemented(self):
         return self.estimator is not None
+
+    def runs(self, available):
+        """How many of ``available`` inputs this estimator runs on."""
+        return available if self.max_runs is None else min(available, self.max_runs)
 
     def spec(self, stream_dir, seed):
         """The run spec of this estimator on one stream (the stream's seed is the run's seed)."""
         return RunSpec(self.estimator, str(stream_dir), seed, {"label": self.label, **self.settings})
 
 
-def preset(label, name, *overrides, note=""):
-    return Entry(label, name, {"overrides": list(overrides)} if overrides else {}, note)
+def preset(label, name, *overrides, note="", max_runs=None):
+    return Entry(label, name, {"overrides": list(overrides)} if overrides else {}, note, max_runs)
 
 
 def peer(label, name, note="", **settings):

@@ -30,7 +30,10 @@ ESTIMATORS = [
     peer("iSAM2", "gtsam-isam2"),
     preset("RI-FLS", "ri-fls"),
     preset("FLS (slamlens)", "fls", note="slamlens' traditional-chart FLS"),
-    preset("Batch (slamlens)", "batch", note="slamlens' full batch smoother"),
+    # Full batch smoothing costs grow with the square of the run length (measured: 12 s for a 10 s torus, 115 s
+    # for 30 s, so about 3 h for P2's 300 s): it runs on the first 5 streams only.
+    preset("Batch (slamlens)", "batch", note="slamlens' full batch smoother, on the first streams only",
+           max_runs=5),
     preset("RI-FLS exact", "ri-fls", "imu_jacobians=exact", note="exact IMU Jacobians instead of eq. 25"),
     not_implemented("RI-FLS smart", "needs landmarks=smart, which the engine does not implement yet"),
 ]
@@ -54,7 +57,8 @@ def _monte_carlo(records):
         return None, str(exc)
 
 
-def _row(entry, mc, reason, runs):
+def _row(entry, mc, reason, available):
+    runs = entry.runs(available)
     if mc is None:
         return [entry.label, count_text(0, runs), None, None, None, None, None], f"{entry.label}: {reason}"
     s = mc.summary(last_seconds=LAST_SECONDS)
@@ -109,9 +113,10 @@ def reproduce(options):
     implemented = [e for e in ESTIMATORS if e.implemented]
     with Session(options) as session:
         dirs = session.streams(stream_specs)
-        specs = [e.spec(d, s.seed) for e in implemented for d, s in zip(dirs, stream_specs)]
+        owners = [e for e in implemented for _ in range(e.runs(runs))]
+        specs = [e.spec(d, s.seed) for e in implemented for d, s in list(zip(dirs, stream_specs))[:e.runs(runs)]]
         records = session.runs(specs)
-    results = {e.label: _monte_carlo(records[k * runs:(k + 1) * runs]) for k, e in enumerate(implemented)}
+    results = {e.label: _monte_carlo([r for r, o in zip(records, owners) if o is e]) for e in implemented}
     ours = _table(results, runs)
     ours.notes = size_notes(options, runs=runs, duration_s=sizes["duration"], landmarks_per_frame=sizes["landmarks"]) + [
         f"NEES (P2 eq. 26) averaged over the last {LAST_SECONDS:g} s (expected 3, 3, 6); RMSE (eq. 27) likewise",
