@@ -1,5 +1,6 @@
 #include "slamlens/cost/linear_prior.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -9,8 +10,12 @@ namespace slamlens::cost {
 
 LinearPriorResidual::LinearPriorResidual(std::vector<VariableKind> kinds,
                                          std::vector<std::vector<double>> linearization_point, Eigen::MatrixXd R,
-                                         Eigen::VectorXd r0)
-    : kinds_(std::move(kinds)), x_star_(std::move(linearization_point)), R_(std::move(R)), r0_(std::move(r0)) {
+                                         Eigen::VectorXd r0, Eigen::MatrixXd information)
+    : kinds_(std::move(kinds)),
+      x_star_(std::move(linearization_point)),
+      R_(std::move(R)),
+      r0_(std::move(r0)),
+      information_(std::move(information)) {
   if (kinds_.size() != x_star_.size()) {
     throw std::invalid_argument("linear prior: " + std::to_string(kinds_.size()) + " variables but " +
                                 std::to_string(x_star_.size()) + " linearization points");
@@ -34,14 +39,34 @@ LinearPriorResidual::LinearPriorResidual(std::vector<VariableKind> kinds,
                                 std::to_string(R_.rows()) + " rows");
   }
   if (!R_.allFinite() || !r0_.allFinite()) throw std::invalid_argument("linear prior: R or r0 is not finite");
+  if (information_.size() == 0) {
+    information_.setZero(cols, cols);
+    information_.selfadjointView<Eigen::Upper>().rankUpdate(R_.transpose());
+    information_.triangularView<Eigen::StrictlyLower>() = information_.transpose();
+  } else if (information_.rows() != cols || information_.cols() != cols || !information_.allFinite()) {
+    throw std::invalid_argument("linear prior: the given information R^T R is not a finite " + std::to_string(cols) +
+                                " x " + std::to_string(cols) + " matrix");
+  }
   delta_.resize(cols);
+}
+
+void LinearPriorResidual::minus(const double* const* values, const manifold::ChartKind* charts, double* delta) const {
+  for (std::size_t k = 0; k < kinds_.size(); ++k) {
+    storage_minus(kinds_[k], charts[k], values[k], x_star_[k].data(), delta + offsets_[k]);
+  }
+}
+
+bool LinearPriorResidual::chart_jacobian(int k, const double* value, manifold::ChartKind chart, double* D) const {
+  const VariableKind kind = kinds_[k];
+  const bool vector_kind = kind != VariableKind::NavState && kind != VariableKind::Pose;
+  if (vector_kind || std::equal(value, value + storage_dim(kind), x_star_[k].data())) return false;
+  storage_minus_jacobian(kind, chart, value, x_star_[k].data(), D);
+  return true;
 }
 
 bool LinearPriorResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                                    double* const* jacobians) const {
-  for (std::size_t k = 0; k < kinds_.size(); ++k) {
-    storage_minus(kinds_[k], charts[k], values[k], x_star_[k].data(), delta_.data() + offsets_[k]);
-  }
+  minus(values, charts, delta_.data());
   Eigen::Map<Eigen::VectorXd> r(residual, R_.rows());
   r.noalias() = R_ * delta_;
   r += r0_;

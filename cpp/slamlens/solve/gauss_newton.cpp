@@ -100,7 +100,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
     for (cost::ResidualId rid : active_) problem.remove_residual(rid);
     result.prior = problem.add_residual(
         std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(mean), R,
-                                                    Eigen::VectorXd::Zero(R.rows())),
+                                                    Eigen::VectorXd::Zero(R.rows()), result.information),
         o.reduced);
   }
   if (!opts.want_information) result.information.resize(0, 0);

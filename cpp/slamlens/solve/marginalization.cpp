@@ -135,9 +135,13 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   for (cost::ResidualId rid : result.removed_residuals) problem.remove_residual(rid);
   for (cost::VariableId id : ids) problem.remove_variable(id);
   if (result.rank > 0) {
-    result.prior = problem.add_residual(std::make_unique<cost::LinearPriorResidual>(
-                                            std::move(kinds), std::move(x_star), result.sqrt_information, r0),
-                                        result.blanket);
+    // Full rank: R^T R is H' (to round-off), so the prior need not multiply it out again.
+    Eigen::MatrixXd information;
+    if (result.rank == dK) information = result.information;
+    result.prior = problem.add_residual(
+        std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(x_star), result.sqrt_information, r0,
+                                                    std::move(information)),
+        result.blanket);
   }
   return result;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <typeinfo>
 
 #include "slamlens/solve/checked_cholesky.hpp"
 #include "slamlens/solve/errors.hpp"
@@ -117,6 +118,11 @@ double NormalEquations::accumulate(const cost::Problem& problem, const Ordering&
   if (active) active->clear();
   for (cost::ResidualId rid : o.residuals) {
     const cost::Residual& r = problem.residual(rid);
+    if (typeid(*r.block) == typeid(cost::LinearPriorResidual)) {
+      cost += add_prior(problem, r, static_cast<const cost::LinearPriorResidual&>(*r.block), o);
+      if (active) active->push_back(rid);
+      continue;
+    }
     if (!lin.linearize(problem, r)) continue;
     cost += lin.cost();
     add(r, lin, o);

@@ -10,6 +10,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/cost/residual_linearizer.hpp"
 #include "slamlens/lie/types.hpp"
 #include "slamlens/solve/ordering.hpp"
@@ -22,8 +23,12 @@ class NormalEquations {
   void reset(const cost::Problem& problem, const Ordering& ordering, bool dense);
   // Adds one linearized residual (ordering must be the one given to reset()).
   void add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& ordering);
-  // Linearizes every residual of the ordering at the current values and adds it; returns the cost
-  // sum rho(||r||^2) there and the ids of the residuals that could be evaluated.
+  // Adds a linear prior's terms from its cached information, without forming its Jacobian (see
+  // prior_normal_equations.cpp); the same sums as linearizing it and calling add(). Returns its rho(||r||^2).
+  double add_prior(const cost::Problem& problem, const cost::Residual& residual,
+                   const cost::LinearPriorResidual& prior, const Ordering& ordering);
+  // Linearizes every residual of the ordering at the current values and adds it (linear priors through
+  // add_prior); returns the cost sum rho(||r||^2) there and the ids of the residuals that could be evaluated.
   double accumulate(const cost::Problem& problem, const Ordering& ordering, cost::ResidualLinearizer& lin,
                     std::vector<cost::ResidualId>* active = nullptr);
   // Levenberg-Marquardt: H_ii += lambda * max(H_ii, min_diagonal) on every diagonal entry.
@@ -69,6 +74,12 @@ class NormalEquations {
   std::vector<std::vector<Coupling>> couplings_;
   std::vector<double> pool_;
   std::vector<int> block_of_;  // scratch: residual variable k -> slot
+  // add_prior scratch, grown to the largest prior and reused.
+  std::vector<const double*> prior_values_;
+  std::vector<manifold::ChartKind> prior_charts_;
+  std::vector<char> prior_has_D_;
+  std::vector<double> prior_D_;  // 81 per variable
+  Eigen::VectorXd prior_delta_, prior_r_, prior_g_;
   // At most 9 x 9 (largest tangent): fixed-capacity storage, never on the heap.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, cost::kMaxTangentDim, cost::kMaxTangentDim> scratch_;
 };

@@ -1,0 +1,51 @@
+"""Linear priors enter the normal equations from their cached information Lambda = R^T R
+(solve/prior_normal_equations.cpp) instead of their Jacobian R D: the sums must equal J^T J and J^T C of the
+stacked Jacobian (solve.linearize, which goes through ResidualLinearizer) to round-off, for priors away from their
+linearization point (D_k != I), under a robust loss, and with first-estimate Jacobians."""
+
+import numpy as np
+import pytest
+
+from random_problems import nonlinear_problem
+from slamlens import lie
+from slamlens.cost import pose_storage
+from slamlens.solve import Solver, linearize
+
+
+def assert_normal_equations_match(p):
+    ids, offsets, J, C = linearize(p)
+    got_ids, got_offsets, H = Solver(schur_landmarks=False).information(p)
+    assert list(got_ids) == list(ids) and list(got_offsets) == list(offsets)
+    scale = np.abs(J.T @ J).max()
+    np.testing.assert_allclose(H, J.T @ J, atol=1e-12 * scale, rtol=0)
+    # The gradient, seen through one Gauss-Newton step on the full system (no landmark elimination).
+    expected = -np.linalg.solve(J.T @ J, J.T @ C)
+    result = Solver(schur_landmarks=False).gn_step(p, want_information=True)
+    np.testing.assert_allclose(result.information, J.T @ J, atol=1e-12 * scale, rtol=0)
+    assert result.step_norm == pytest.approx(np.linalg.norm(expected), rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_prior_terms_equal_stacked_jacobian_products(seed):
+    assert_normal_equations_match(nonlinear_problem(seed))
+
+
+@pytest.mark.parametrize("loss", ["huber", "cauchy"])
+def test_prior_terms_under_a_robust_loss(loss):
+    p = nonlinear_problem(0)
+    rng = np.random.default_rng(5)
+    R = np.asarray(lie.so3_exp(rng.normal(size=3)))
+    mean = pose_storage(R, rng.normal(size=3))
+    p.add_prior(1, mean, 4 * np.eye(6), loss=loss, loss_scale=0.5)  # far from the value: the loss is active
+    assert_normal_equations_match(p)
+
+
+def test_prior_terms_with_first_estimate_jacobians():
+    p = nonlinear_problem(1)
+    # One variable with a first estimate away from the prior's x*, one exactly at its value.
+    rng = np.random.default_rng(2)
+    fe = p.value(400).copy()
+    fe[:9] = (np.asarray(lie.so3_exp(0.02 * rng.normal(size=3))) @ fe[:9].reshape(3, 3, order="F")).ravel(order="F")
+    p.set_first_estimate(400, fe)
+    p.set_first_estimate(0)
+    assert_normal_equations_match(p)
