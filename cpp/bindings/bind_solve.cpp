@@ -105,6 +105,9 @@ void bind_solve(nb::module_& m) {
           "prior_rank_tolerance"_a = 1e-12, "Marginalization step (P1 Alg. 4): remove `ids`, leave a linear prior")
       .def("covariance", &Solver::covariance, "problem"_a, "ids"_a,
            "Joint covariance of `ids`, blocks of (J^T J)^{-1} at the current values")
+      .def("step_covariance", &Solver::step_covariance, "problem"_a, "ids"_a,
+           "Covariance of `ids` at the last Gauss-Newton step's linearization point, from its factorization "
+           "when the problem is unchanged since (P1 eq. 15); else covariance()")
       .def(
           "information",
           [](Solver& s, const cost::Problem& p) {

@@ -14,6 +14,7 @@ namespace slamlens::solve {
 Eigen::MatrixXd Solver::information(const cost::Problem& problem, std::vector<cost::VariableId>* ids,
                                     std::vector<int>* offsets) {
   const Ordering& o = free_ordering(problem, /*schur=*/false);
+  step_factor_valid_ = false;
   equations_.reset(problem, o, /*dense=*/true);
   equations_.accumulate(problem, o, linearizer_);
   if (ids) *ids = o.reduced;
@@ -40,26 +41,28 @@ Eigen::MatrixXd Solver::covariance(const cost::Problem& problem, const std::vect
     for (int k = 0; k < o.reduced_dim[s]; ++k) columns.push_back(o.reduced_offset[s] + k);
   }
   const bool dense = o.reduced_size <= options_.dense_limit;
+  step_factor_valid_ = false;
   equations_.reset(problem, o, dense);
   equations_.accumulate(problem, o, linearizer_);
   equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
-  const int n = o.reduced_size;
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(columns.size()));
-  for (std::size_t j = 0; j < columns.size(); ++j) E(columns[j], j) = 1.0;
-  Eigen::MatrixXd X;
-  const std::vector<cost::VariableId> owner = o.reduced_row_owner();
-  if (dense) {
-    Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
-    checked_llt(equations_.reduced_H(), owner, options_.rank_tolerance, "covariance recovery", llt);
-    X = llt.solve(E);
-  } else {
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
-    checked_ldlt(equations_.reduced_H_sparse(), owner, options_.rank_tolerance, "covariance recovery", ldlt);
-    X = ldlt.solve(E);
+  equations_.factorize(o, options_.rank_tolerance, "covariance recovery");
+  return equations_.reduced_inverse_block(columns);
+}
+
+Eigen::MatrixXd Solver::step_covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids) {
+  if (step_factor_valid_ && problem.instance_id() == cached_problem_ &&
+      problem.structure_version() == cached_version_) {
+    std::vector<int> columns;
+    bool reduced = true;
+    for (cost::VariableId id : ids) {
+      const int s = ordering_.find(id);
+      reduced = reduced && s >= 0 && s != Ordering::kNoColumn;
+      if (!reduced) break;
+      for (int k = 0; k < ordering_.reduced_dim[s]; ++k) columns.push_back(ordering_.reduced_offset[s] + k);
+    }
+    if (reduced) return equations_.reduced_inverse_block(columns);
   }
-  Eigen::MatrixXd Sigma(columns.size(), columns.size());
-  for (std::size_t i = 0; i < columns.size(); ++i) Sigma.row(i) = X.row(columns[i]);
-  return 0.5 * (Sigma + Sigma.transpose());
+  return covariance(problem, ids);
 }
 
 }  // namespace slamlens::solve

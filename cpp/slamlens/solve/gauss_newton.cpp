@@ -55,6 +55,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   result.ids = o.reduced;
   result.offsets = o.reduced_offset;
   const bool dense = full || o.reduced_size <= options_.dense_limit;
+  step_factor_valid_ = false;
   equations_.reset(problem, o, dense);
   result.cost_before = equations_.accumulate(problem, o, linearizer_, &active_);
   if (o.total_size() == 0) {
@@ -67,6 +68,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
   equations_.solve(o, options_.rank_tolerance, delta_);
   result.step_norm = delta_.norm();
+  step_factor_valid_ = lambda == 0.0;
 
   backup_.clear();
   for (cost::VariableId id : o.reduced) {
@@ -98,6 +100,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
     }
     const Eigen::MatrixXd R = llt.matrixU();
     for (cost::ResidualId rid : active_) problem.remove_residual(rid);
+    step_factor_valid_ = false;  // the structure changes below; the factor stays the replaced residuals'
     result.prior = problem.add_residual(
         std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(mean), R,
                                                     Eigen::VectorXd::Zero(R.rows()), result.information),

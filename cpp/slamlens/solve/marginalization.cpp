@@ -22,8 +22,10 @@ namespace slamlens::solve {
 
 namespace {
 
-// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else its positive eigenpairs.
-void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
+// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else pivoted LDLT, else (when the
+// pivots do not separate) its positive eigenpairs. Returns whether R^T R equals H to rank_tolerance relative --
+// not so in the last case, where eigenvalues down to -1e-9 of the largest are dropped.
+bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
                  const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R, Eigen::VectorXd& r0) {
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(H);
   bool definite = llt.info() == Eigen::Success;
@@ -33,7 +35,32 @@ void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivo
   if (definite) {
     R = llt.matrixU();
     r0 = llt.matrixL().solve(b);
-    return;
+    return true;
+  }
+  // Semidefinite (uninformed directions: frequent for priors over landmarks): diagonally pivoted LDLT,
+  // P H P^T = L D L^T, keeps the pivots above the tolerance -- R = D_kept^{1/2} (L^T P)_kept, r0 = D_kept^{-1/2} z_kept
+  // with L z = P b -- at a tenth of an eigendecomposition's cost. Pivots come largest first, so the dropped
+  // ones trail and R^T R = H up to them.
+  const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt(H);
+  if (ldlt.info() == Eigen::Success) {
+    const Eigen::VectorXd& D = ldlt.vectorD();
+    const double top_pivot = std::max(D.cwiseAbs().maxCoeff(), 1e-300);
+    Eigen::Index kept = 0;
+    while (kept < D.size() && D(kept) > rank_tolerance * top_pivot) ++kept;
+    bool trailing_negligible = D.minCoeff() >= -1e-9 * top_pivot;
+    for (Eigen::Index k = kept; k < D.size() && trailing_negligible; ++k) {
+      trailing_negligible = D(k) <= rank_tolerance * top_pivot;
+    }
+    if (trailing_negligible) {
+      // (P^T L)^T = L^T P, with P applied from the left as LDLT::solve applies it.
+      const Eigen::MatrixXd PtL = ldlt.transpositionsP().transpose() * Eigen::MatrixXd(ldlt.matrixL());
+      const Eigen::MatrixXd LtP = PtL.transpose();
+      const Eigen::VectorXd z = ldlt.matrixL().solve(ldlt.transpositionsP() * b);
+      const Eigen::VectorXd s = D.head(kept).cwiseSqrt();
+      R = s.asDiagonal() * LtP.topRows(kept);
+      r0 = z.head(kept).cwiseQuotient(s);
+      return true;
+    }
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
   const Eigen::VectorXd& lambda = eig.eigenvalues();
@@ -55,6 +82,7 @@ void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivo
     R.row(i) = s * eig.eigenvectors().col(kept[i]).transpose();
     r0(i) = eig.eigenvectors().col(kept[i]).dot(b) / s;
   }
+  return false;
 }
 
 }  // namespace
@@ -80,6 +108,7 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
     dK += o.reduced_dim[i];
   }
 
+  step_factor_valid_ = false;
   equations_.reset(problem, o, /*dense=*/true);
   equations_.accumulate(problem, o, linearizer_, &active_);
   result.inactive_residuals = static_cast<int>(result.removed_residuals.size() - active_.size());
@@ -103,8 +132,9 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   }
   result.information = 0.5 * (result.information + result.information.transpose()).eval();
 
+  bool square_root_exact = false;
   if (dK > 0) {
-    square_root(result.information, result.gradient, options_.rank_tolerance, opts.prior_rank_tolerance,
+    square_root_exact = square_root(result.information, result.gradient, options_.rank_tolerance, opts.prior_rank_tolerance,
                 std::vector<cost::VariableId>(owner.begin(), owner.begin() + dK), result.sqrt_information,
                 result.r0);
   }
@@ -135,9 +165,9 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   for (cost::ResidualId rid : result.removed_residuals) problem.remove_residual(rid);
   for (cost::VariableId id : ids) problem.remove_variable(id);
   if (result.rank > 0) {
-    // Full rank: R^T R is H' (to round-off), so the prior need not multiply it out again.
+    // R^T R is H' (to round-off and the dropped pivots), so the prior need not multiply it out again.
     Eigen::MatrixXd information;
-    if (result.rank == dK) information = result.information;
+    if (square_root_exact) information = result.information;
     result.prior = problem.add_residual(
         std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(x_star), result.sqrt_information, r0,
                                                     std::move(information)),

@@ -193,18 +193,35 @@ void NormalEquations::schur_eliminate_landmarks(const Ordering& o, double rank_t
   }
 }
 
+void NormalEquations::factorize(const Ordering& o, double rank_tolerance, const std::string& context) {
+  if (n_ == 0) return;
+  const std::vector<cost::VariableId> owner = o.reduced_row_owner();
+  if (dense_) {
+    checked_llt(H_, owner, rank_tolerance, context + " (dense Cholesky)", llt_);
+  } else {
+    reduced_H_sparse();
+    const bool analyze = !same_pattern_as_analyzed();
+    checked_ldlt(H_sparse_, owner, rank_tolerance, context + " (sparse LDLT)", ldlt_, analyze);
+  }
+}
+
+Eigen::MatrixXd NormalEquations::reduced_inverse_block(const std::vector<int>& columns) const {
+  const Eigen::Index k = static_cast<Eigen::Index>(columns.size());
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n_, k);
+  for (Eigen::Index j = 0; j < k; ++j) E(columns[j], j) = 1.0;
+  const Eigen::MatrixXd X = dense_ ? Eigen::MatrixXd(llt_.solve(E)) : Eigen::MatrixXd(ldlt_.solve(E));
+  Eigen::MatrixXd Sigma(k, k);
+  for (Eigen::Index i = 0; i < k; ++i) Sigma.row(i) = X.row(columns[i]);
+  return 0.5 * (Sigma + Sigma.transpose());
+}
+
 void NormalEquations::solve(const Ordering& o, double rank_tolerance, Eigen::VectorXd& delta) {
   delta.resize(o.total_size());
   if (n_ > 0) {
-    const std::vector<cost::VariableId> owner = o.reduced_row_owner();
+    factorize(o, rank_tolerance, "Gauss-Newton reduced system");
     if (dense_) {
-      Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
-      checked_llt(H_, owner, rank_tolerance, "Gauss-Newton reduced system (dense Cholesky)", llt);
-      delta.head(n_) = -llt.solve(b_);
+      delta.head(n_) = -llt_.solve(b_);
     } else {
-      reduced_H_sparse();
-      const bool analyze = !same_pattern_as_analyzed();
-      checked_ldlt(H_sparse_, owner, rank_tolerance, "Gauss-Newton reduced system (sparse LDLT)", ldlt_, analyze);
       delta.head(n_) = -ldlt_.solve(b_);
     }
   }

@@ -4,8 +4,10 @@
 // landmark blocks and their couplings, which schur_eliminate_landmarks() folds into the reduced system:
 //     H_rr <- H_rr - sum_l H_rl H_ll^{-1} H_lr,   b_r <- b_r - sum_l H_rl H_ll^{-1} b_l.
 // Buffers are kept between calls; accumulation allocates nothing per residual.
+#include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -38,9 +40,15 @@ class NormalEquations {
 
   // Folds the landmarks into the reduced system; throws RankDeficientError naming an undetermined landmark.
   void schur_eliminate_landmarks(const Ordering& ordering, double rank_tolerance);
+  // Factorizes the reduced system (after elimination): dense Cholesky, or sparse LDLT reusing the symbolic
+  // analysis while the pattern is unchanged. Throws RankDeficientError with `context`.
+  void factorize(const Ordering& ordering, double rank_tolerance, const std::string& context);
   // Solves the reduced system (after elimination) for d_r = -H_rr^{-1} b_r and back-substitutes the landmarks;
-  // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...].
+  // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...]. Leaves the factorization in place.
   void solve(const Ordering& ordering, double rank_tolerance, Eigen::VectorXd& delta);
+  // After factorize()/solve(): the block of H_rr^{-1} at the given scalar rows/columns of the reduced system
+  // (symmetrized), by solving for those unit columns only.
+  Eigen::MatrixXd reduced_inverse_block(const std::vector<int>& columns) const;
 
   bool dense() const { return dense_; }
   // The reduced H (upper triangle valid; dense mode) and b.
@@ -67,6 +75,7 @@ class NormalEquations {
   // The sparse factorization and the pattern it was analyzed for: windows of the same structure reuse the
   // fill-reducing ordering and only refactorize.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt_;
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt_;
   std::vector<int> analyzed_outer_, analyzed_inner_;
   bool same_pattern_as_analyzed();
   std::vector<Mat3> H_ll_, H_ll_inv_;

@@ -97,6 +97,13 @@ class Solver {
                                     const MarginalizationOptions& options = {});
   // Joint covariance of `ids` (free variables) in their order, from J^T J over all free variables.
   Eigen::MatrixXd covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
+  // The covariance P1 Thm 4.1 / eq. (15) leaves after a Gauss-Newton step: (J^T J)^{-1} at that step's
+  // linearization point x* (not at the new estimate), i.e. what an EKF update reports. Reuses the step's
+  // factorization -- no relinearization, no refactorization -- when the last call on this solver was an undamped
+  // gauss_newton_step (also the last one of solve() with Gauss-Newton) on this problem and its structure has not
+  // changed since; otherwise it is covariance() at the current values. `ids` must not be eliminated landmarks
+  // (those fall back to covariance() as well).
+  Eigen::MatrixXd step_covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
   // J^T J over all free variables at the current values, in the returned ids/offsets order.
   Eigen::MatrixXd information(const cost::Problem& problem, std::vector<cost::VariableId>* ids,
                               std::vector<int>* offsets);
@@ -123,6 +130,9 @@ class Solver {
   Eigen::VectorXd delta_;
   std::vector<double> backup_;
   std::vector<cost::ResidualId> active_;
+  // Whether equations_ holds the factorization of an undamped Gauss-Newton step on (step_problem_, step_version_).
+  bool step_factor_valid_ = false;
+  std::uint64_t step_problem_ = 0, step_version_ = 0;
 };
 
 }  // namespace slamlens::solve
