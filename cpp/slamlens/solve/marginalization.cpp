@@ -16,15 +16,16 @@
 #include "slamlens/cost/variable_chart.hpp"
 #include "slamlens/solve/checked_cholesky.hpp"
 #include "slamlens/solve/errors.hpp"
+#include "slamlens/solve/pivoted_cholesky.hpp"
 #include "slamlens/solve/solver.hpp"
 
 namespace slamlens::solve {
 
 namespace {
 
-// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else pivoted LDLT, else (when the
-// pivots do not separate) its positive eigenpairs. Returns whether R^T R equals H to rank_tolerance relative --
-// not so in the last case, where eigenvalues down to -1e-9 of the largest are dropped.
+// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else pivoted Cholesky, else (H
+// indefinite beyond round-off) its positive eigenpairs. Returns whether R^T R equals H to rank_tolerance
+// relative -- not so in the last case, where eigenvalues down to -1e-9 of the largest are dropped.
 bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
                  const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R, Eigen::VectorXd& r0) {
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(H);
@@ -37,30 +38,18 @@ bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivo
     r0 = llt.matrixL().solve(b);
     return true;
   }
-  // Semidefinite (uninformed directions: frequent for priors over landmarks): diagonally pivoted LDLT,
-  // P H P^T = L D L^T, keeps the pivots above the tolerance -- R = D_kept^{1/2} (L^T P)_kept, r0 = D_kept^{-1/2} z_kept
-  // with L z = P b -- at a tenth of an eigendecomposition's cost. Pivots come largest first, so the dropped
-  // ones trail and R^T R = H up to them.
-  const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt(H);
-  if (ldlt.info() == Eigen::Success) {
-    const Eigen::VectorXd& D = ldlt.vectorD();
-    const double top_pivot = std::max(D.cwiseAbs().maxCoeff(), 1e-300);
-    Eigen::Index kept = 0;
-    while (kept < D.size() && D(kept) > rank_tolerance * top_pivot) ++kept;
-    bool trailing_negligible = D.minCoeff() >= -1e-9 * top_pivot;
-    for (Eigen::Index k = kept; k < D.size() && trailing_negligible; ++k) {
-      trailing_negligible = D(k) <= rank_tolerance * top_pivot;
-    }
-    if (trailing_negligible) {
-      // (P^T L)^T = L^T P, with P applied from the left as LDLT::solve applies it.
-      const Eigen::MatrixXd PtL = ldlt.transpositionsP().transpose() * Eigen::MatrixXd(ldlt.matrixL());
-      const Eigen::MatrixXd LtP = PtL.transpose();
-      const Eigen::VectorXd z = ldlt.matrixL().solve(ldlt.transpositionsP() * b);
-      const Eigen::VectorXd s = D.head(kept).cwiseSqrt();
-      R = s.asDiagonal() * LtP.topRows(kept);
-      r0 = z.head(kept).cwiseQuotient(s);
-      return true;
-    }
+  // Semidefinite (uninformed directions, frequent for priors over landmarks): pivoted Cholesky P H P^T = R_p^T R_p,
+  // R = R_p P (columns back in H's order), r0 = R_11^{-T} (P b)_head -- the first `rank` rows of R^T r0 = b; the
+  // others hold to the dropped remainder when b lies in H's range, as a marginalization's gradient does.
+  PivotedCholesky pc;
+  if (pivoted_cholesky(H, rank_tolerance, 1e-9, pc)) {
+    const Eigen::Index r = pc.rank;
+    R.setZero(r, H.cols());
+    Eigen::VectorXd Pb(r);
+    for (Eigen::Index j = 0; j < H.cols(); ++j) R.col(pc.perm[j]) = pc.R.col(j);
+    for (Eigen::Index j = 0; j < r; ++j) Pb(j) = b(pc.perm[j]);
+    r0 = pc.R.leftCols(r).triangularView<Eigen::Upper>().transpose().solve(Pb);
+    return true;
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
   const Eigen::VectorXd& lambda = eig.eigenvalues();
