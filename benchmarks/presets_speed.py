@@ -4,24 +4,29 @@ Simulates a built-in EuRoC-like stereo replay (20 Hz, ``--landmarks`` tracked la
 folder, runs each preset on it with ``slamlens.estimators.runner.run_stream`` and prints, per preset, the median and
 90th-percentile wall time per frame (the engine call, Python included: what ``run_stream`` records), the ATE
 (position RMSE after no alignment: every preset starts from the same prior, so drift is not hidden) and the ratios
-of the times to the msckf row. Single-threaded; times are of this machine and run, never asserted anywhere.
+of the times to the msckf row, and the process CPU time per frame of the whole run (reading the stream and
+writing the run folder included; less disturbed than wall time when other jobs share the cores). Single-threaded;
+times are of this machine and run, never asserted anywhere.
 
 Run: .venv/bin/python benchmarks/presets_speed.py [--duration 10] [--presets msckf,swf,...] [--max-frames N]
 """
 
 import argparse
+import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # single-threaded throughout, numpy's BLAS included
 
-from slamlens.estimators.presets import PRESETS
-from slamlens.estimators.runner import run_stream
-from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.run_output import read_run_output
-from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay
+import numpy as np  # noqa: E402
+
+from slamlens.estimators.presets import PRESETS  # noqa: E402
+from slamlens.estimators.runner import run_stream  # noqa: E402
+from slamlens.eval import absolute_trajectory_error  # noqa: E402
+from slamlens.eval.run_output import read_run_output  # noqa: E402
+from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay  # noqa: E402
 
 
 def simulate(out_dir, duration, landmarks, seed):
@@ -30,34 +35,36 @@ def simulate(out_dir, duration, landmarks, seed):
 
 
 def run_preset(stream_dir, out_dir, preset, overrides, max_frames):
-    """(per-frame seconds, ATE translation RMSE [m] or NaN, failure message, wall seconds of the whole run)."""
-    wall = time.perf_counter()
+    """(per-frame seconds, ATE translation RMSE [m] or NaN, failure message, wall seconds of the whole run,
+    process CPU seconds of the whole run)."""
+    wall, cpu = time.perf_counter(), time.process_time()
     result = run_stream(stream_dir, out_dir, preset, overrides, progress=False, max_frames=max_frames)
-    wall = time.perf_counter() - wall
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     run = read_run_output(out_dir)
     t0 = run.info.get("t0_ns", 0) or 0
     ate = float("nan")
     if run.states is not None and run.groundtruth is not None and len(run.states.t_ns) > 1:
         ref, est = run.groundtruth.trajectory(t0), run.states.trajectory(t0)
         ate = absolute_trajectory_error(ref, est, "none").translation_rmse_m
-    return np.asarray(result.per_frame_seconds), ate, result.failure, wall
+    return np.asarray(result.per_frame_seconds), ate, result.failure, wall, cpu
 
 
 def format_table(rows):
     base = next((r for r in rows if r["preset"] == "msckf" and len(r["times"])), None)
     base_median = np.median(base["times"]) if base else float("nan")
     base_p90 = np.percentile(base["times"], 90) if base else float("nan")
-    header = f"{'preset':<10}{'frames':>7}{'median ms':>11}{'p90 ms':>9}{'x msckf':>9}{'p90 x':>8}{'ATE m':>9}  note"
+    header = (f"{'preset':<10}{'frames':>7}{'median ms':>11}{'p90 ms':>9}{'x msckf':>9}{'p90 x':>8}{'cpu ms':>9}"
+              f"{'ATE m':>9}  note")
     lines = [header, "-" * len(header)]
     for r in rows:
         t = r["times"]
         if len(t) == 0:
-            lines.append(f"{r['preset']:<10}{0:>7}{'-':>11}{'-':>9}{'-':>9}{'-':>8}{'-':>9}  {r['failure']}")
+            lines.append(f"{r['preset']:<10}{0:>7}{'-':>11}{'-':>9}{'-':>9}{'-':>8}{'-':>9}{'-':>9}  {r['failure']}")
             continue
         median, p90 = 1e3 * np.median(t), 1e3 * np.percentile(t, 90)
         note = ("FAILED: " + r["failure"][:60]) if r["failure"] else ""
         lines.append(f"{r['preset']:<10}{len(t):>7}{median:>11.2f}{p90:>9.2f}{median / (1e3 * base_median):>9.1f}"
-                     f"{p90 / (1e3 * base_p90):>8.1f}{r['ate']:>9.4f}  {note}")  # fmt: skip
+                     f"{p90 / (1e3 * base_p90):>8.1f}{1e3 * r['cpu'] / len(t):>9.2f}{r['ate']:>9.4f}  {note}")  # fmt: skip
     return "\n".join(lines)
 
 
@@ -83,8 +90,9 @@ def main(argv=None):
             simulate(stream_dir, args.duration, args.landmarks, args.seed)
         rows = []
         for preset in presets:
-            times, ate, failure, wall = run_preset(stream_dir, Path(tmp) / preset, preset, args.set, args.max_frames)
-            rows.append({"preset": preset, "times": times, "ate": ate, "failure": failure})
+            times, ate, failure, wall, cpu = run_preset(stream_dir, Path(tmp) / preset, preset, args.set,
+                                                        args.max_frames)  # fmt: skip
+            rows.append({"preset": preset, "times": times, "ate": ate, "failure": failure, "cpu": cpu})
             print(f"  {preset}: {len(times)} frames in {wall:.1f} s", file=sys.stderr, flush=True)
     print(f"stream: {'given ' + str(args.stream) if args.stream else 'builtin euroc-replay'}, "
           f"{args.duration:g} s, {args.landmarks} landmarks/frame, stereo 20 Hz; overrides {args.set or 'none'}")

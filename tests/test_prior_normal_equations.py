@@ -49,3 +49,21 @@ def test_prior_terms_with_first_estimate_jacobians():
     p.set_first_estimate(400, fe)
     p.set_first_estimate(0)
     assert_normal_equations_match(p)
+
+
+def test_step_covariance_is_the_inverse_information_at_the_steps_linearization_point():
+    p = nonlinear_problem(2)
+    ids, offsets, J, _ = linearize(p)  # at x*, before the step
+    Sigma = np.linalg.inv(J.T @ J)
+    asked = [400, 401, 0]
+    cols = np.concatenate([np.arange(offsets[ids.index(v)], offsets[ids.index(v)] + d)
+                           for v, d in zip(asked, (9, 6, 6))])  # fmt: skip
+    solver = Solver()
+    solver.gn_step(p)
+    # From the step's factorization: the information at x*, not at the new values.
+    np.testing.assert_allclose(solver.step_covariance(p, asked), Sigma[np.ix_(cols, cols)], atol=1e-9, rtol=0)
+    at_new_values = Solver().covariance(p, asked)
+    assert np.abs(at_new_values - Sigma[np.ix_(cols, cols)]).max() > 1e-6  # the two differ on this problem
+    # Once the problem changed (or anything else used the solver), it is covariance() at the current values.
+    p.remove_residual(p.residual_ids()[-1])
+    np.testing.assert_allclose(solver.step_covariance(p, asked), Solver().covariance(p, asked), atol=1e-12)
