@@ -87,7 +87,7 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
     const ConstMap Ja(lin.jacobian(static_cast<int>(a)), m, da);
     if (sa < 0) {
       const int l = -sa - 1;
-      H_ll_[l].noalias() += Ja.transpose() * Ja;
+      H_ll_[l] += Ja.transpose().lazyProduct(Ja);
       b_l_[l].noalias() += Ja.transpose() * r;
       continue;
     }
@@ -99,12 +99,13 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
       const ConstMap Jc(lin.jacobian(static_cast<int>(c)), m, dc);
       if (sc < 0) {
         Eigen::Map<Eigen::MatrixXd> W(coupling(-sc - 1, sa), da, 3);
-        W.noalias() += Ja.transpose() * Jc;
+        W += Ja.transpose().lazyProduct(Jc);
       } else if (sa <= sc) {
         if (dense_) {
-          H_.block(o.reduced_offset[sa], o.reduced_offset[sc], da, dc).noalias() += Ja.transpose() * Jc;
+          // Small blocks: coefficient-based products (Eigen's runtime choice would take its GEMM kernel).
+          H_.block(o.reduced_offset[sa], o.reduced_offset[sc], da, dc) += Ja.transpose().lazyProduct(Jc);
         } else {
-          scratch_.noalias() = Ja.transpose() * Jc;
+          scratch_ = Ja.transpose().lazyProduct(Jc);
           add_reduced_block(sa, sc, scratch_, o);
         }
       }
@@ -177,17 +178,24 @@ void NormalEquations::schur_eliminate_landmarks(const Ordering& o, double rank_t
     if (!ok) throw RankDeficientError("landmark elimination (Schur complement)", {o.landmarks[l]});
     H_ll_inv_[l] = llt.solve(Mat3::Identity());
     const Mat3& Hinv = H_ll_inv_[l];
+    const Vec3 Hinv_b = Hinv * b_l_[l];
     for (const Coupling& ca : couplings_[l]) {
       const int da = o.reduced_dim[ca.reduced_index];
       const ConstMap Wa(pool_.data() + ca.pool_offset, da, 3);
-      b_.segment(o.reduced_offset[ca.reduced_index], da).noalias() -= Wa * (Hinv * b_l_[l]);
+      b_.segment(o.reduced_offset[ca.reduced_index], da).noalias() -= Wa * Hinv_b;
+      // Small blocks (<= 9 x 3): coefficient-based products; Eigen's runtime choice would take its GEMM kernel.
+      const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = Wa.lazyProduct(Hinv);
       for (const Coupling& cb : couplings_[l]) {
         if (ca.reduced_index > cb.reduced_index) continue;
         const int db = o.reduced_dim[cb.reduced_index];
         const ConstMap Wb(pool_.data() + cb.pool_offset, db, 3);
-        const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = Wa * Hinv;
-        scratch_.noalias() = -WaHinv * Wb.transpose();
-        add_reduced_block(ca.reduced_index, cb.reduced_index, scratch_, o);
+        if (dense_) {
+          H_.block(o.reduced_offset[ca.reduced_index], o.reduced_offset[cb.reduced_index], da, db) -=
+              WaHinv.lazyProduct(Wb.transpose());
+        } else {
+          scratch_ = -WaHinv.lazyProduct(Wb.transpose());
+          add_reduced_block(ca.reduced_index, cb.reduced_index, scratch_, o);
+        }
       }
     }
   }

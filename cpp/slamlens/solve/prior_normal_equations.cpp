@@ -71,11 +71,11 @@ double NormalEquations::add_prior(const cost::Problem& problem, const cost::Resi
     out = Lambda.block(prior.column_offset(static_cast<int>(a)), prior.column_offset(static_cast<int>(c)), dim(a),
                        dim(c));
     if (prior_has_D_[c]) {
-      tmp.noalias() = out * D(c);
+      tmp = out.lazyProduct(D(c));
       out = tmp;
     }
     if (prior_has_D_[a]) {
-      tmp.noalias() = D(a).transpose() * out;
+      tmp = D(a).transpose().lazyProduct(out);
       out = tmp;
     }
     if (w != 1.0) out *= w;
