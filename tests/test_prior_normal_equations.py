@@ -67,3 +67,16 @@ def test_step_covariance_is_the_inverse_information_at_the_steps_linearization_p
     # Once the problem changed (or anything else used the solver), it is covariance() at the current values.
     p.remove_residual(p.residual_ids()[-1])
     np.testing.assert_allclose(solver.step_covariance(p, asked), Solver().covariance(p, asked), atol=1e-12)
+
+
+@pytest.mark.parametrize("schur", [True, False])
+def test_sparse_and_dense_reduced_systems_take_the_same_damped_step(schur):
+    # The sparse path's block storage (solve/block_sparse_matrix.hpp), Levenberg-Marquardt damping included.
+    values = {}
+    for dense_limit in (1000, 0):
+        p = nonlinear_problem(1)
+        solver = Solver(schur_landmarks=schur, dense_limit=dense_limit)
+        solver.damping = 1e-2
+        solver.lm_step(p)
+        values[dense_limit] = np.concatenate([p.value(v) for v in p.variable_ids()])
+    np.testing.assert_allclose(values[0], values[1000], atol=1e-10, rtol=0)

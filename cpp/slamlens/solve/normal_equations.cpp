@@ -16,12 +16,13 @@ using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
 void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, bool dense) {
   dense_ = dense;
   n_ = o.reduced_size;
+  n_blocks_ = static_cast<int>(o.reduced.size());
   b_.setZero(n_);
   if (dense_) {
     H_.setZero(n_, n_);
   } else {
     H_.resize(0, 0);
-    triplets_.clear();
+    blocks_.reset(o.reduced_offset, o.reduced_dim);
   }
   const std::size_t L = o.landmarks.size();
   H_ll_.assign(L, Mat3::Zero());
@@ -49,6 +50,31 @@ void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, boo
     }
   }
   pool_.assign(pool, 0.0);
+  if (!dense_) declare_sparse_pattern(problem, o);
+}
+
+// The blocks the residuals and the landmark Schur complement will touch: pairs of reduced variables sharing a
+// residual, and pairs coupled to the same eliminated landmark.
+void NormalEquations::declare_sparse_pattern(const cost::Problem& problem, const Ordering& o) {
+  std::vector<int> slots;
+  for (cost::ResidualId rid : o.residuals) {
+    slots.clear();
+    for (cost::VariableId v : problem.residual(rid).variables) {
+      const int s = o.find(v);
+      if (s >= 0 && s != Ordering::kNoColumn) slots.push_back(s);
+    }
+    for (std::size_t a = 0; a < slots.size(); ++a) {
+      for (std::size_t c = a + 1; c < slots.size(); ++c) blocks_.declare(slots[a], slots[c]);
+    }
+  }
+  for (const auto& couplings : couplings_) {
+    for (std::size_t a = 0; a < couplings.size(); ++a) {
+      for (std::size_t c = a + 1; c < couplings.size(); ++c) {
+        blocks_.declare(couplings[a].reduced_index, couplings[c].reduced_index);
+      }
+    }
+  }
+  blocks_.finalize_pattern();
 }
 
 double* NormalEquations::coupling(int landmark, int reduced_index) {
@@ -61,17 +87,11 @@ double* NormalEquations::coupling(int landmark, int reduced_index) {
 void NormalEquations::add_reduced_block(int i, int j, const Eigen::Ref<const Eigen::MatrixXd>& block,
                                         const Ordering& o) {
   // Upper triangle only: (i, j) with i <= j in reduced order.
-  const int oi = o.reduced_offset[i], oj = o.reduced_offset[j];
   if (dense_) {
-    H_.block(oi, oj, block.rows(), block.cols()) += block;
+    H_.block(o.reduced_offset[i], o.reduced_offset[j], block.rows(), block.cols()) += block;
     return;
   }
-  for (Eigen::Index c = 0; c < block.cols(); ++c) {
-    for (Eigen::Index r = 0; r < block.rows(); ++r) {
-      if (i == j && r > c) continue;
-      triplets_.emplace_back(oi + static_cast<int>(r), oj + static_cast<int>(c), block(r, c));
-    }
-  }
+  Eigen::Map<Eigen::MatrixXd>(blocks_.block(i, j), block.rows(), block.cols()) += block;
 }
 
 void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& o) {
@@ -136,12 +156,11 @@ void NormalEquations::add_damping(double lambda, double min_diagonal) {
   if (dense_) {
     for (int i = 0; i < n_; ++i) H_(i, i) += lambda * std::max(H_(i, i), min_diagonal);
   } else {
-    // Diagonal entries are spread over triplets; sum them first.
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n_);
-    for (const auto& t : triplets_) {
-      if (t.row() == t.col()) diag(t.row()) += t.value();
+    for (int i = 0; i < n_blocks_; ++i) {
+      const int d = blocks_.dim(i);
+      Eigen::Map<Eigen::MatrixXd> B(blocks_.block(i, i), d, d);
+      for (int k = 0; k < d; ++k) B(k, k) += lambda * std::max(B(k, k), min_diagonal);
     }
-    for (int i = 0; i < n_; ++i) triplets_.emplace_back(i, i, lambda * std::max(diag(i), min_diagonal));
   }
   for (Mat3& H : H_ll_) {
     for (int i = 0; i < 3; ++i) H(i, i) += lambda * std::max(H(i, i), min_diagonal);
@@ -156,13 +175,11 @@ void NormalEquations::add_identity(const Ordering& o, const std::vector<cost::Va
       H_ll_[-s - 1].diagonal().array() += lambda;
       continue;
     }
-    for (int k = 0; k < o.reduced_dim[s]; ++k) {
-      const int i = o.reduced_offset[s] + k;
-      if (dense_) {
-        H_(i, i) += lambda;
-      } else {
-        triplets_.emplace_back(i, i, lambda);
-      }
+    const int d = o.reduced_dim[s];
+    if (dense_) {
+      H_.block(o.reduced_offset[s], o.reduced_offset[s], d, d).diagonal().array() += lambda;
+    } else {
+      Eigen::Map<Eigen::MatrixXd>(blocks_.block(s, s), d, d).diagonal().array() += lambda;
     }
   }
 }
@@ -261,15 +278,14 @@ bool NormalEquations::same_pattern_as_analyzed() {
 }
 
 const Eigen::SparseMatrix<double>& NormalEquations::reduced_H_sparse() {
-  H_sparse_.resize(n_, n_);
-  H_sparse_.setFromTriplets(triplets_.begin(), triplets_.end());
+  blocks_.to_sparse_upper(H_sparse_);
   return H_sparse_;
 }
 
 Eigen::MatrixXd NormalEquations::reduced_H_full() const {
   if (dense_) return H_.selfadjointView<Eigen::Upper>();
-  Eigen::SparseMatrix<double> S(n_, n_);
-  S.setFromTriplets(triplets_.begin(), triplets_.end());
+  Eigen::SparseMatrix<double> S;
+  blocks_.to_sparse_upper(S);
   return Eigen::MatrixXd(S).selfadjointView<Eigen::Upper>();
 }
 

@@ -15,6 +15,7 @@
 #include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/cost/residual_linearizer.hpp"
 #include "slamlens/lie/types.hpp"
+#include "slamlens/solve/block_sparse_matrix.hpp"
 #include "slamlens/solve/ordering.hpp"
 
 namespace slamlens::solve {
@@ -64,13 +65,16 @@ class NormalEquations {
     int pool_offset;  // d_i x 3 block H_il, column-major
   };
   double* coupling(int landmark, int reduced_index);
+  void declare_sparse_pattern(const cost::Problem& problem, const Ordering& o);
+
   void add_reduced_block(int i, int j, const Eigen::Ref<const Eigen::MatrixXd>& block, const Ordering& o);
 
   bool dense_ = true;
   int n_ = 0;
+  int n_blocks_ = 0;  // reduced variables
   Eigen::MatrixXd H_;
   Eigen::VectorXd b_;
-  std::vector<Eigen::Triplet<double>> triplets_;
+  BlockSparseMatrix blocks_;  // sparse mode: the reduced H's upper block triangle
   Eigen::SparseMatrix<double> H_sparse_;
   // The sparse factorization and the pattern it was analyzed for: windows of the same structure reuse the
   // fill-reducing ordering and only refactorize.
