@@ -8,7 +8,7 @@ import pytest
 
 from random_problems import nonlinear_problem
 from slamlens import lie
-from slamlens.cost import pose_storage
+from slamlens.cost import Problem, pose_storage
 from slamlens.solve import Solver, linearize
 
 
@@ -77,6 +77,37 @@ def test_sparse_and_dense_reduced_systems_take_the_same_damped_step(schur):
         p = nonlinear_problem(1)
         solver = Solver(schur_landmarks=schur, dense_limit=dense_limit)
         solver.damping = 1e-2
-        solver.lm_step(p)
+        assert solver.lm_step(p).accepted
         values[dense_limit] = np.concatenate([p.value(v) for v in p.variable_ids()])
     np.testing.assert_allclose(values[0], values[1000], atol=1e-10, rtol=0)
+
+
+def chain_problem(n_poses, band, seed=0):
+    """Poses in a row, each landmark seen by `band` consecutive poses: a block-banded reduced system."""
+    rng = np.random.default_rng(seed)
+    p = Problem()
+    for i in range(n_poses):
+        R = np.asarray(lie.so3_exp(0.1 * rng.normal(size=3)))
+        p.add_variable(i, "pose", pose_storage(R, [0.5 * i, 0.0, 0.0] + 0.01 * rng.normal(size=3)))
+        p.add_prior(i, pose_storage(R, [0.5 * i, 0.0, 0.0]), np.eye(6))
+    for j in range(2 * n_poses):
+        f = np.array([0.25 * j, 2.0, 3.0]) + rng.normal(size=3)
+        p.add_variable(1000 + j, "point3", f + 0.05 * rng.normal(size=3))
+        first = min(j // 2, n_poses - band)
+        for i in range(first, first + band):
+            p.add_residual("relative_position", [i, 1000 + j], z=rng.normal(size=3) + f, sqrt_information=10 * np.eye(3))
+    return p
+
+
+@pytest.mark.parametrize("band", [3, 40])  # narrow envelope, and one spanning the whole system
+def test_envelope_cholesky_of_the_sparse_path_equals_the_dense_solve(band):
+    # 40 poses: 240 reduced unknowns, five panels of the blocked envelope factorization.
+    steps, covariances = {}, {}
+    for dense_limit in (1000, 0):
+        p = chain_problem(40, band)
+        solver = Solver(dense_limit=dense_limit)
+        covariances[dense_limit] = solver.covariance(p, [0, 17, 39])
+        solver.gn_step(p)
+        steps[dense_limit] = np.concatenate([p.value(v) for v in p.variable_ids()])
+    np.testing.assert_allclose(steps[0], steps[1000], atol=1e-10, rtol=0)
+    np.testing.assert_allclose(covariances[0], covariances[1000], atol=1e-12, rtol=0)

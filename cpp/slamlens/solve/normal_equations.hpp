@@ -16,6 +16,7 @@
 #include "slamlens/cost/residual_linearizer.hpp"
 #include "slamlens/lie/types.hpp"
 #include "slamlens/solve/block_sparse_matrix.hpp"
+#include "slamlens/solve/envelope_cholesky.hpp"
 #include "slamlens/solve/ordering.hpp"
 
 namespace slamlens::solve {
@@ -41,8 +42,9 @@ class NormalEquations {
 
   // Folds the landmarks into the reduced system; throws RankDeficientError naming an undetermined landmark.
   void schur_eliminate_landmarks(const Ordering& ordering, double rank_tolerance);
-  // Factorizes the reduced system (after elimination): dense Cholesky, or sparse LDLT reusing the symbolic
-  // analysis while the pattern is unchanged. Throws RankDeficientError with `context`.
+  // Factorizes the reduced system (after elimination): dense Cholesky; in sparse mode the envelope Cholesky when
+  // the envelope is narrow (<= kEnvelopeMaxUnknowns unknowns, <= kEnvelopeMaxFlops), else sparse LDLT reusing the
+  // symbolic analysis while the pattern is unchanged. Throws RankDeficientError with `context`.
   void factorize(const Ordering& ordering, double rank_tolerance, const std::string& context);
   // Solves the reduced system (after elimination) for d_r = -H_rr^{-1} b_r and back-substitutes the landmarks;
   // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...]. Leaves the factorization in place.
@@ -50,6 +52,9 @@ class NormalEquations {
   // After factorize()/solve(): the block of H_rr^{-1} at the given scalar rows/columns of the reduced system
   // (symmetrized), by solving for those unit columns only.
   Eigen::MatrixXd reduced_inverse_block(const std::vector<int>& columns) const;
+
+  static constexpr int kEnvelopeMaxUnknowns = 8192;  // its n x n buffer: 512 MB
+  static constexpr double kEnvelopeMaxFlops = 2e10;
 
   bool dense() const { return dense_; }
   // The reduced H (upper triangle valid; dense mode) and b.
@@ -80,6 +85,10 @@ class NormalEquations {
   // fill-reducing ordering and only refactorize.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt_;
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt_;
+  // Sparse mode, when the reduced system's envelope is narrow enough (block-banded, as a batch ordered by time):
+  // the dense-block envelope Cholesky instead of the scalar sparse LDLT.
+  EnvelopeCholesky envelope_;
+  bool use_envelope_ = false;
   std::vector<int> analyzed_outer_, analyzed_inner_;
   bool same_pattern_as_analyzed();
   std::vector<Mat3> H_ll_, H_ll_inv_;
