@@ -3,7 +3,8 @@
 // from row f(j) to j, and the factor has no fill outside that envelope (George & Liu, "Computer Solution of Large
 // Sparse Positive Definite Systems", ch. 4). A batch's reduced system, ordered by time, is block-banded (the band
 // is the co-visibility of the states), so the envelope is the band and the factorization costs n b^2 -- done here
-// by dense blocks (Eigen's LLT and GEMM kernels) in one n x n buffer, instead of scalar sparse elimination.
+// by dense panels (Eigen's LLT, triangular-solve and rank-update kernels) in one n x n buffer, left-looking so
+// that a long track only widens its own panel, instead of scalar sparse elimination.
 #include <vector>
 
 #include <Eigen/Core>
@@ -13,7 +14,7 @@ namespace slamlens::solve {
 
 class EnvelopeCholesky {
  public:
-  // Estimated multiply-adds of factorizing H_upper (compressed, upper triangle): sum over columns of height^2 / 2.
+  // Estimated multiply-adds of factorizing H_upper (compressed, upper triangle), panel by panel.
   static double flops(const Eigen::SparseMatrix<double>& H_upper);
   // Factorizes; false if a pivot fails U_ii^2 > tolerance * H_ii (or H is not positive definite): then
   // failed_pivots() lists the unknowns.
@@ -24,7 +25,7 @@ class EnvelopeCholesky {
 
  private:
   Eigen::MatrixXd U_;
-  std::vector<int> first_;  // first nonzero row of each column (upper triangle), made nondecreasing from the right
+  std::vector<int> first_;  // first nonzero row of each column (upper triangle)
   std::vector<int> failed_;
 };
 
