@@ -82,8 +82,9 @@ def test_sparse_and_dense_reduced_systems_take_the_same_damped_step(schur):
     np.testing.assert_allclose(values[0], values[1000], atol=1e-10, rtol=0)
 
 
-def chain_problem(n_poses, band, seed=0):
-    """Poses in a row, each landmark seen by `band` consecutive poses: a block-banded reduced system."""
+def chain_problem(n_poses, band, seed=0, long_track=False):
+    """Poses in a row, each landmark seen by `band` consecutive poses: a block-banded reduced system; with
+    `long_track`, one more landmark seen by poses 2 and n_poses - 3 (one tall column in the profile)."""
     rng = np.random.default_rng(seed)
     p = Problem()
     for i in range(n_poses):
@@ -96,15 +97,19 @@ def chain_problem(n_poses, band, seed=0):
         first = min(j // 2, n_poses - band)
         for i in range(first, first + band):
             p.add_residual("relative_position", [i, 1000 + j], z=rng.normal(size=3) + f, sqrt_information=10 * np.eye(3))
+    if long_track:
+        p.add_variable(5000, "point3", [1.0, 2.0, 3.0])
+        for i in (2, n_poses - 3):
+            p.add_residual("relative_position", [i, 5000], z=rng.normal(size=3), sqrt_information=10 * np.eye(3))
     return p
 
 
-@pytest.mark.parametrize("band", [3, 40])  # narrow envelope, and one spanning the whole system
-def test_envelope_cholesky_of_the_sparse_path_equals_the_dense_solve(band):
+@pytest.mark.parametrize("band,long_track", [(3, False), (3, True), (40, False)])  # narrow, one tall column, full
+def test_envelope_cholesky_of_the_sparse_path_equals_the_dense_solve(band, long_track):
     # 40 poses: 240 reduced unknowns, five panels of the blocked envelope factorization.
     steps, covariances = {}, {}
     for dense_limit in (1000, 0):
-        p = chain_problem(40, band)
+        p = chain_problem(40, band, long_track=long_track)
         solver = Solver(dense_limit=dense_limit)
         covariances[dense_limit] = solver.covariance(p, [0, 17, 39])
         solver.gn_step(p)
