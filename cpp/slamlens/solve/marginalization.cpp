@@ -16,14 +16,17 @@
 #include "slamlens/cost/variable_chart.hpp"
 #include "slamlens/solve/checked_cholesky.hpp"
 #include "slamlens/solve/errors.hpp"
+#include "slamlens/solve/pivoted_cholesky.hpp"
 #include "slamlens/solve/solver.hpp"
 
 namespace slamlens::solve {
 
 namespace {
 
-// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else its positive eigenpairs.
-void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
+// R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else pivoted Cholesky, else (H
+// indefinite beyond round-off) its positive eigenpairs. Returns whether R^T R equals H to rank_tolerance
+// relative -- not so in the last case, where eigenvalues down to -1e-9 of the largest are dropped.
+bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
                  const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R, Eigen::VectorXd& r0) {
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(H);
   bool definite = llt.info() == Eigen::Success;
@@ -33,7 +36,20 @@ void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivo
   if (definite) {
     R = llt.matrixU();
     r0 = llt.matrixL().solve(b);
-    return;
+    return true;
+  }
+  // Semidefinite (uninformed directions, frequent for priors over landmarks): pivoted Cholesky P H P^T = R_p^T R_p,
+  // R = R_p P (columns back in H's order), r0 = R_11^{-T} (P b)_head -- the first `rank` rows of R^T r0 = b; the
+  // others hold to the dropped remainder when b lies in H's range, as a marginalization's gradient does.
+  PivotedCholesky pc;
+  if (pivoted_cholesky(H, rank_tolerance, 1e-9, pc)) {
+    const Eigen::Index r = pc.rank;
+    R.setZero(r, H.cols());
+    Eigen::VectorXd Pb(r);
+    for (Eigen::Index j = 0; j < H.cols(); ++j) R.col(pc.perm[j]) = pc.R.col(j);
+    for (Eigen::Index j = 0; j < r; ++j) Pb(j) = b(pc.perm[j]);
+    r0 = pc.R.leftCols(r).triangularView<Eigen::Upper>().transpose().solve(Pb);
+    return true;
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
   const Eigen::VectorXd& lambda = eig.eigenvalues();
@@ -55,6 +71,7 @@ void square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivo
     R.row(i) = s * eig.eigenvectors().col(kept[i]).transpose();
     r0(i) = eig.eigenvectors().col(kept[i]).dot(b) / s;
   }
+  return false;
 }
 
 }  // namespace
@@ -80,6 +97,7 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
     dK += o.reduced_dim[i];
   }
 
+  step_factor_valid_ = false;
   equations_.reset(problem, o, /*dense=*/true);
   equations_.accumulate(problem, o, linearizer_, &active_);
   result.inactive_residuals = static_cast<int>(result.removed_residuals.size() - active_.size());
@@ -103,8 +121,9 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   }
   result.information = 0.5 * (result.information + result.information.transpose()).eval();
 
+  bool square_root_exact = false;
   if (dK > 0) {
-    square_root(result.information, result.gradient, options_.rank_tolerance, opts.prior_rank_tolerance,
+    square_root_exact = square_root(result.information, result.gradient, options_.rank_tolerance, opts.prior_rank_tolerance,
                 std::vector<cost::VariableId>(owner.begin(), owner.begin() + dK), result.sqrt_information,
                 result.r0);
   }
@@ -135,9 +154,13 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   for (cost::ResidualId rid : result.removed_residuals) problem.remove_residual(rid);
   for (cost::VariableId id : ids) problem.remove_variable(id);
   if (result.rank > 0) {
-    result.prior = problem.add_residual(std::make_unique<cost::LinearPriorResidual>(
-                                            std::move(kinds), std::move(x_star), result.sqrt_information, r0),
-                                        result.blanket);
+    // R^T R is H' (to round-off and the dropped pivots), so the prior need not multiply it out again.
+    Eigen::MatrixXd information;
+    if (square_root_exact) information = result.information;
+    result.prior = problem.add_residual(
+        std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(x_star), result.sqrt_information, r0,
+                                                    std::move(information)),
+        result.blanket);
   }
   return result;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <typeinfo>
 
 #include "slamlens/solve/checked_cholesky.hpp"
 #include "slamlens/solve/errors.hpp"
@@ -15,12 +16,13 @@ using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
 void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, bool dense) {
   dense_ = dense;
   n_ = o.reduced_size;
+  n_blocks_ = static_cast<int>(o.reduced.size());
   b_.setZero(n_);
   if (dense_) {
     H_.setZero(n_, n_);
   } else {
     H_.resize(0, 0);
-    triplets_.clear();
+    blocks_.reset(o.reduced_offset, o.reduced_dim);
   }
   const std::size_t L = o.landmarks.size();
   H_ll_.assign(L, Mat3::Zero());
@@ -48,6 +50,31 @@ void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, boo
     }
   }
   pool_.assign(pool, 0.0);
+  if (!dense_) declare_sparse_pattern(problem, o);
+}
+
+// The blocks the residuals and the landmark Schur complement will touch: pairs of reduced variables sharing a
+// residual, and pairs coupled to the same eliminated landmark.
+void NormalEquations::declare_sparse_pattern(const cost::Problem& problem, const Ordering& o) {
+  std::vector<int> slots;
+  for (cost::ResidualId rid : o.residuals) {
+    slots.clear();
+    for (cost::VariableId v : problem.residual(rid).variables) {
+      const int s = o.find(v);
+      if (s >= 0 && s != Ordering::kNoColumn) slots.push_back(s);
+    }
+    for (std::size_t a = 0; a < slots.size(); ++a) {
+      for (std::size_t c = a + 1; c < slots.size(); ++c) blocks_.declare(slots[a], slots[c]);
+    }
+  }
+  for (const auto& couplings : couplings_) {
+    for (std::size_t a = 0; a < couplings.size(); ++a) {
+      for (std::size_t c = a + 1; c < couplings.size(); ++c) {
+        blocks_.declare(couplings[a].reduced_index, couplings[c].reduced_index);
+      }
+    }
+  }
+  blocks_.finalize_pattern();
 }
 
 double* NormalEquations::coupling(int landmark, int reduced_index) {
@@ -60,17 +87,11 @@ double* NormalEquations::coupling(int landmark, int reduced_index) {
 void NormalEquations::add_reduced_block(int i, int j, const Eigen::Ref<const Eigen::MatrixXd>& block,
                                         const Ordering& o) {
   // Upper triangle only: (i, j) with i <= j in reduced order.
-  const int oi = o.reduced_offset[i], oj = o.reduced_offset[j];
   if (dense_) {
-    H_.block(oi, oj, block.rows(), block.cols()) += block;
+    H_.block(o.reduced_offset[i], o.reduced_offset[j], block.rows(), block.cols()) += block;
     return;
   }
-  for (Eigen::Index c = 0; c < block.cols(); ++c) {
-    for (Eigen::Index r = 0; r < block.rows(); ++r) {
-      if (i == j && r > c) continue;
-      triplets_.emplace_back(oi + static_cast<int>(r), oj + static_cast<int>(c), block(r, c));
-    }
-  }
+  Eigen::Map<Eigen::MatrixXd>(blocks_.block(i, j), block.rows(), block.cols()) += block;
 }
 
 void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& o) {
@@ -86,7 +107,7 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
     const ConstMap Ja(lin.jacobian(static_cast<int>(a)), m, da);
     if (sa < 0) {
       const int l = -sa - 1;
-      H_ll_[l].noalias() += Ja.transpose() * Ja;
+      H_ll_[l] += Ja.transpose().lazyProduct(Ja);
       b_l_[l].noalias() += Ja.transpose() * r;
       continue;
     }
@@ -98,12 +119,13 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
       const ConstMap Jc(lin.jacobian(static_cast<int>(c)), m, dc);
       if (sc < 0) {
         Eigen::Map<Eigen::MatrixXd> W(coupling(-sc - 1, sa), da, 3);
-        W.noalias() += Ja.transpose() * Jc;
+        W += Ja.transpose().lazyProduct(Jc);
       } else if (sa <= sc) {
         if (dense_) {
-          H_.block(o.reduced_offset[sa], o.reduced_offset[sc], da, dc).noalias() += Ja.transpose() * Jc;
+          // Small blocks: coefficient-based products (Eigen's runtime choice would take its GEMM kernel).
+          H_.block(o.reduced_offset[sa], o.reduced_offset[sc], da, dc) += Ja.transpose().lazyProduct(Jc);
         } else {
-          scratch_.noalias() = Ja.transpose() * Jc;
+          scratch_ = Ja.transpose().lazyProduct(Jc);
           add_reduced_block(sa, sc, scratch_, o);
         }
       }
@@ -117,6 +139,11 @@ double NormalEquations::accumulate(const cost::Problem& problem, const Ordering&
   if (active) active->clear();
   for (cost::ResidualId rid : o.residuals) {
     const cost::Residual& r = problem.residual(rid);
+    if (typeid(*r.block) == typeid(cost::LinearPriorResidual)) {
+      cost += add_prior(problem, r, static_cast<const cost::LinearPriorResidual&>(*r.block), o);
+      if (active) active->push_back(rid);
+      continue;
+    }
     if (!lin.linearize(problem, r)) continue;
     cost += lin.cost();
     add(r, lin, o);
@@ -129,12 +156,11 @@ void NormalEquations::add_damping(double lambda, double min_diagonal) {
   if (dense_) {
     for (int i = 0; i < n_; ++i) H_(i, i) += lambda * std::max(H_(i, i), min_diagonal);
   } else {
-    // Diagonal entries are spread over triplets; sum them first.
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n_);
-    for (const auto& t : triplets_) {
-      if (t.row() == t.col()) diag(t.row()) += t.value();
+    for (int i = 0; i < n_blocks_; ++i) {
+      const int d = blocks_.dim(i);
+      Eigen::Map<Eigen::MatrixXd> B(blocks_.block(i, i), d, d);
+      for (int k = 0; k < d; ++k) B(k, k) += lambda * std::max(B(k, k), min_diagonal);
     }
-    for (int i = 0; i < n_; ++i) triplets_.emplace_back(i, i, lambda * std::max(diag(i), min_diagonal));
   }
   for (Mat3& H : H_ll_) {
     for (int i = 0; i < 3; ++i) H(i, i) += lambda * std::max(H(i, i), min_diagonal);
@@ -149,13 +175,11 @@ void NormalEquations::add_identity(const Ordering& o, const std::vector<cost::Va
       H_ll_[-s - 1].diagonal().array() += lambda;
       continue;
     }
-    for (int k = 0; k < o.reduced_dim[s]; ++k) {
-      const int i = o.reduced_offset[s] + k;
-      if (dense_) {
-        H_(i, i) += lambda;
-      } else {
-        triplets_.emplace_back(i, i, lambda);
-      }
+    const int d = o.reduced_dim[s];
+    if (dense_) {
+      H_.block(o.reduced_offset[s], o.reduced_offset[s], d, d).diagonal().array() += lambda;
+    } else {
+      Eigen::Map<Eigen::MatrixXd>(blocks_.block(s, s), d, d).diagonal().array() += lambda;
     }
   }
 }
@@ -171,34 +195,66 @@ void NormalEquations::schur_eliminate_landmarks(const Ordering& o, double rank_t
     if (!ok) throw RankDeficientError("landmark elimination (Schur complement)", {o.landmarks[l]});
     H_ll_inv_[l] = llt.solve(Mat3::Identity());
     const Mat3& Hinv = H_ll_inv_[l];
+    const Vec3 Hinv_b = Hinv * b_l_[l];
     for (const Coupling& ca : couplings_[l]) {
       const int da = o.reduced_dim[ca.reduced_index];
       const ConstMap Wa(pool_.data() + ca.pool_offset, da, 3);
-      b_.segment(o.reduced_offset[ca.reduced_index], da).noalias() -= Wa * (Hinv * b_l_[l]);
+      b_.segment(o.reduced_offset[ca.reduced_index], da).noalias() -= Wa * Hinv_b;
+      // Small blocks (<= 9 x 3): coefficient-based products; Eigen's runtime choice would take its GEMM kernel.
+      const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = Wa.lazyProduct(Hinv);
       for (const Coupling& cb : couplings_[l]) {
         if (ca.reduced_index > cb.reduced_index) continue;
         const int db = o.reduced_dim[cb.reduced_index];
         const ConstMap Wb(pool_.data() + cb.pool_offset, db, 3);
-        const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = Wa * Hinv;
-        scratch_.noalias() = -WaHinv * Wb.transpose();
-        add_reduced_block(ca.reduced_index, cb.reduced_index, scratch_, o);
+        if (dense_) {
+          H_.block(o.reduced_offset[ca.reduced_index], o.reduced_offset[cb.reduced_index], da, db) -=
+              WaHinv.lazyProduct(Wb.transpose());
+        } else {
+          scratch_ = -WaHinv.lazyProduct(Wb.transpose());
+          add_reduced_block(ca.reduced_index, cb.reduced_index, scratch_, o);
+        }
       }
     }
   }
 }
 
+void NormalEquations::factorize(const Ordering& o, double rank_tolerance, const std::string& context) {
+  if (n_ == 0) return;
+  const std::vector<cost::VariableId> owner = o.reduced_row_owner();
+  if (dense_) {
+    checked_llt(H_, owner, rank_tolerance, context + " (dense Cholesky)", llt_);
+  } else {
+    reduced_H_sparse();
+    use_envelope_ = n_ <= kEnvelopeMaxUnknowns && EnvelopeCholesky::flops(H_sparse_) <= kEnvelopeMaxFlops &&
+                    envelope_.compute(H_sparse_, rank_tolerance);
+    // A failed pivot: the sparse LDLT names the undetermined variables (or, if its own test passes, solves).
+    if (use_envelope_) return;
+    const bool analyze = !same_pattern_as_analyzed();
+    checked_ldlt(H_sparse_, owner, rank_tolerance, context + " (sparse LDLT)", ldlt_, analyze);
+  }
+}
+
+Eigen::MatrixXd NormalEquations::reduced_inverse_block(const std::vector<int>& columns) const {
+  const Eigen::Index k = static_cast<Eigen::Index>(columns.size());
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n_, k);
+  for (Eigen::Index j = 0; j < k; ++j) E(columns[j], j) = 1.0;
+  const Eigen::MatrixXd X = dense_          ? Eigen::MatrixXd(llt_.solve(E))
+                            : use_envelope_ ? envelope_.solve(E)
+                                            : Eigen::MatrixXd(ldlt_.solve(E));
+  Eigen::MatrixXd Sigma(k, k);
+  for (Eigen::Index i = 0; i < k; ++i) Sigma.row(i) = X.row(columns[i]);
+  return 0.5 * (Sigma + Sigma.transpose());
+}
+
 void NormalEquations::solve(const Ordering& o, double rank_tolerance, Eigen::VectorXd& delta) {
   delta.resize(o.total_size());
   if (n_ > 0) {
-    const std::vector<cost::VariableId> owner = o.reduced_row_owner();
+    factorize(o, rank_tolerance, "Gauss-Newton reduced system");
     if (dense_) {
-      Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
-      checked_llt(H_, owner, rank_tolerance, "Gauss-Newton reduced system (dense Cholesky)", llt);
-      delta.head(n_) = -llt.solve(b_);
+      delta.head(n_) = -llt_.solve(b_);
+    } else if (use_envelope_) {
+      delta.head(n_) = -envelope_.solve(b_);
     } else {
-      reduced_H_sparse();
-      const bool analyze = !same_pattern_as_analyzed();
-      checked_ldlt(H_sparse_, owner, rank_tolerance, "Gauss-Newton reduced system (sparse LDLT)", ldlt_, analyze);
       delta.head(n_) = -ldlt_.solve(b_);
     }
   }
@@ -230,15 +286,14 @@ bool NormalEquations::same_pattern_as_analyzed() {
 }
 
 const Eigen::SparseMatrix<double>& NormalEquations::reduced_H_sparse() {
-  H_sparse_.resize(n_, n_);
-  H_sparse_.setFromTriplets(triplets_.begin(), triplets_.end());
+  blocks_.to_sparse_upper(H_sparse_);
   return H_sparse_;
 }
 
 Eigen::MatrixXd NormalEquations::reduced_H_full() const {
   if (dense_) return H_.selfadjointView<Eigen::Upper>();
-  Eigen::SparseMatrix<double> S(n_, n_);
-  S.setFromTriplets(triplets_.begin(), triplets_.end());
+  Eigen::SparseMatrix<double> S;
+  blocks_.to_sparse_upper(S);
   return Eigen::MatrixXd(S).selfadjointView<Eigen::Upper>();
 }
 

@@ -4,14 +4,19 @@
 // landmark blocks and their couplings, which schur_eliminate_landmarks() folds into the reduced system:
 //     H_rr <- H_rr - sum_l H_rl H_ll^{-1} H_lr,   b_r <- b_r - sum_l H_rl H_ll^{-1} b_l.
 // Buffers are kept between calls; accumulation allocates nothing per residual.
+#include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/cost/residual_linearizer.hpp"
 #include "slamlens/lie/types.hpp"
+#include "slamlens/solve/block_sparse_matrix.hpp"
+#include "slamlens/solve/envelope_cholesky.hpp"
 #include "slamlens/solve/ordering.hpp"
 
 namespace slamlens::solve {
@@ -22,8 +27,12 @@ class NormalEquations {
   void reset(const cost::Problem& problem, const Ordering& ordering, bool dense);
   // Adds one linearized residual (ordering must be the one given to reset()).
   void add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& ordering);
-  // Linearizes every residual of the ordering at the current values and adds it; returns the cost
-  // sum rho(||r||^2) there and the ids of the residuals that could be evaluated.
+  // Adds a linear prior's terms from its cached information, without forming its Jacobian (see
+  // prior_normal_equations.cpp); the same sums as linearizing it and calling add(). Returns its rho(||r||^2).
+  double add_prior(const cost::Problem& problem, const cost::Residual& residual,
+                   const cost::LinearPriorResidual& prior, const Ordering& ordering);
+  // Linearizes every residual of the ordering at the current values and adds it (linear priors through
+  // add_prior); returns the cost sum rho(||r||^2) there and the ids of the residuals that could be evaluated.
   double accumulate(const cost::Problem& problem, const Ordering& ordering, cost::ResidualLinearizer& lin,
                     std::vector<cost::ResidualId>* active = nullptr);
   // Levenberg-Marquardt: H_ii += lambda * max(H_ii, min_diagonal) on every diagonal entry.
@@ -33,9 +42,19 @@ class NormalEquations {
 
   // Folds the landmarks into the reduced system; throws RankDeficientError naming an undetermined landmark.
   void schur_eliminate_landmarks(const Ordering& ordering, double rank_tolerance);
+  // Factorizes the reduced system (after elimination): dense Cholesky; in sparse mode the envelope Cholesky when
+  // the envelope is narrow (<= kEnvelopeMaxUnknowns unknowns, <= kEnvelopeMaxFlops), else sparse LDLT reusing the
+  // symbolic analysis while the pattern is unchanged. Throws RankDeficientError with `context`.
+  void factorize(const Ordering& ordering, double rank_tolerance, const std::string& context);
   // Solves the reduced system (after elimination) for d_r = -H_rr^{-1} b_r and back-substitutes the landmarks;
-  // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...].
+  // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...]. Leaves the factorization in place.
   void solve(const Ordering& ordering, double rank_tolerance, Eigen::VectorXd& delta);
+  // After factorize()/solve(): the block of H_rr^{-1} at the given scalar rows/columns of the reduced system
+  // (symmetrized), by solving for those unit columns only.
+  Eigen::MatrixXd reduced_inverse_block(const std::vector<int>& columns) const;
+
+  static constexpr int kEnvelopeMaxUnknowns = 8192;  // its n x n buffer: 512 MB
+  static constexpr double kEnvelopeMaxFlops = 2e10;
 
   bool dense() const { return dense_; }
   // The reduced H (upper triangle valid; dense mode) and b.
@@ -51,17 +70,25 @@ class NormalEquations {
     int pool_offset;  // d_i x 3 block H_il, column-major
   };
   double* coupling(int landmark, int reduced_index);
+  void declare_sparse_pattern(const cost::Problem& problem, const Ordering& o);
+
   void add_reduced_block(int i, int j, const Eigen::Ref<const Eigen::MatrixXd>& block, const Ordering& o);
 
   bool dense_ = true;
   int n_ = 0;
+  int n_blocks_ = 0;  // reduced variables
   Eigen::MatrixXd H_;
   Eigen::VectorXd b_;
-  std::vector<Eigen::Triplet<double>> triplets_;
+  BlockSparseMatrix blocks_;  // sparse mode: the reduced H's upper block triangle
   Eigen::SparseMatrix<double> H_sparse_;
   // The sparse factorization and the pattern it was analyzed for: windows of the same structure reuse the
   // fill-reducing ordering and only refactorize.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt_;
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt_;
+  // Sparse mode, when the reduced system's envelope is narrow enough (block-banded, as a batch ordered by time):
+  // the dense-block envelope Cholesky instead of the scalar sparse LDLT.
+  EnvelopeCholesky envelope_;
+  bool use_envelope_ = false;
   std::vector<int> analyzed_outer_, analyzed_inner_;
   bool same_pattern_as_analyzed();
   std::vector<Mat3> H_ll_, H_ll_inv_;
@@ -69,6 +96,12 @@ class NormalEquations {
   std::vector<std::vector<Coupling>> couplings_;
   std::vector<double> pool_;
   std::vector<int> block_of_;  // scratch: residual variable k -> slot
+  // add_prior scratch, grown to the largest prior and reused.
+  std::vector<const double*> prior_values_;
+  std::vector<manifold::ChartKind> prior_charts_;
+  std::vector<char> prior_has_D_;
+  std::vector<double> prior_D_;  // 81 per variable
+  Eigen::VectorXd prior_delta_, prior_r_, prior_g_;
   // At most 9 x 9 (largest tangent): fixed-capacity storage, never on the heap.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, cost::kMaxTangentDim, cost::kMaxTangentDim> scratch_;
 };
