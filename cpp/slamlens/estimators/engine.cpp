@@ -507,7 +507,9 @@ FrameResult Engine::finish(FrameResult result, std::chrono::steady_clock::time_p
                                            " frames");
   }
   try {
-    result.covariance = solver_.covariance(problem_, {nav_id(frame_), bias_id(frame_)});
+    // From the last GN step's factorization when the problem has not changed since (the EKF convention:
+    // the covariance at that step's linearization point); otherwise the solver refactorizes.
+    result.covariance = solver_.step_covariance(problem_, {nav_id(frame_), bias_id(frame_)});
   } catch (const std::exception& e) {
     throw EstimatorFailure(frame_, t_, std::string("covariance recovery failed: ") + e.what());
   }
