@@ -37,6 +37,23 @@ def _smart(peer):
 
 
 BACKENDS.update({f"{peer}-smart": _smart(peer) for peer in ("gtsam-isam2", "gtsam-inc-fls")})
+
+
+def _slamlens_preset(name, stream_dir, out_dir, settings=None):
+    """One of slamlens' presets through the same run-folder interface. Settings the presets know are applied as
+    --set overrides; the peers' own (lag_s, covariance, ...) are ignored. The engine always computes the newest
+    state's covariance, so compare with the peers run with --covariance."""
+    from dataclasses import fields
+
+    from slamlens.estimators.presets import Settings
+    from slamlens.estimators.runner import run_stream
+
+    known = {f.name for f in fields(Settings)}
+    overrides = [f"{k}={v}" for k, v in (settings or {}).items() if k in known]
+    return run_stream(stream_dir, out_dir, name, overrides, progress=False)
+
+
+BACKENDS.update({name: _slamlens_preset for name in ("msckf", "okvis", "swf", "fls", "ri-fls")})
 # timing.json keys -> table parts. For the peers, "estimate" is reading the new state back, which includes
 # iSAM2's deferred back-substitution (ISAM2 solves for the delta lazily, on the first estimate query).
 PARTS = (("per_frame_seconds", "per_frame"), ("update_seconds", "update"), ("estimate_seconds", "estimate"),
