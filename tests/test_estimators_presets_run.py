@@ -100,3 +100,25 @@ def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
     assert result.failure == ""
     ate, _ = _ate(tmp_path / preset)
     assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
+
+
+@pytest.fixture(scope="session")
+def v101_replay(tmp_path_factory, data_dir):
+    from slamlens.sim.euroc_replay import ReplayConfig, simulate_euroc_replay
+
+    folder = tmp_path_factory.mktemp("v101") / "stream"
+    simulate_euroc_replay(folder, data_dir / "euroc/groundtruth/V1_01_easy_20hz_states.csv", seed=4,
+                          config=ReplayConfig(start=15.0, duration=4.0, target_per_frame=60), progress=False)
+    return folder
+
+
+# The real V1_01_easy flight (shared ground truth, 15-19 s: the MAV is in the air) replayed with EuRoC's stereo
+# calibration, 1 px noise and the ADIS16448 IMU, 60 landmarks per frame. Measured translation RMSE (seed 4):
+# batch 2.9 mm, fls/ri-fls/swf 5-6 mm, ekf/iekf 9-10 mm, msckf 13 mm, okvis 16 mm. Bound 4 cm: 2.5x the worst,
+# and still far below what a wrong chart, extrinsic or time alignment gives (decimetres within 4 s).
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_every_preset_is_accurate_on_a_replayed_v1_01_easy(preset, v101_replay, tmp_path):
+    result = run_stream(v101_replay, tmp_path / preset, preset, progress=False)
+    assert result.failure == ""
+    ate, _ = _ate(tmp_path / preset)
+    assert ate.translation_rmse_m < 0.04, ate.translation_rmse_m
