@@ -122,3 +122,17 @@ def test_every_preset_is_accurate_on_a_replayed_v1_01_easy(preset, v101_replay, 
     assert result.failure == ""
     ate, _ = _ate(tmp_path / preset)
     assert ate.translation_rmse_m < 0.04, ate.translation_rmse_m
+
+
+# Landmarks anchored in a camera (inverse depth, P2 eq. 42) instead of world points. Measured: noise-free replay
+# 3-6e-4 m like the world-point runs; mono torus 4 s 2.7-4.4 cm; on a 30 s torus the fixed-lag smoothers' rotation
+# RMSE drops from 1.1-1.25 deg (world points) to 0.36 deg, and the frame time from ~14 to ~5-9 ms, because a
+# landmark is marginalized with its anchor instead of joining a dense prior.
+@pytest.mark.parametrize("preset", ["msckf", "swf", "fls", "ri-fls", "batch"])
+def test_inverse_depth_landmarks(preset, clean_replay, mono_torus, tmp_path):
+    run_stream(clean_replay, tmp_path / "clean", preset, ["landmark_model=inverse_depth"], progress=False)
+    ate, _ = _ate(tmp_path / "clean")
+    assert ate.translation_rmse_m < CLEAN_BOUND_M.get(preset, 1.5e-3), ate.translation_rmse_m
+    run_stream(mono_torus, tmp_path / "mono", preset, ["landmark_model=inverse_depth"], progress=False)
+    ate, _ = _ate(tmp_path / "mono")
+    assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m

@@ -76,6 +76,10 @@ void bind_estimators(nb::module_& m) {
       .def_rw("max_frames_without_landmarks", &EngineSettings::max_frames_without_landmarks)
       .def_rw("divergence_speed", &EngineSettings::divergence_speed)
       .def("set_landmarks", [](EngineSettings& s, const std::string& v) { s.landmarks = estimators::parse_landmark_policy(v); })
+      .def("set_landmark_model",
+           [](EngineSettings& s, const std::string& v) {
+             s.landmark_model = estimators::parse_landmark_parameterization(v);
+           })
       .def("set_marginalize",
            [](EngineSettings& s, const std::string& v) { s.marginalize = estimators::parse_marginalization_policy(v); })
       .def("set_chart", [](EngineSettings& s, const std::string& v) { s.chart = manifold::parse_chart_kind(v); })

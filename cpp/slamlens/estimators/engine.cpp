@@ -9,6 +9,7 @@
 #include "slamlens/models/reprojection_residual.hpp"
 #include "slamlens/cost/storage.hpp"
 #include "slamlens/estimators/window_policy.hpp"
+#include "slamlens/models/landmark.hpp"
 #include "slamlens/models/triangulation.hpp"
 #include "slamlens/solve/errors.hpp"
 
@@ -141,7 +142,7 @@ void Engine::record_observations(const std::vector<FrameObservation>& observatio
   }
 }
 
-cost::ResidualId Engine::add_reprojection(std::int64_t landmark, TrackObservation& obs) {
+cost::ResidualId Engine::add_reprojection(std::int64_t landmark, const Track& track, TrackObservation& obs) {
   models::CameraObservation cams[2];
   int n = 0;
   for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
@@ -149,10 +150,26 @@ cost::ResidualId Engine::add_reprojection(std::int64_t landmark, TrackObservatio
     cams[n++] = {settings_.cameras[c].camera, settings_.cameras[c].T_BC, obs.pixels.uv[c]};
   }
   if (n == 0) return -1;
-  obs.residual = problem_.add_residual(
-      std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::WorldPoint, cost::VariableKind::NavState,
-                                                   cams, n, settings_.pixel_sigma),
-      {nav_id(obs.frame), landmark_variable(landmark)}, settings_.loss);
+  const cost::VariableId lm = landmark_variable(landmark);
+  if (settings_.landmark_model == LandmarkParameterization::WorldPoint) {
+    obs.residual = problem_.add_residual(
+        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::WorldPoint,
+                                                       cost::VariableKind::NavState, cams, n, settings_.pixel_sigma),
+        {nav_id(obs.frame), lm}, settings_.loss);
+  } else if (obs.frame == track.anchor) {
+    // Seen from the anchor state itself: the body pose cancels (P2 eq. 42 with i = anchor).
+    obs.residual = problem_.add_residual(
+        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepthAnchorBody,
+                                                       cost::VariableKind::NavState, cams, n, settings_.pixel_sigma,
+                                                       settings_.cameras[0].T_BC),
+        {lm}, settings_.loss);
+  } else {
+    obs.residual = problem_.add_residual(
+        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepth,
+                                                       cost::VariableKind::NavState, cams, n, settings_.pixel_sigma,
+                                                       settings_.cameras[0].T_BC),
+        {nav_id(obs.frame), nav_id(track.anchor), lm}, settings_.loss);
+  }
   return obs.residual;
 }
 
@@ -172,10 +189,27 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
   if (views.size() < 2) return false;
   const models::TriangulationResult tri = models::triangulate(views, settings_.triangulation);
   if (tri.status != models::TriangulationStatus::Ok) return false;
-  problem_.add_variable(landmark_variable(landmark), cost::VariableKind::Point3,
-                        manifold::ChartKind::TraditionalGlobal, tri.point.data());
+  if (settings_.landmark_model == LandmarkParameterization::WorldPoint) {
+    problem_.add_variable(landmark_variable(landmark), cost::VariableKind::Point3,
+                          manifold::ChartKind::TraditionalGlobal, tri.point.data());
+  } else {
+    // Anchored in the left camera of the oldest window state that sees it.
+    for (const TrackObservation& o : track.observations) {
+      if (in_window(o.frame)) {
+        track.anchor = o.frame;
+        break;
+      }
+    }
+    const manifold::NavState xa = nav_value(track.anchor);
+    const manifold::Pose& T_BA = settings_.cameras[0].T_BC;
+    const Vec3 p_A = T_BA.R.transpose() * (xa.R.transpose() * (tri.point - xa.p) - T_BA.p);
+    if (!(p_A.z() > 0.0)) return false;
+    const Vec3 l = models::inverse_depth_from_point(p_A);
+    problem_.add_variable(landmark_variable(landmark), cost::VariableKind::InverseDepth,
+                          manifold::ChartKind::TraditionalGlobal, l.data());
+  }
   for (TrackObservation& o : track.observations) {
-    if (in_window(o.frame)) add_reprojection(landmark, o);
+    if (in_window(o.frame)) add_reprojection(landmark, track, o);
   }
   track.in_problem = true;
   return true;
@@ -188,7 +222,7 @@ void Engine::add_visual_residuals_state_policy(const std::vector<FrameObservatio
     if (it == tracks_.end()) continue;
     Track& track = it->second;
     if (track.in_problem) {
-      if (add_reprojection(o.landmark, track.observations.back()) >= 0) ++result.landmarks_used;
+      if (add_reprojection(o.landmark, track, track.observations.back()) >= 0) ++result.landmarks_used;
     } else if (try_add_landmark(o.landmark, track)) {
       ++result.landmarks_used;
     }
@@ -377,7 +411,9 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
       if (o.residual < 0) continue;
       (leaving.count(o.frame) ? seen_here : seen_elsewhere) = true;
     }
-    if (seen_here && !seen_elsewhere) {
+    // An inverse-depth landmark cannot outlive its anchor: it is marginalized with it.
+    const bool anchor_leaves = leaving.count(track.anchor) > 0;
+    if ((seen_here && !seen_elsewhere) || anchor_leaves) {
       ids.push_back(landmark_variable(landmark));
       landmarks.push_back(landmark);
     }

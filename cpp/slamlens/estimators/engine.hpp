@@ -106,6 +106,7 @@ class Engine {
     std::vector<TrackObservation> observations;
     bool in_problem = false;
     std::int64_t last_seen = -1;
+    std::int64_t anchor = -1;  // anchor state of an inverse-depth landmark
   };
 
   static cost::VariableId nav_id(std::int64_t frame) { return 2 * frame; }
@@ -122,7 +123,7 @@ class Engine {
   void add_visual_residuals_state_policy(const std::vector<FrameObservation>& observations, FrameResult& result);
   std::vector<std::int64_t> add_msckf_tracks(FrameResult& result);
   bool try_add_landmark(std::int64_t landmark, Track& track);
-  cost::ResidualId add_reprojection(std::int64_t landmark, TrackObservation& obs);
+  cost::ResidualId add_reprojection(std::int64_t landmark, const Track& track, TrackObservation& obs);
   int update(FrameResult& result);
   int gate_outliers(FrameResult& result);
   int drop_undetermined_landmarks(const std::vector<cost::VariableId>& variables);

@@ -13,6 +13,12 @@ LandmarkPolicy parse_landmark_policy(const std::string& name) {
   throw std::invalid_argument("unknown landmark policy '" + name + "': expected state or msckf");
 }
 
+LandmarkParameterization parse_landmark_parameterization(const std::string& name) {
+  if (name == "world_point") return LandmarkParameterization::WorldPoint;
+  if (name == "inverse_depth") return LandmarkParameterization::InverseDepth;
+  throw std::invalid_argument("unknown landmark model '" + name + "': expected world_point or inverse_depth");
+}
+
 MarginalizationPolicy parse_marginalization_policy(const std::string& name) {
   if (name == "oldest") return MarginalizationPolicy::Oldest;
   if (name == "msckf_third") return MarginalizationPolicy::MsckfThird;

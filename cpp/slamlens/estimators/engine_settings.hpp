@@ -19,6 +19,12 @@ enum class LandmarkPolicy {
   Msckf,  // observations buffered; when the track ends or its clone is dropped: triangulate, add, GN, marginalize
 };
 
+// How a landmark variable is parameterized.
+enum class LandmarkParameterization {
+  WorldPoint,    // Point3 p_W (additive chart)
+  InverseDepth,  // (alpha, beta, rho) in the left camera of its anchor state (P2 eq. 42); marginalized with it
+};
+
 // Which navigation states leave the window, and when.
 enum class MarginalizationPolicy {
   Oldest,      // states beyond `window` (or older than `horizon_s`) are marginalized, oldest first
@@ -28,6 +34,7 @@ enum class MarginalizationPolicy {
 };
 
 LandmarkPolicy parse_landmark_policy(const std::string& name);
+LandmarkParameterization parse_landmark_parameterization(const std::string& name);
 MarginalizationPolicy parse_marginalization_policy(const std::string& name);
 
 struct CameraSetup {
@@ -42,6 +49,7 @@ struct EngineSettings {
   double horizon_s = 0.0;
   int keyframes = 0;
   LandmarkPolicy landmarks = LandmarkPolicy::State;
+  LandmarkParameterization landmark_model = LandmarkParameterization::WorldPoint;
   MarginalizationPolicy marginalize = MarginalizationPolicy::Oldest;
   bool until_converged = false;
   int max_iterations = 10;

@@ -19,6 +19,7 @@ class Settings:
     horizon_s: float = 0.0  # fixed-lag horizon in seconds (FLS); 0 = use `window`
     keyframes: int = 0  # OKVIS keyframe window k (0 = no keyframes)
     landmarks: str = "state"  # state | msckf | smart: kept as variables, used-then-marginalized, eliminated per update
+    landmark_model: str = "world_point"  # world_point | inverse_depth (anchored in a camera, P2 eq. 42)
     marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
@@ -39,6 +40,7 @@ class Settings:
 # Allowed values of the string settings.
 CHOICES = {
     "landmarks": ("state", "msckf", "smart"),
+    "landmark_model": ("world_point", "inverse_depth"),
     "marginalize": ("oldest", "msckf_third", "okvis", "none"),
     "gauss_newton": ("one", "converged"),
     "solver": ("gn", "lm"),

@@ -27,6 +27,7 @@ def engine_settings(settings, calibration):
     s.window, s.max_window, s.horizon_s, s.keyframes = settings.window, settings.max_window, settings.horizon_s, \
         settings.keyframes  # fmt: skip
     s.set_landmarks(settings.landmarks)
+    s.set_landmark_model(settings.landmark_model)
     s.set_marginalize(settings.marginalize)
     s.until_converged = settings.gauss_newton == "converged"
     s.max_iterations = settings.max_iterations
