@@ -69,7 +69,6 @@ void bind_estimators(nb::module_& m) {
       .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
       .def_rw("stereo", &EngineSettings::stereo)
       .def_rw("gating_chi2", &EngineSettings::gating_chi2)
-      .def_rw("batch", &EngineSettings::batch)
       .def_rw("cameras", &EngineSettings::cameras)
       .def_rw("gravity", &EngineSettings::gravity)
       .def_rw("pixel_sigma", &EngineSettings::pixel_sigma)

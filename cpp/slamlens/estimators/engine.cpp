@@ -231,11 +231,9 @@ void Engine::add_visual_residuals_state_policy(const std::vector<FrameObservatio
 
 // P1 Alg. 2 lines 11-16: the tracks to use now are those not observed in the newest frame (S_z,2) and those seen
 // by a clone about to be dropped (S_z,1). Returns the landmarks added to the cost.
-std::vector<std::int64_t> Engine::add_msckf_tracks(FrameResult& result) {
-  std::set<std::int64_t> dropping;
-  for (std::size_t i : msckf_clones_to_drop(window_.size(), static_cast<std::size_t>(settings_.max_window))) {
-    dropping.insert(window_[i].frame);
-  }
+std::vector<std::int64_t> Engine::add_msckf_tracks(const std::vector<std::int64_t>& dropped_clones,
+                                                   FrameResult& result) {
+  const std::set<std::int64_t> dropping(dropped_clones.begin(), dropped_clones.end());
   std::vector<std::int64_t> used;
   std::vector<std::int64_t> finished;
   for (auto& [landmark, track] : tracks_) {
@@ -511,13 +509,14 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
       }
       result.iterations = update(result);
     } else {
-      const std::vector<std::int64_t> used = add_msckf_tracks(result);
-      result.iterations = update(result);
-      marginalize_landmarks(used);
+      // The clones to drop are chosen once: the update and the landmark marginalization leave the window as is.
       std::vector<std::int64_t> dropped;
       for (std::size_t i : msckf_clones_to_drop(window_.size(), static_cast<std::size_t>(settings_.max_window))) {
         dropped.push_back(window_[i].frame);
       }
+      const std::vector<std::int64_t> used = add_msckf_tracks(dropped, result);
+      result.iterations = update(result);
+      marginalize_landmarks(used);
       marginalize_frames(dropped);
     }
   } catch (const EstimatorFailure&) {

@@ -60,7 +60,6 @@ struct EngineSettings {
   bool stereo = true;
   cost::LossFunction loss;
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile
-  bool batch = false;
 
   // Sensors.
   std::vector<CameraSetup> cameras;  // 1 (mono) or 2 (stereo: left, right)

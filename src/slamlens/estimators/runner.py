@@ -38,7 +38,6 @@ def engine_settings(settings, calibration):
     s.stereo = settings.stereo and calibration.stereo
     s.set_robust_loss(settings.robust_loss, settings.robust_scale)
     s.gating_chi2 = settings.gating_chi2
-    s.batch = settings.batch
     s.cameras = [_core.estimators.CameraSetup(c.camera(), c.T_BC) for c in calibration.cameras]
     n = calibration.imu
     densities = [n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
@@ -92,7 +91,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     settings = resolve(preset, overrides)
     stream = Stream.open(stream_dir)
     engine = _core.estimators.Engine(engine_settings(settings, stream.calibration))
-    t_ns, states, covariances, seconds = [], [], [], []
+    t_ns, states, covariances, seconds, backend = [], [], [], [], []
     result = RunResult()
     frames = stream.frames()
     total = len(stream) if max_frames is None else min(len(stream), max_frames)
@@ -110,6 +109,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
             else:
                 out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
             seconds.append(time.perf_counter() - wall)
+            backend.append(out.seconds)
             t_ns.append(frame.t_ns)
             states.append(np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]))
             covariances.append(out.covariance)
@@ -142,7 +142,9 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                              b_a=a[:, 13:16])  # fmt: skip
         covariance = CovarianceSeries(t_ns=stamps, covariance=np.array(covariances), chart=settings.chart)
     timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
-              "per_frame_seconds": [float(s) for s in seconds], "start": result.start_source}  # fmt: skip
+              "per_frame_seconds": [float(s) for s in seconds],
+              # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
+              "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
     write_run_output(out_dir, info, series, covariance, timing, stream.groundtruth_states)
     return result
 
