@@ -123,12 +123,11 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         # the covariances stay the per-frame marginals of the newest state (what an incremental smoother reports).
         try:
             engine.finalize()
+            smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
+                        for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
+            states = [smoothed[k] for k in range(len(states))]
         except EstimatorFailure as exc:
             result.failure = str(exc)
-    if settings.batch and not result.failure:
-        smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
-                    for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
-        states = [smoothed[k] for k in range(len(states))]
     result.frames = len(states)
     result.per_frame_seconds = seconds
     info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
