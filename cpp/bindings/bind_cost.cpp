@@ -14,6 +14,7 @@
 #include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/cost/numerical_jacobian.hpp"
 #include "slamlens/cost/problem.hpp"
+#include "slamlens/cost/split_nav_state_residual.hpp"
 #include "slamlens/cost/variable_chart.hpp"
 #include "slamlens/models/planar/point_observation.hpp"
 #include "slamlens/models/planar/unicycle.hpp"
@@ -144,7 +145,7 @@ void bind_cost(nb::module_& m) {
             p.add_variable(id, k, manifold::parse_chart_kind(chart), value.data(), fixed);
           },
           "id"_a, "kind"_a, "value"_a, "chart"_a = "traditional_global", "fixed"_a = false,
-          "kind: nav_state, bias, pose, point3, inverse_depth, pose2, point2; value: raw storage "
+          "kind: nav_state, bias, pose, point3, inverse_depth, pose2, point2, velocity; value: raw storage "
           "(R column-major first for nav_state/pose)")
       .def("remove_variable", &Problem::remove_variable, "id"_a)
       .def("has_variable", &Problem::has_variable, "id"_a)
@@ -216,6 +217,9 @@ void bind_cost(nb::module_& m) {
                                   ids);
           },
           "ids"_a, "R"_a, "r0"_a, "x_star"_a, "r = R (x [-] x*) + r0 over the variables `ids` (stacked tangents)")
+      .def("split_nav_state", &cost::split_nav_state, "nav"_a, "pose"_a, "velocity"_a,
+           "Replace NavState `nav` by Pose `pose` and Velocity `velocity`, re-expressing every residual on it "
+           "(traditional charts only); returns the new residual ids")
       .def("remove_residual", &Problem::remove_residual, "id"_a)
       .def("has_residual", &Problem::has_residual, "id"_a)
       .def("residual_ids",

@@ -69,6 +69,9 @@ void bind_estimators(nb::module_& m) {
       .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
       .def_rw("stereo", &EngineSettings::stereo)
       .def_rw("gating_chi2", &EngineSettings::gating_chi2)
+      .def_rw("reintegrate_gyro", &EngineSettings::reintegrate_gyro)
+      .def_rw("reintegrate_accel", &EngineSettings::reintegrate_accel)
+      .def("set_clones", [](EngineSettings& s, const std::string& v) { s.clones = estimators::parse_clone_model(v); })
       .def_rw("cameras", &EngineSettings::cameras)
       .def_rw("gravity", &EngineSettings::gravity)
       .def_rw("pixel_sigma", &EngineSettings::pixel_sigma)
@@ -114,6 +117,7 @@ void bind_estimators(nb::module_& m) {
       .def_ro("landmarks_in_window", &estimators::FrameResult::landmarks_in_window)
       .def_ro("states_in_window", &estimators::FrameResult::states_in_window)
       .def_ro("iterations", &estimators::FrameResult::iterations)
+      .def_ro("reintegrations", &estimators::FrameResult::reintegrations)
       .def_ro("seconds", &estimators::FrameResult::seconds);
 
   nb::class_<Engine>(m, "Engine", "The one engine; a preset is an EngineSettings value.")
@@ -132,6 +136,7 @@ void bind_estimators(nb::module_& m) {
           "t"_a, "imu"_a, "ids"_a, "uv_left"_a, "uv_right"_a,
           "One frame: IMU rows (t, w, a) since the previous frame; landmark ids with left/right pixels (NaN = not "
           "seen). Raises EstimatorFailure with the frame and reason.")
+      .def_prop_ro("reintegrations", &Engine::reintegrations, "IMU intervals re-preintegrated so far")
       .def("finalize", &Engine::finalize, "Gauss-Newton until converged on the window (batch: the whole run).")
       .def("window_states", [](const Engine& e) {
         std::vector<std::tuple<std::int64_t, double, Mat3, Vec3, Vec3, Vec6>> out;

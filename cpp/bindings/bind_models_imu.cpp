@@ -112,6 +112,7 @@ void bind_models_imu(nb::module_& m) {
       .def_prop_ro("sqrt_information_nav", &models::ImuResidual::sqrt_information_nav)
       .def_prop_ro("sqrt_information_bias", &models::ImuResidual::sqrt_information_bias);
   add_residual_block_methods(imu);
+  add_to_problem_method(imu);
 }
 
 }  // namespace slamlens::bindings

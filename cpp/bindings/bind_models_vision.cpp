@@ -4,6 +4,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -51,7 +52,7 @@ void bind_models_vision(nb::module_& m) {
          "__init__",
          [](models::ReprojectionResidual* self, const std::string& landmark, const std::string& body_kind,
             const std::vector<models::Camera>& cameras, const std::vector<Mat4>& T_BC, const RowMatrixX2& uv,
-            double sigma_px, const Mat4& T_B_anchor) {
+            double sigma_px, const Mat4& T_B_anchor, const std::string& anchor_kind) {
            const std::size_t n = cameras.size();
            if (T_BC.size() != n || static_cast<std::size_t>(uv.rows()) != n || n < 1 || n > 2) {
              throw std::invalid_argument("ReprojectionResidual: give 1 or 2 cameras, as many T_BC and uv rows");
@@ -60,11 +61,16 @@ void bind_models_vision(nb::module_& m) {
            for (std::size_t k = 0; k < n; ++k) obs[k] = {cameras[k], pose_from_matrix(T_BC[k]), uv.row(k).transpose()};
            new (self) models::ReprojectionResidual(models::parse_landmark_model(landmark),
                                                  cost::parse_variable_kind(body_kind), obs, static_cast<int>(n),
-                                                 sigma_px, pose_from_matrix(T_B_anchor));
+                                                 sigma_px, pose_from_matrix(T_B_anchor),
+                                                 anchor_kind.empty()
+                                                     ? std::nullopt
+                                                     : std::optional(cost::parse_variable_kind(anchor_kind)));
          },
          "landmark"_a, "body_kind"_a, "cameras"_a, "T_BC"_a, "uv"_a, "sigma_px"_a = 1.0,
-         "T_B_anchor"_a = Mat4::Identity().eval());
+         "T_B_anchor"_a = Mat4::Identity().eval(), "anchor_kind"_a = "",
+         "anchor_kind: 'nav_state' or 'pose' (default: body_kind)");
   add_residual_block_methods(rep);
+  add_to_problem_method(rep);
 
   nb::class_<models::TriangulationGate>(m, "TriangulationGate")
       .def(nb::init<>())

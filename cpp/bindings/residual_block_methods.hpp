@@ -9,11 +9,13 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "slamlens/cost/numerical_jacobian.hpp"
+#include "slamlens/cost/problem.hpp"
 #include "slamlens/cost/residual_block.hpp"
 
 namespace slamlens::bindings {
@@ -76,6 +78,19 @@ void add_residual_block_methods(nanobind::class_<Block, Extra...>& cls) {
             return cost::numerical_jacobians(b, in.values.data(), in.charts.data(), eps);
           },
           "values"_a, "charts"_a, "eps"_a = 1e-6, "central-difference Jacobians w.r.t. each chart tangent");
+}
+
+// block.add_to(problem, ids): a copy of the block as a residual of `problem` (for tests that build problems
+// from model residuals in Python).
+template <typename Block, typename... Extra>
+void add_to_problem_method(nanobind::class_<Block, Extra...>& cls) {
+  using namespace nanobind::literals;
+  cls.def(
+      "add_to",
+      [](const Block& b, cost::Problem& problem, const std::vector<cost::VariableId>& ids) {
+        return problem.add_residual(std::make_unique<Block>(b), ids);
+      },
+      "problem"_a, "ids"_a, "add a copy of this block to `problem` on the variables `ids`; returns its residual id");
 }
 
 }  // namespace slamlens::bindings

@@ -131,6 +131,18 @@ void Problem::remove_residual(ResidualId id) {
   ++structure_version_;
 }
 
+Residual Problem::take_residual(ResidualId id) {
+  residual(id);  // throws for an unknown id
+  Residual taken = std::move(residuals_.at(id));
+  residuals_.erase(id);
+  for (VariableId vid : taken.variables) {
+    auto& list = mutable_variable(vid).residuals;
+    list.erase(std::find(list.begin(), list.end(), id));
+  }
+  ++structure_version_;
+  return taken;
+}
+
 const Residual& Problem::residual(ResidualId id) const {
   const auto it = residuals_.find(id);
   if (it == residuals_.end()) throw std::out_of_range("no residual with id " + std::to_string(id));

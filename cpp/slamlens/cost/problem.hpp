@@ -70,6 +70,9 @@ class Problem {
   ResidualId add_residual(std::unique_ptr<ResidualBlock> block, std::vector<VariableId> variables,
                           LossFunction loss = {});
   void remove_residual(ResidualId id);
+  // Removes the residual and hands back its block, variables and loss (to re-express it, e.g. through
+  // split_nav_state_residual.hpp, and add it again).
+  Residual take_residual(ResidualId id);
   bool has_residual(ResidualId id) const { return residuals_.count(id) != 0; }
   const Residual& residual(ResidualId id) const;
 

@@ -24,6 +24,10 @@ class ResidualBlock {
   // the caller then treats the block as inactive for this linearization.
   virtual bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                         double* const* jacobians) const = 0;
+
+  // Whether the residual depends on the velocity of NavState variable k (false for residuals that see only the
+  // pose, e.g. reprojections: a NavState split into Pose + Velocity then gives them the Pose alone).
+  virtual bool uses_velocity(int /*k*/) const { return true; }
 };
 
 }  // namespace slamlens::cost

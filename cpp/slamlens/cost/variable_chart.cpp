@@ -36,6 +36,7 @@ void storage_plus(VariableKind kind, manifold::ChartKind chart, const double* x,
     case VariableKind::Point3:
     case VariableKind::InverseDepth:
     case VariableKind::Point2:
+    case VariableKind::Velocity:
       for (int i = 0; i < storage_dim(kind); ++i) out[i] = x[i] + delta[i];
       return;
   }
@@ -62,6 +63,7 @@ void storage_minus(VariableKind kind, manifold::ChartKind chart, const double* a
     case VariableKind::Point3:
     case VariableKind::InverseDepth:
     case VariableKind::Point2:
+    case VariableKind::Velocity:
       for (int i = 0; i < storage_dim(kind); ++i) delta[i] = a[i] - b[i];
       return;
   }
@@ -105,6 +107,7 @@ void storage_minus_jacobian(VariableKind kind, manifold::ChartKind chart, const 
     case VariableKind::InverseDepth:
     case VariableKind::Pose2:
     case VariableKind::Point2:
+    case VariableKind::Velocity:
       return;
   }
 }

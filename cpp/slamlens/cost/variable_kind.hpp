@@ -10,12 +10,14 @@
 //   InverseDepth  (alpha, beta, rho) = (x/z, y/z, 1/z) of the point in its anchor camera = 3, tangent 3
 //   Pose2         (x, y, theta)                     = 3      3  (P1's 2-D EKF example; theta additive, wrapped)
 //   Point2        (x, y)                            = 2      2
+//   Velocity      v_W (3)                           = 3      3  (the velocity of a NavState split into Pose +
+//                                                              Velocity, cost/split_nav_state_residual.hpp)
 #include <stdexcept>
 #include <string>
 
 namespace slamlens::cost {
 
-enum class VariableKind { NavState, Bias, Pose, Point3, InverseDepth, Pose2, Point2 };
+enum class VariableKind { NavState, Bias, Pose, Point3, InverseDepth, Pose2, Point2, Velocity };
 
 constexpr int storage_dim(VariableKind kind) {
   switch (kind) {
@@ -26,6 +28,7 @@ constexpr int storage_dim(VariableKind kind) {
     case VariableKind::InverseDepth: return 3;
     case VariableKind::Pose2: return 3;
     case VariableKind::Point2: return 2;
+    case VariableKind::Velocity: return 3;
   }
   return 0;
 }
@@ -39,6 +42,7 @@ constexpr int tangent_dim(VariableKind kind) {
     case VariableKind::InverseDepth: return 3;
     case VariableKind::Pose2: return 3;
     case VariableKind::Point2: return 2;
+    case VariableKind::Velocity: return 3;
   }
   return 0;
 }
@@ -52,6 +56,7 @@ inline const char* to_string(VariableKind kind) {
     case VariableKind::InverseDepth: return "inverse_depth";
     case VariableKind::Pose2: return "pose2";
     case VariableKind::Point2: return "point2";
+    case VariableKind::Velocity: return "velocity";
   }
   return "?";
 }
@@ -64,8 +69,9 @@ inline VariableKind parse_variable_kind(const std::string& name) {
   if (name == "inverse_depth") return VariableKind::InverseDepth;
   if (name == "pose2") return VariableKind::Pose2;
   if (name == "point2") return VariableKind::Point2;
+  if (name == "velocity") return VariableKind::Velocity;
   throw std::invalid_argument("unknown variable kind '" + name +
-                              "': expected nav_state, bias, pose, point3, inverse_depth, pose2 or point2");
+                              "': expected nav_state, bias, pose, point3, inverse_depth, pose2, point2 or velocity");
 }
 
 }  // namespace slamlens::cost

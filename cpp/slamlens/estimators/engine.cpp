@@ -41,11 +41,20 @@ Vec6 Engine::bias_value(std::int64_t frame) const {
   return Eigen::Map<const Vec6>(problem_.variable(bias_id(frame)).value.data());
 }
 
-bool Engine::in_window(std::int64_t frame) const { return problem_.has_variable(nav_id(frame)); }
+bool Engine::in_window(std::int64_t frame) const {
+  return problem_.has_variable(nav_id(frame)) || problem_.has_variable(pose_id(frame));
+}
 
 std::vector<StateEstimate> Engine::window_states() const {
   std::vector<StateEstimate> out;
-  for (const WindowState& w : window_) out.push_back({w.frame, w.t, nav_value(w.frame), bias_value(w.frame)});
+  for (const WindowState& w : window_) {
+    if (problem_.has_variable(nav_id(w.frame))) {
+      out.push_back({w.frame, w.t, nav_value(w.frame), bias_value(w.frame)});
+    } else {
+      const manifold::Pose T = body_pose(w.frame);
+      out.push_back({w.frame, w.t, {T.R, Vec3::Zero(), T.p}, Vec6::Zero(), true});
+    }
+  }
   return out;
 }
 
@@ -54,7 +63,12 @@ int Engine::finalize() {
   criteria.max_iterations = std::max(settings_.max_iterations, 20);
   criteria.levenberg_marquardt = settings_.levenberg_marquardt;
   try {
-    return solver_.solve(problem_, criteria).iterations;
+    // Moved biases re-preintegrate their intervals; a few rounds until none moves far any more.
+    int iterations = solver_.solve(problem_, criteria).iterations;
+    for (int round = 0; round < 3 && reintegrate_moved_intervals() > 0; ++round) {
+      iterations += solver_.solve(problem_, criteria).iterations;
+    }
+    return iterations;
   } catch (const std::exception& e) {
     throw EstimatorFailure(frame_, t_, std::string("final solve failed: ") + e.what());
   }
@@ -113,9 +127,10 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   problem_.add_variable(nav_id(frame_), cost::VariableKind::NavState, settings_.chart, storage);
   problem_.add_variable(bias_id(frame_), cost::VariableKind::Bias, manifold::ChartKind::TraditionalGlobal,
                         b_prev.data());
-  problem_.add_residual(std::make_unique<models::ImuResidual>(pim, convention_of(settings_.chart),
-                                                            settings_.imu_jacobians, x_prev),
-                        {nav_id(prev), bias_id(prev), nav_id(frame_), bias_id(frame_)});
+  imu_residuals_[frame_] =
+      problem_.add_residual(std::make_unique<models::ImuResidual>(pim, convention_of(settings_.chart),
+                                                                  settings_.imu_jacobians, x_prev),
+                            {nav_id(prev), bias_id(prev), nav_id(frame_), bias_id(frame_)});
   window_.push_back({frame_, t, false});
 }
 
@@ -153,22 +168,22 @@ cost::ResidualId Engine::add_reprojection(std::int64_t landmark, const Track& tr
   const cost::VariableId lm = landmark_variable(landmark);
   if (settings_.landmark_model == LandmarkParameterization::WorldPoint) {
     obs.residual = problem_.add_residual(
-        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::WorldPoint,
-                                                       cost::VariableKind::NavState, cams, n, settings_.pixel_sigma),
-        {nav_id(obs.frame), lm}, settings_.loss);
+        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::WorldPoint, body_kind(obs.frame),
+                                                       cams, n, settings_.pixel_sigma),
+        {body_id(obs.frame), lm}, settings_.loss);
   } else if (obs.frame == track.anchor) {
     // Seen from the anchor state itself: the body pose cancels (P2 eq. 42 with i = anchor).
     obs.residual = problem_.add_residual(
         std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepthAnchorBody,
-                                                       cost::VariableKind::NavState, cams, n, settings_.pixel_sigma,
+                                                       body_kind(obs.frame), cams, n, settings_.pixel_sigma,
                                                        settings_.cameras[0].T_BC),
         {lm}, settings_.loss);
   } else {
     obs.residual = problem_.add_residual(
-        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepth,
-                                                       cost::VariableKind::NavState, cams, n, settings_.pixel_sigma,
-                                                       settings_.cameras[0].T_BC),
-        {nav_id(obs.frame), nav_id(track.anchor), lm}, settings_.loss);
+        std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepth, body_kind(obs.frame),
+                                                       cams, n, settings_.pixel_sigma, settings_.cameras[0].T_BC,
+                                                       body_kind(track.anchor)),
+        {body_id(obs.frame), body_id(track.anchor), lm}, settings_.loss);
   }
   return obs.residual;
 }
@@ -179,7 +194,7 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
   std::vector<models::TriangulationView> views;
   for (const TrackObservation& o : track.observations) {
     if (!in_window(o.frame)) continue;
-    const manifold::NavState x = nav_value(o.frame);
+    const manifold::Pose x = body_pose(o.frame);
     for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
       if (!o.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
       const manifold::Pose& T_BC = settings_.cameras[c].T_BC;
@@ -200,7 +215,7 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
         break;
       }
     }
-    const manifold::NavState xa = nav_value(track.anchor);
+    const manifold::Pose xa = body_pose(track.anchor);
     const manifold::Pose& T_BA = settings_.cameras[0].T_BC;
     const Vec3 p_A = T_BA.R.transpose() * (xa.R.transpose() * (tri.point - xa.p) - T_BA.p);
     if (!(p_A.z() > 0.0)) return false;
@@ -292,6 +307,8 @@ int Engine::update(FrameResult& result) {
   };
   steps();
   if (gate_outliers(result) > 0) steps();
+  // The next marginalization and the next frame's steps use intervals preintegrated near the new biases.
+  result.reintegrations += reintegrate_moved_intervals();
   return iterations;
 }
 
@@ -398,8 +415,8 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
   const std::set<std::int64_t> leaving(frames.begin(), frames.end());
   std::vector<cost::VariableId> ids;
   for (std::int64_t f : frames) {
-    ids.push_back(nav_id(f));
-    ids.push_back(bias_id(f));
+    ids.push_back(body_id(f));
+    if (problem_.has_variable(bias_id(f))) ids.push_back(bias_id(f));  // a pose-only clone has none
   }
   std::vector<std::int64_t> landmarks;
   for (auto& [landmark, track] : tracks_) {
@@ -509,6 +526,9 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
       }
       result.iterations = update(result);
     } else {
+      // P1 Alg. 2 lines 24-25: the previous IMU state keeps its pose only (its velocity and bias marginalized
+      // with the IMU residual to x_k: the propagation) before this frame's update.
+      if (settings_.clones == CloneModel::Pose) make_pose_clone(frame_ - 1);
       // The clones to drop are chosen once: the update and the landmark marginalization leave the window as is.
       std::vector<std::int64_t> dropped;
       for (std::size_t i : msckf_clones_to_drop(window_.size(), static_cast<std::size_t>(settings_.max_window))) {

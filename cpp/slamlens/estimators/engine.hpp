@@ -11,8 +11,10 @@
 //   5. Msckf: marginalize the used landmarks (the MSCKF update, P1 Thm 5.5), then drop clones (P1 Alg. 2);
 //   6. report the newest state with its 15x15 covariance (order dtheta, dv, dp, db_g, db_a in the engine's chart).
 //
-// Our MSCKF keeps each clone's velocity and bias, tied by the IMU residuals (a superset of P1's pose-only clones);
-// its landmark handling and clone-dropping rule are P1's.
+// MSCKF clones (settings.clones): `pose` (msckf/imsckf presets) is P1's -- after frame k's update, when
+// x_{k+1} has been added, NavState_k is split into Pose_k + Velocity_k and Velocity_k, Bias_k are marginalized
+// (engine_msckf.cpp); `full` keeps each clone's velocity and bias, tied by the IMU residuals (a superset).
+// An IMU interval is re-preintegrated when its bias estimate moves far from the linearization (engine_imu.cpp).
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -42,6 +44,7 @@ struct StateEstimate {
   double t = 0.0;
   manifold::NavState x;
   Vec6 bias = Vec6::Zero();  // (b_g, b_a)
+  bool pose_only = false;    // a pose-only MSCKF clone: x.v and bias are not estimated (reported as zero)
 };
 
 struct FrameResult {
@@ -52,6 +55,7 @@ struct FrameResult {
   int landmarks_in_window = 0;
   int states_in_window = 0;
   int iterations = 0;
+  int reintegrations = 0;      // IMU intervals re-preintegrated in this frame (moved bias estimates)
   double seconds = 0.0;        // back-end time of this frame
 };
 
@@ -90,6 +94,8 @@ class Engine {
   int finalize();
   const EngineSettings& settings() const { return settings_; }
   const cost::Problem& problem() const { return problem_; }
+  // IMU intervals re-preintegrated so far (settings.reintegrate_gyro / reintegrate_accel).
+  int reintegrations() const { return reintegrations_; }
 
  private:
   struct WindowState {
@@ -113,6 +119,14 @@ class Engine {
   static cost::VariableId bias_id(std::int64_t frame) { return 2 * frame + 1; }
   static constexpr cost::VariableId kLandmarkBase = cost::VariableId(1) << 50;
   static cost::VariableId landmark_variable(std::int64_t landmark) { return kLandmarkBase + landmark; }
+  // A pose-only clone's variables (the velocity only while it is being marginalized).
+  static constexpr cost::VariableId kCloneBase = cost::VariableId(1) << 48;
+  static cost::VariableId pose_id(std::int64_t frame) { return kCloneBase + 2 * frame; }
+  static cost::VariableId velocity_id(std::int64_t frame) { return kCloneBase + 2 * frame + 1; }
+  // The variable holding the frame's body pose: its NavState, or its Pose once it is a pose-only clone.
+  cost::VariableId body_id(std::int64_t frame) const;
+  cost::VariableKind body_kind(std::int64_t frame) const;
+  manifold::Pose body_pose(std::int64_t frame) const;
 
   manifold::NavState nav_value(std::int64_t frame) const;
   Vec6 bias_value(std::int64_t frame) const;
@@ -124,6 +138,8 @@ class Engine {
   std::vector<std::int64_t> add_msckf_tracks(const std::vector<std::int64_t>& dropped_clones, FrameResult& result);
   bool try_add_landmark(std::int64_t landmark, Track& track);
   cost::ResidualId add_reprojection(std::int64_t landmark, const Track& track, TrackObservation& obs);
+  void make_pose_clone(std::int64_t frame);
+  int reintegrate_moved_intervals();
   int update(FrameResult& result);
   int gate_outliers(FrameResult& result);
   int drop_undetermined_landmarks(const std::vector<cost::VariableId>& variables);
@@ -146,6 +162,8 @@ class Engine {
   TimedImuSample last_imu_;
   bool have_imu_ = false;
   int frames_without_landmarks_ = 0;
+  std::map<std::int64_t, cost::ResidualId> imu_residuals_;  // end frame of the interval -> its IMU residual
+  int reintegrations_ = 0;
 };
 
 }  // namespace slamlens::estimators

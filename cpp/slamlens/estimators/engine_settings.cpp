@@ -13,6 +13,12 @@ LandmarkPolicy parse_landmark_policy(const std::string& name) {
   throw std::invalid_argument("unknown landmark policy '" + name + "': expected state or msckf");
 }
 
+CloneModel parse_clone_model(const std::string& name) {
+  if (name == "full") return CloneModel::Full;
+  if (name == "pose") return CloneModel::Pose;
+  throw std::invalid_argument("unknown clone model '" + name + "': expected pose or full");
+}
+
 LandmarkParameterization parse_landmark_parameterization(const std::string& name) {
   if (name == "world_point") return LandmarkParameterization::WorldPoint;
   if (name == "inverse_depth") return LandmarkParameterization::InverseDepth;
@@ -40,6 +46,16 @@ void EngineSettings::validate() const {
   }
   if (landmarks == LandmarkPolicy::Msckf && marginalize != MarginalizationPolicy::MsckfThird) {
     fail("landmarks=msckf goes with marginalize=msckf_third");
+  }
+  if (clones == CloneModel::Pose && landmarks != LandmarkPolicy::Msckf) {
+    fail("clones=pose goes with landmarks=msckf (the other policies keep every state's velocity and bias)");
+  }
+  if (clones == CloneModel::Pose && chart == manifold::ChartKind::RightInvariant) {
+    fail("clones=pose needs a traditional chart: with chart=right_invariant the NavState tangent does not split "
+         "into a pose and a velocity (on SE_2(3) the velocity turns with the rotation); use clones=full");
+  }
+  if (!(reintegrate_gyro >= 0.0) || !(reintegrate_accel >= 0.0)) {
+    fail("reintegrate_gyro and reintegrate_accel must be >= 0 (0 = never re-preintegrate)");
   }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");

@@ -33,7 +33,15 @@ enum class MarginalizationPolicy {
   None,        // batch: nothing leaves
 };
 
+// What an MSCKF clone keeps (landmarks=msckf only).
+enum class CloneModel {
+  Full,  // NavState + Bias per clone, tied by the IMU residuals (a superset of P1's MSCKF)
+  Pose,  // P1 Alg. 2 / 9: one IMU state; after its frame's update the previous one keeps its pose only (its
+         // velocity and bias are marginalized: the EKF propagation of P1 Thm 5.1). Traditional charts only.
+};
+
 LandmarkPolicy parse_landmark_policy(const std::string& name);
+CloneModel parse_clone_model(const std::string& name);
 LandmarkParameterization parse_landmark_parameterization(const std::string& name);
 MarginalizationPolicy parse_marginalization_policy(const std::string& name);
 
@@ -51,6 +59,7 @@ struct EngineSettings {
   LandmarkPolicy landmarks = LandmarkPolicy::State;
   LandmarkParameterization landmark_model = LandmarkParameterization::WorldPoint;
   MarginalizationPolicy marginalize = MarginalizationPolicy::Oldest;
+  CloneModel clones = CloneModel::Full;
   bool until_converged = false;
   int max_iterations = 10;
   bool levenberg_marquardt = false;
@@ -60,6 +69,11 @@ struct EngineSettings {
   bool stereo = true;
   cost::LossFunction loss;
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile
+  // An IMU interval is re-preintegrated from its raw samples when the bias estimate of its first state has moved
+  // more than this from the preintegration's linearization point (|db_g| rad/s, |db_a| m/s^2); 0 = never.
+  // Defaults and their justification: engine_imu.cpp.
+  double reintegrate_gyro = 0.0;
+  double reintegrate_accel = 0.0;
 
   // Sensors.
   std::vector<CameraSetup> cameras;  // 1 (mono) or 2 (stereo: left, right)

@@ -48,10 +48,17 @@ void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, con
 
 ReprojectionResidual::ReprojectionResidual(LandmarkModel model, cost::VariableKind body_kind,
                                            const CameraObservation* observations, int num_observations,
-                                           double sigma_px, const manifold::Pose& T_B_anchor)
-    : model_(model), body_kind_(body_kind), num_observations_(num_observations), T_B_anchor_(T_B_anchor) {
-  if (body_kind != cost::VariableKind::NavState && body_kind != cost::VariableKind::Pose) {
-    throw std::invalid_argument("ReprojectionResidual: the body variable must be a NavState or a Pose");
+                                           double sigma_px, const manifold::Pose& T_B_anchor,
+                                           std::optional<cost::VariableKind> anchor_kind)
+    : model_(model),
+      body_kind_(body_kind),
+      anchor_kind_(anchor_kind.value_or(body_kind)),
+      num_observations_(num_observations),
+      T_B_anchor_(T_B_anchor) {
+  for (cost::VariableKind k : {body_kind_, anchor_kind_}) {
+    if (k != cost::VariableKind::NavState && k != cost::VariableKind::Pose) {
+      throw std::invalid_argument("ReprojectionResidual: the body and anchor variables must be NavStates or Poses");
+    }
   }
   if (num_observations < 1 || num_observations > kMaxObservations) {
     throw std::invalid_argument("ReprojectionResidual: expected 1 (mono) or 2 (stereo) observations");
@@ -73,7 +80,8 @@ int ReprojectionResidual::num_variables() const {
 cost::VariableKind ReprojectionResidual::variable_kind(int k) const {
   switch (model_) {
     case LandmarkModel::WorldPoint: return k == 0 ? body_kind_ : cost::VariableKind::Point3;
-    case LandmarkModel::InverseDepth: return k == 2 ? cost::VariableKind::InverseDepth : body_kind_;
+    case LandmarkModel::InverseDepth:
+      return k == 2 ? cost::VariableKind::InverseDepth : (k == 1 ? anchor_kind_ : body_kind_);
     case LandmarkModel::InverseDepthAnchorBody: return cost::VariableKind::InverseDepth;
   }
   return cost::VariableKind::Point3;
@@ -99,7 +107,7 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
     rho = l[2];
     if (rho < 0.0) return false;
     const manifold::Pose anchor =
-        model_ == LandmarkModel::InverseDepth ? load_body_pose(body_kind_, values[1]) : manifold::Pose{};
+        model_ == LandmarkModel::InverseDepth ? load_body_pose(anchor_kind_, values[1]) : manifold::Pose{};
     const Vec3 f(l[0], l[1], 1.0);
     const Vec3 u = anchor.R * (T_B_anchor_.R * f + rho * T_B_anchor_.p);
     w = u + rho * anchor.p;
@@ -137,7 +145,7 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
       write_pose_jacobian(body_kind_, charts[0], values[0], J, jacobians[0], rows, 2 * o);
     }
     if (anchor_index >= 0 && jacobians[anchor_index] != nullptr) {
-      write_pose_jacobian(body_kind_, charts[anchor_index], values[anchor_index], Jq_h * dh_da,
+      write_pose_jacobian(anchor_kind_, charts[anchor_index], values[anchor_index], Jq_h * dh_da,
                           jacobians[anchor_index], rows, 2 * o);
     }
   }

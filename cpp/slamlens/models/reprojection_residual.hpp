@@ -13,6 +13,7 @@
 // Jacobians w.r.t. the body pose (NavState: v columns are zero; or Pose) are those of P2 eq. 42, converted to
 // the chart each pose variable uses. evaluate() returns false when the point is behind a camera or rho < 0.
 #include <array>
+#include <optional>
 
 #include "slamlens/cost/residual_block.hpp"
 #include "slamlens/manifold/pose.hpp"
@@ -35,9 +36,11 @@ class ReprojectionResidual final : public cost::ResidualBlock {
   static constexpr int kMaxObservations = 2;
 
   // One (mono) or two (stereo) observations of the landmark from the same body pose. body_kind is NavState or
-  // Pose (also the anchor's kind); T_B_anchor is the anchor camera's extrinsics (ignored for WorldPoint).
+  // Pose; anchor_kind likewise (default: body_kind; an MSCKF's current NavState sees landmarks anchored in
+  // pose-only clones); T_B_anchor is the anchor camera's extrinsics (ignored for WorldPoint).
   ReprojectionResidual(LandmarkModel model, cost::VariableKind body_kind, const CameraObservation* observations,
-                       int num_observations, double sigma_px, const manifold::Pose& T_B_anchor = {});
+                       int num_observations, double sigma_px, const manifold::Pose& T_B_anchor = {},
+                       std::optional<cost::VariableKind> anchor_kind = std::nullopt);
 
   int residual_dim() const override { return 2 * num_observations_; }
   int num_variables() const override;
@@ -46,11 +49,14 @@ class ReprojectionResidual final : public cost::ResidualBlock {
   bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                 double* const* jacobians) const override;
 
+  bool uses_velocity(int) const override { return false; }  // a camera sees the pose only
+
   LandmarkModel model() const { return model_; }
 
  private:
   LandmarkModel model_;
   cost::VariableKind body_kind_;
+  cost::VariableKind anchor_kind_;
   std::array<CameraObservation, kMaxObservations> observations_;
   int num_observations_;
   double inv_sigma_;

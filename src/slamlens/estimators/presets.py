@@ -21,6 +21,7 @@ class Settings:
     landmarks: str = "state"  # state | msckf | smart: kept as variables, used-then-marginalized, eliminated per update
     landmark_model: str = "world_point"  # world_point | inverse_depth (anchored in a camera, P2 eq. 42)
     marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
+    clones: str = "full"  # MSCKF clones: pose (P1 Alg. 2: velocity and bias marginalized) | full (NavState + Bias)
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
     solver: str = "gn"  # gn | lm
@@ -31,6 +32,10 @@ class Settings:
     robust_loss: str = "none"  # none | huber | cauchy
     robust_scale: float = 1.0  # pixels
     gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
+    # Re-preintegrate an IMU interval when its bias estimate moved more than this from the preintegration's
+    # linearization point (0 = never); see REINTEGRATION below.
+    reintegrate_gyro: float = 0.0  # rad/s
+    reintegrate_accel: float = 0.0  # m/s^2
     batch: bool = False  # keep everything: full smoothing
     pixel_sigma: float = 0.0  # measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)
     min_parallax_deg: float = 1.0  # triangulation gate for new landmarks
@@ -42,6 +47,7 @@ CHOICES = {
     "landmarks": ("state", "msckf", "smart"),
     "landmark_model": ("world_point", "inverse_depth"),
     "marginalize": ("oldest", "msckf_third", "okvis", "none"),
+    "clones": ("pose", "full"),
     "gauss_newton": ("one", "converged"),
     "solver": ("gn", "lm"),
     "chart": ("traditional_global", "traditional_local", "right_invariant"),
@@ -52,8 +58,9 @@ CHOICES = {
 PRESETS = {
     "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
     "iekf": Settings(window=1, landmarks="state", gauss_newton="converged"),
-    "msckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", gauss_newton="one"),
-    "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third",
+    "msckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", clones="pose",
+                      gauss_newton="one"),  # fmt: skip
+    "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", clones="pose",
                        gauss_newton="converged"),  # fmt: skip
     "swf": Settings(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
     "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged"),
@@ -71,7 +78,7 @@ PRESETS = {
 DESCRIPTIONS = {
     "ekf": "EKF: window of 1 state, landmarks in the state, one GN step per update (P1 Sec. VI)",
     "iekf": "iterated EKF: the EKF with GN until convergence",
-    "msckf": "MSCKF: IMU state + clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
+    "msckf": "MSCKF: IMU state + pose-only clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
     "imsckf": "iterated MSCKF: the MSCKF with GN until convergence",
     "swf": "sliding-window filter: n states with their landmarks; the oldest state is marginalized",
     "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",

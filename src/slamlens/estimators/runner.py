@@ -29,6 +29,7 @@ def engine_settings(settings, calibration):
     s.set_landmarks(settings.landmarks)
     s.set_landmark_model(settings.landmark_model)
     s.set_marginalize(settings.marginalize)
+    s.set_clones(settings.clones)
     s.until_converged = settings.gauss_newton == "converged"
     s.max_iterations = settings.max_iterations
     s.levenberg_marquardt = settings.solver == "lm"
@@ -38,6 +39,7 @@ def engine_settings(settings, calibration):
     s.stereo = settings.stereo and calibration.stereo
     s.set_robust_loss(settings.robust_loss, settings.robust_scale)
     s.gating_chi2 = settings.gating_chi2
+    s.reintegrate_gyro, s.reintegrate_accel = settings.reintegrate_gyro, settings.reintegrate_accel
     s.cameras = [_core.estimators.CameraSetup(c.camera(), c.T_BC) for c in calibration.cameras]
     n = calibration.imu
     densities = [n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
