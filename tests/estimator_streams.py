@@ -37,3 +37,17 @@ def without_observations(source, folder, after_frame):
 def replace_prior(folder, **changes):
     prior = read_initial_state(folder / "initial_state.yaml")
     write_initial_state(folder / "initial_state.yaml", dataclasses.replace(prior, **changes))
+
+
+def decimated(source, folder, every):
+    """A copy of a stream keeping every ``every``-th frame (renumbered), the IMU untouched: longer IMU intervals."""
+    shutil.copytree(source, folder)
+    frames = (folder / "frames.csv").read_text().splitlines(keepends=True)
+    kept = {int(row.split(",", 1)[0]): i for i, row in enumerate(frames[1:: every])}
+    (folder / "frames.csv").write_text(frames[0] + "".join(f"{new},{frames[1 + old].split(',', 1)[1]}"
+                                                           for old, new in sorted(kept.items())))  # fmt: skip
+    lines = (folder / "observations.csv").read_text().splitlines(keepends=True)
+    rows = [row.split(",", 1) for row in lines[1:]]
+    (folder / "observations.csv").write_text(lines[0] + "".join(f"{kept[int(f)]},{rest}" for f, rest in rows
+                                                                if int(f) in kept))  # fmt: skip
+    return folder

@@ -63,6 +63,7 @@ class RunResult:
     failure: str = ""
     per_frame_seconds: list = field(default_factory=list)
     start_source: str = ""
+    reintegrations: int = 0  # IMU intervals re-preintegrated because their bias estimate moved
 
 
 def _imu_rows(stream, frame):
@@ -112,6 +113,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
             seconds.append(time.perf_counter() - wall)
             backend.append(out.seconds)
+            result.reintegrations += out.reintegrations
             t_ns.append(frame.t_ns)
             states.append(np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]))
             covariances.append(out.covariance)
@@ -125,6 +127,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         # the covariances stay the per-frame marginals of the newest state (what an incremental smoother reports).
         try:
             engine.finalize()
+            result.reintegrations = engine.reintegrations
         except EstimatorFailure as exc:
             result.failure = str(exc)
     if settings.batch and not result.failure:
