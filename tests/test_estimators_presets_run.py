@@ -92,8 +92,7 @@ def mono_torus(tmp_path_factory):
 
 # P2's monocular torus (10 Hz, 40 landmarks per image, 1 px, P2 Table 1 IMU), 4 s (~9 m): measured translation
 # RMSE 2.7 cm (msckf), 3.2-3.9 cm (swf, okvis, fls, ri-fls), 2.9 cm (batch). The window-of-one filters (ekf, iekf)
-# are left out: with one state, a mono landmark is triangulated from two consecutive frames only, and on this
-# scene such landmarks make the update singular (a known gap; P1 runs its EKF on stereo EuRoC).
+# are refused on mono streams (tests/test_estimators_mono_window_of_one.py; P1 runs its EKF on stereo EuRoC).
 @pytest.mark.parametrize("preset", ["msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"])
 def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
     result = run_stream(mono_torus, tmp_path / preset, preset, progress=False)

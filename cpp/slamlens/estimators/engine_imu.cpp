@@ -6,7 +6,8 @@
 // roughly |w| dt (|db_g| dt)^2 in rotation, |a| |db_g|^2 dt^3 / 6 and |db_g| |db_a| dt^2 / 2 in velocity.
 // When |db_g| or |db_a| exceeds its threshold the interval is re-run from its raw samples (kept in the
 // residual's ImuPreintegration) at the current estimate and the weight refreshed (ImuResidual::reintegrate_if_far).
-// Thresholds: presets.py (reintegrate_gyro, reintegrate_accel) with the measurement behind them.
+// Thresholds: presets.py (reintegrate_gyro, reintegrate_accel) with the measurement behind them
+// (benchmarks/bias_correction_error.py).
 #include <limits>
 
 #include "slamlens/estimators/engine.hpp"

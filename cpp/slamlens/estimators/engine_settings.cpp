@@ -57,6 +57,18 @@ void EngineSettings::validate() const {
   if (!(reintegrate_gyro >= 0.0) || !(reintegrate_accel >= 0.0)) {
     fail("reintegrate_gyro and reintegrate_accel must be >= 0 (0 = never re-preintegrate)");
   }
+  const bool mono = cameras.size() == 1 || !stereo;
+  const bool window_of_one = marginalize == MarginalizationPolicy::Oldest && window == 1 && !(horizon_s > 0.0);
+  if (mono && window_of_one && landmarks == LandmarkPolicy::State) {
+    // With one state a mono landmark rests on two consecutive views, and the older one is marginalized into the
+    // prior before the update. When the update gates out the newer view (or it becomes unusable), the single
+    // view left cannot fix the depth: the landmark's block is singular and cannot even be marginalized. Measured
+    // on P2's mono torus: such failures after 3-7 s and 12-15 cm error after 4 s (msckf 2.7 cm).
+    fail("a window of one state (ekf, iekf) with a monocular camera is not supported: a new landmark's depth "
+         "rests on two consecutive views, the older of which is marginalized before the update, so rejecting the "
+         "newer one leaves the landmark undetermined (singular). Mono needs a window of >= 2 states (e.g. swf "
+         "with window=2) or landmarks=msckf; ekf/iekf need stereo");
+  }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");
   if (!(gating_chi2 > 0.0)) fail("gating_chi2 must be > 0");

@@ -71,7 +71,7 @@ struct EngineSettings {
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile
   // An IMU interval is re-preintegrated from its raw samples when the bias estimate of its first state has moved
   // more than this from the preintegration's linearization point (|db_g| rad/s, |db_a| m/s^2); 0 = never.
-  // Defaults and their justification: engine_imu.cpp.
+  // The presets' values and their justification: presets.py.
   double reintegrate_gyro = 0.0;
   double reintegrate_accel = 0.0;
 

@@ -32,10 +32,15 @@ class Settings:
     robust_loss: str = "none"  # none | huber | cauchy
     robust_scale: float = 1.0  # pixels
     gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
-    # Re-preintegrate an IMU interval when its bias estimate moved more than this from the preintegration's
-    # linearization point (0 = never); see REINTEGRATION below.
-    reintegrate_gyro: float = 0.0  # rad/s
-    reintegrate_accel: float = 0.0  # m/s^2
+    # Re-preintegrate an IMU interval when the bias estimate of its first state moved more than this from the
+    # preintegration's linearization point (0 = never). The first-order bias correction neglects terms of order
+    # |w| dt^3 |db_g|^2 (rotation) and |db_g| |db_a| dt^2 (velocity); measured with EuRoC's ADIS16448 noise and
+    # 1 rad/s (benchmarks/bias_correction_error.py): for moves up to 0.02 rad/s and 0.1 m/s^2 they stay below
+    # 1e-2 sigma of the preintegrated deltas at 10-20 Hz (rotation < 3e-4 sigma, velocity < 1e-2 sigma), while
+    # 0.2 rad/s with 0.5 m/s^2 at 10 Hz gives 0.7 sigma in velocity. Only states kept past their first update
+    # (windows, smoothers, full MSCKF clones) ever move; an EKF marginalizes each interval at once.
+    reintegrate_gyro: float = 0.02  # rad/s
+    reintegrate_accel: float = 0.1  # m/s^2
     batch: bool = False  # keep everything: full smoothing
     pixel_sigma: float = 0.0  # measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)
     min_parallax_deg: float = 1.0  # triangulation gate for new landmarks
