@@ -13,6 +13,12 @@ LandmarkPolicy parse_landmark_policy(const std::string& name) {
   throw std::invalid_argument("unknown landmark policy '" + name + "': expected state or msckf");
 }
 
+CloneModel parse_clone_model(const std::string& name) {
+  if (name == "full") return CloneModel::Full;
+  if (name == "pose") return CloneModel::Pose;
+  throw std::invalid_argument("unknown clone model '" + name + "': expected pose or full");
+}
+
 LandmarkParameterization parse_landmark_parameterization(const std::string& name) {
   if (name == "world_point") return LandmarkParameterization::WorldPoint;
   if (name == "inverse_depth") return LandmarkParameterization::InverseDepth;
@@ -40,6 +46,28 @@ void EngineSettings::validate() const {
   }
   if (landmarks == LandmarkPolicy::Msckf && marginalize != MarginalizationPolicy::MsckfThird) {
     fail("landmarks=msckf goes with marginalize=msckf_third");
+  }
+  if (clones == CloneModel::Pose && landmarks != LandmarkPolicy::Msckf) {
+    fail("clones=pose goes with landmarks=msckf (the other policies keep every state's velocity and bias)");
+  }
+  if (clones == CloneModel::Pose && chart == manifold::ChartKind::RightInvariant) {
+    fail("clones=pose needs a traditional chart: with chart=right_invariant the NavState tangent does not split "
+         "into a pose and a velocity (on SE_2(3) the velocity turns with the rotation); use clones=full");
+  }
+  if (!(reintegrate_gyro >= 0.0) || !(reintegrate_accel >= 0.0)) {
+    fail("reintegrate_gyro and reintegrate_accel must be >= 0 (0 = never re-preintegrate)");
+  }
+  const bool mono = cameras.size() == 1 || !stereo;
+  const bool window_of_one = marginalize == MarginalizationPolicy::Oldest && window == 1 && !(horizon_s > 0.0);
+  if (mono && window_of_one && landmarks == LandmarkPolicy::State) {
+    // With one state a mono landmark rests on two consecutive views, and the older one is marginalized into the
+    // prior before the update. When the update gates out the newer view (or it becomes unusable), the single
+    // view left cannot fix the depth: the landmark's block is singular and cannot even be marginalized. Measured
+    // on P2's mono torus: such failures after 3-7 s and 12-15 cm error after 4 s (msckf 2.7 cm).
+    fail("a window of one state (ekf, iekf) with a monocular camera is not supported: a new landmark's depth "
+         "rests on two consecutive views, the older of which is marginalized before the update, so rejecting the "
+         "newer one leaves the landmark undetermined (singular). Mono needs a window of >= 2 states (e.g. swf "
+         "with window=2) or landmarks=msckf; ekf/iekf need stereo");
   }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");

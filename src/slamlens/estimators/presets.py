@@ -21,6 +21,7 @@ class Settings:
     landmarks: str = "state"  # state | msckf | smart: kept as variables, used-then-marginalized, eliminated per update
     landmark_model: str = "world_point"  # world_point | inverse_depth (anchored in a camera, P2 eq. 42)
     marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
+    clones: str = "full"  # MSCKF clones: pose (P1 Alg. 2: velocity and bias marginalized) | full (NavState + Bias)
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
     solver: str = "gn"  # gn | lm
@@ -31,6 +32,15 @@ class Settings:
     robust_loss: str = "none"  # none | huber | cauchy
     robust_scale: float = 1.0  # pixels
     gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
+    # Re-preintegrate an IMU interval when the bias estimate of its first state moved more than this from the
+    # preintegration's linearization point (0 = never). The first-order bias correction neglects terms of order
+    # |w| dt^3 |db_g|^2 (rotation) and |db_g| |db_a| dt^2 (velocity); measured with EuRoC's ADIS16448 noise and
+    # 1 rad/s (benchmarks/bias_correction_error.py): for moves up to 0.02 rad/s and 0.1 m/s^2 they stay below
+    # 1e-2 sigma of the preintegrated deltas at 10-20 Hz (rotation < 3e-4 sigma, velocity < 1e-2 sigma), while
+    # 0.2 rad/s with 0.5 m/s^2 at 10 Hz gives 0.7 sigma in velocity. Only states kept past their first update
+    # (windows, smoothers, full MSCKF clones) ever move; an EKF marginalizes each interval at once.
+    reintegrate_gyro: float = 0.02  # rad/s
+    reintegrate_accel: float = 0.1  # m/s^2
     batch: bool = False  # keep everything: full smoothing
     pixel_sigma: float = 0.0  # measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)
     min_parallax_deg: float = 1.0  # triangulation gate for new landmarks
@@ -42,6 +52,7 @@ CHOICES = {
     "landmarks": ("state", "msckf", "smart"),
     "landmark_model": ("world_point", "inverse_depth"),
     "marginalize": ("oldest", "msckf_third", "okvis", "none"),
+    "clones": ("pose", "full"),
     "gauss_newton": ("one", "converged"),
     "solver": ("gn", "lm"),
     "chart": ("traditional_global", "traditional_local", "right_invariant"),
@@ -52,8 +63,9 @@ CHOICES = {
 PRESETS = {
     "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
     "iekf": Settings(window=1, landmarks="state", gauss_newton="converged"),
-    "msckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", gauss_newton="one"),
-    "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third",
+    "msckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", clones="pose",
+                      gauss_newton="one"),  # fmt: skip
+    "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", clones="pose",
                        gauss_newton="converged"),  # fmt: skip
     "swf": Settings(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
     "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged"),
@@ -71,7 +83,7 @@ PRESETS = {
 DESCRIPTIONS = {
     "ekf": "EKF: window of 1 state, landmarks in the state, one GN step per update (P1 Sec. VI)",
     "iekf": "iterated EKF: the EKF with GN until convergence",
-    "msckf": "MSCKF: IMU state + clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
+    "msckf": "MSCKF: IMU state + pose-only clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
     "imsckf": "iterated MSCKF: the MSCKF with GN until convergence",
     "swf": "sliding-window filter: n states with their landmarks; the oldest state is marginalized",
     "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",

@@ -29,6 +29,7 @@ def engine_settings(settings, calibration):
     s.set_landmarks(settings.landmarks)
     s.set_landmark_model(settings.landmark_model)
     s.set_marginalize(settings.marginalize)
+    s.set_clones(settings.clones)
     s.until_converged = settings.gauss_newton == "converged"
     s.max_iterations = settings.max_iterations
     s.levenberg_marquardt = settings.solver == "lm"
@@ -38,6 +39,7 @@ def engine_settings(settings, calibration):
     s.stereo = settings.stereo and calibration.stereo
     s.set_robust_loss(settings.robust_loss, settings.robust_scale)
     s.gating_chi2 = settings.gating_chi2
+    s.reintegrate_gyro, s.reintegrate_accel = settings.reintegrate_gyro, settings.reintegrate_accel
     s.cameras = [_core.estimators.CameraSetup(c.camera(), c.T_BC) for c in calibration.cameras]
     n = calibration.imu
     densities = [n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
@@ -61,6 +63,7 @@ class RunResult:
     failure: str = ""
     per_frame_seconds: list = field(default_factory=list)
     start_source: str = ""
+    reintegrations: int = 0  # IMU intervals re-preintegrated because their bias estimate moved
 
 
 def _imu_rows(stream, frame):
@@ -110,6 +113,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
             seconds.append(time.perf_counter() - wall)
             backend.append(out.seconds)
+            result.reintegrations += out.reintegrations
             t_ns.append(frame.t_ns)
             states.append(np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]))
             covariances.append(out.covariance)
@@ -123,6 +127,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         # the covariances stay the per-frame marginals of the newest state (what an incremental smoother reports).
         try:
             engine.finalize()
+            result.reintegrations = engine.reintegrations
             smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
                         for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
             states = [smoothed[k] for k in range(len(states))]
