@@ -31,8 +31,8 @@ def _ate(run_dir):
 # Noise-free bound. The simulator's IMU is the exact derivative of a quintic spline; the engine integrates the
 # samples with the midpoint rule at 200 Hz, an O(dt^2) scheme whose position error over a 0.05 s frame interval
 # is ~1e-5 m. What remains is that discretization, propagated through the window: measured 4e-4 m (SWF-type,
-# EKF, FLS, batch, and the MSCKF with pose-only clones), 1.5e-3 m (OKVIS: it drops non-keyframe visual terms)
-# over 3 s (the MSCKF with full clones, clones=full, measured 2.2e-3 m before reintegration). A wrong Jacobian, chart or time alignment gives
+# EKF, FLS, batch, and the MSCKF with either clone model), 1.5e-3 m (OKVIS: it drops non-keyframe visual terms)
+# over 3 s. The MSCKF bound keeps the 5e-3 m of an earlier engine that measured 2.2e-3 m. A wrong Jacobian, chart or time alignment gives
 # centimetres to metres here.
 CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "okvis": 4e-3}
 
