@@ -2,6 +2,7 @@
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "residual_block_methods.hpp"
 #include "slamlens/models/landmark.hpp"
 #include "slamlens/models/reprojection_residual.hpp"
+#include "slamlens/models/smart_reprojection_residual.hpp"
 #include "slamlens/models/stereo_rig.hpp"
 #include "slamlens/models/triangulation.hpp"
 
@@ -73,6 +75,58 @@ void bind_models_vision(nb::module_& m) {
       .def_rw("max_depth", &models::TriangulationGate::max_depth)
       .def_rw("max_reprojection_px", &models::TriangulationGate::max_reprojection_px)
       .def_rw("max_iterations", &models::TriangulationGate::max_iterations);
+
+  using SmartViewInput = std::tuple<std::vector<models::Camera>, std::vector<Mat4>, RowMatrixX2>;
+  auto smart = nb::class_<models::SmartReprojectionResidual>(
+      m, "SmartReprojectionResidual",
+      "One landmark seen from several body states, eliminated inside the block (Forster et al. 2017's smart "
+      "factor): residual N^T r over the body variables, N the left null space of the point Jacobian");
+  smart
+      .def(
+          "__init__",
+          [](models::SmartReprojectionResidual* self, const std::string& body_kind,
+             const std::vector<SmartViewInput>& views, double sigma_px, const models::TriangulationGate& gate) {
+            std::vector<models::SmartView> smart_views;
+            for (const auto& [cameras, T_BC, uv] : views) {
+              const std::size_t n = cameras.size();
+              if (T_BC.size() != n || static_cast<std::size_t>(uv.rows()) != n || n < 1 || n > 2) {
+                throw std::invalid_argument(
+                    "SmartReprojectionResidual: each view gives 1 or 2 cameras, as many T_BC and uv rows");
+              }
+              models::SmartView v;
+              v.num_cameras = static_cast<int>(n);
+              for (std::size_t k = 0; k < n; ++k) {
+                v.cameras[k] = {cameras[k], pose_from_matrix(T_BC[k]), uv.row(k).transpose()};
+              }
+              smart_views.push_back(v);
+            }
+            new (self) models::SmartReprojectionResidual(cost::parse_variable_kind(body_kind),
+                                                         std::move(smart_views), sigma_px, gate);
+          },
+          "body_kind"_a, "views"_a, "sigma_px"_a, "gate"_a,
+          "views: one (cameras, T_BC list, uv n x 2) per body variable, in variable order")
+      .def(
+          "triangulate_point",
+          [](const models::SmartReprojectionResidual& b, const std::vector<Eigen::VectorXd>& values) {
+            const BlockInputs in = block_inputs(b, values, std::vector<std::string>(values.size(), "traditional_global"));
+            return b.triangulate_point(in.values.data());
+          },
+          "values"_a, "the point triangulated from the body states (world frame)")
+      .def(
+          "view_residual",
+          [](const models::SmartReprojectionResidual& b, const std::vector<Eigen::VectorXd>& values, int k,
+             const Vec3& p_W) {
+            const BlockInputs in = block_inputs(b, values, std::vector<std::string>(values.size(), "traditional_global"));
+            if (k < 0 || k >= b.num_variables()) throw std::invalid_argument("view_residual: no view " + std::to_string(k));
+            Eigen::VectorXd r(b.view_rows(k));
+            if (!b.view_residual(in.values.data(), k, p_W, r.data())) {
+              throw std::invalid_argument("view_residual: the point does not project in view " + std::to_string(k));
+            }
+            return r;
+          },
+          "values"_a, "k"_a, "p_W"_a, "whitened reprojection residual of view k at a world point")
+      .def_prop_ro("stacked_rows", &models::SmartReprojectionResidual::stacked_rows);
+  add_residual_block_methods(smart);
 
   nb::class_<models::TriangulationResult>(m, "TriangulationResult")
       .def_prop_ro("status", [](const models::TriangulationResult& r) { return std::string(to_string(r.status)); })

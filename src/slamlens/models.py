@@ -1,6 +1,7 @@
 """Sensor models (C++ ``cpp/slamlens/models`` and the residual blocks of ``cpp/slamlens/cost``).
 
-Cameras, stereo rig, Forster IMU preintegration, IMU and reprojection residual blocks, triangulation.
+Cameras, stereo rig, Forster IMU preintegration, IMU, reprojection and smart reprojection residual blocks,
+triangulation.
 Variables are passed to residual blocks as their raw storage (``cost/variable_kind.hpp``); ``nav_state_storage``
 and friends build it from matrices.
 """
@@ -35,6 +36,7 @@ ImuPreintegration = _core.models.ImuPreintegration
 ImuResidual = _core.models.ImuResidual
 StereoRig = _core.models.StereoRig
 ReprojectionResidual = _core.models.ReprojectionResidual
+SmartReprojectionResidual = _core.models.SmartReprojectionResidual
 TriangulationGate = _core.models.TriangulationGate
 TriangulationResult = _core.models.TriangulationResult
 inverse_depth_from_point = _core.models.inverse_depth_from_point
