@@ -17,9 +17,6 @@ namespace slamlens::estimators {
 
 namespace {
 
-// 95 % chi-square quantiles: the gate is given for one 2-dof observation; a stereo observation has 4 dof.
-constexpr double kChi2Ratio4To2 = 9.488 / 5.991;
-
 models::ImuErrorConvention convention_of(manifold::ChartKind chart) {
   return chart == manifold::ChartKind::RightInvariant ? models::ImuErrorConvention::RightInvariant
                                                       : models::ImuErrorConvention::Traditional;
@@ -291,7 +288,7 @@ int Engine::update(FrameResult& result) {
     }
   };
   steps();
-  if (gate_outliers(result) > 0) steps();
+  if (gate_outliers(result) + gate_smart_outliers(result) > 0) steps();
   return iterations;
 }
 
@@ -323,9 +320,7 @@ int Engine::gate_outliers(FrameResult& result) {
     if (!track.in_problem) continue;
     for (TrackObservation& o : track.observations) {
       if (o.residual < 0 || o.frame != frame_) continue;
-      const int dim = problem_.residual(o.residual).block->residual_dim();
-      const double gate = dim == 4 ? settings_.gating_chi2 * kChi2Ratio4To2 : settings_.gating_chi2;
-      if (problem_.cost({o.residual}) > gate) {
+      if (problem_.cost({o.residual}) > settings_.observation_gate(problem_.residual(o.residual).block->residual_dim())) {
         problem_.remove_residual(o.residual);
         o.residual = -1;
         ++removed;
@@ -508,6 +503,10 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
         marginalize_frames(frames_leaving_before_update());
       }
       result.iterations = update(result);
+    } else if (settings_.landmarks == LandmarkPolicy::Smart) {
+      marginalize_frames_with_smart_tracks(frames_leaving_before_update());
+      add_smart_residuals(observations, result);
+      result.iterations = update(result);
     } else {
       // The clones to drop are chosen once: the update and the landmark marginalization leave the window as is.
       std::vector<std::int64_t> dropped;
@@ -548,7 +547,7 @@ FrameResult Engine::finish(FrameResult result, std::chrono::steady_clock::time_p
   } catch (const std::exception& e) {
     throw EstimatorFailure(frame_, t_, std::string("covariance recovery failed: ") + e.what());
   }
-  for (const auto& [landmark, track] : tracks_) result.landmarks_in_window += track.in_problem ? 1 : 0;
+  for (const auto& [landmark, track] : tracks_) result.landmarks_in_window += track.in_problem || track.smart >= 0;
   result.states_in_window = static_cast<int>(window_.size());
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

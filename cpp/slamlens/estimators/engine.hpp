@@ -9,6 +9,8 @@
 //      of one this is exactly the EKF: propagation = marginalization of x_{k-1}, update = GN (P1 Thm 5.1-5.3);
 //   4. one GN (or LM) step, or steps until converged; chi-square gating removes outliers and re-solves;
 //   5. Msckf: marginalize the used landmarks (the MSCKF update, P1 Thm 5.5), then drop clones (P1 Alg. 2);
+//      Smart (engine_smart.cpp): no landmark variables; each observed track's smart residual is rebuilt with the
+//      new observation after the leaving states are marginalized (with the smart residuals on them);
 //   6. report the newest state with its 15x15 covariance (order dtheta, dv, dp, db_g, db_a in the engine's chart).
 //
 // Our MSCKF keeps each clone's velocity and bias, tied by the IMU residuals (a superset of P1's pose-only clones);
@@ -101,12 +103,14 @@ class Engine {
     std::int64_t frame;
     FrameObservation pixels;
     cost::ResidualId residual = -1;
+    bool rejected = false;  // policy Smart: removed by chi-square gating, left out of the track's smart residual
   };
   struct Track {
     std::vector<TrackObservation> observations;
     bool in_problem = false;
     std::int64_t last_seen = -1;
     std::int64_t anchor = -1;  // anchor state of an inverse-depth landmark
+    cost::ResidualId smart = -1;  // policy Smart: the track's smart residual
   };
 
   static cost::VariableId nav_id(std::int64_t frame) { return 2 * frame; }
@@ -135,6 +139,11 @@ class Engine {
   void remove_weak_landmarks();
   void forget_frames(const std::vector<std::int64_t>& frames);
   FrameResult finish(FrameResult result, std::chrono::steady_clock::time_point start);
+  // Policy Smart (engine_smart.cpp).
+  void marginalize_frames_with_smart_tracks(const std::vector<std::int64_t>& frames);
+  void add_smart_residuals(const std::vector<FrameObservation>& observations, FrameResult& result);
+  bool rebuild_smart_residual(Track& track, bool extends);
+  int gate_smart_outliers(FrameResult& result);
 
   EngineSettings settings_;
   cost::Problem problem_;
@@ -146,6 +155,7 @@ class Engine {
   TimedImuSample last_imu_;
   bool have_imu_ = false;
   int frames_without_landmarks_ = 0;
+  std::vector<std::int64_t> smart_extended_;  // policy Smart: tracks whose residual took this frame's observation
 };
 
 }  // namespace slamlens::estimators

@@ -7,10 +7,8 @@ namespace slamlens::estimators {
 LandmarkPolicy parse_landmark_policy(const std::string& name) {
   if (name == "state") return LandmarkPolicy::State;
   if (name == "msckf") return LandmarkPolicy::Msckf;
-  if (name == "smart") {
-    throw std::invalid_argument("landmarks=smart (landmarks re-eliminated in every update) is not implemented yet");
-  }
-  throw std::invalid_argument("unknown landmark policy '" + name + "': expected state or msckf");
+  if (name == "smart") return LandmarkPolicy::Smart;
+  throw std::invalid_argument("unknown landmark policy '" + name + "': expected state, msckf or smart");
 }
 
 LandmarkParameterization parse_landmark_parameterization(const std::string& name) {
@@ -40,6 +38,10 @@ void EngineSettings::validate() const {
   }
   if (landmarks == LandmarkPolicy::Msckf && marginalize != MarginalizationPolicy::MsckfThird) {
     fail("landmarks=msckf goes with marginalize=msckf_third");
+  }
+  if (landmarks == LandmarkPolicy::Smart && marginalize != MarginalizationPolicy::Oldest &&
+      marginalize != MarginalizationPolicy::None) {
+    fail("landmarks=smart goes with marginalize=oldest or none");
   }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");

@@ -17,6 +17,8 @@ namespace slamlens::estimators {
 enum class LandmarkPolicy {
   State,  // variables from their first successful triangulation until marginalized (EKF, SWF, OKVIS, FLS, batch)
   Msckf,  // observations buffered; when the track ends or its clone is dropped: triangulate, add, GN, marginalize
+  Smart,  // never variables: one smart residual per track (re-triangulated and eliminated at every linearization,
+          // Forster et al. 2017; P2 "RI-FLS smart"), marginalized with the first of its states to leave
 };
 
 // How a landmark variable is parameterized.
@@ -73,6 +75,10 @@ struct EngineSettings {
   double divergence_speed = 100.0;       // m/s; a faster estimate is reported as divergence
 
   void validate() const;  // throws std::invalid_argument naming the offending setting
+
+  // Chi-square gate of one observation with `rows` whitened rows: gating_chi2 is given for a 2-dof (mono)
+  // observation; a stereo one (4 rows) is scaled by the ratio of the 95 % quantiles, 9.488 / 5.991.
+  double observation_gate(int rows) const { return rows == 4 ? gating_chi2 * (9.488 / 5.991) : gating_chi2; }
 };
 
 }  // namespace slamlens::estimators

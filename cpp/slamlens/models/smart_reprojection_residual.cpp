@@ -44,7 +44,8 @@ SmartReprojectionResidual::SmartReprojectionResidual(cost::VariableKind body_kin
   workspace_.resize(columns);
 }
 
-TriangulationResult SmartReprojectionResidual::triangulate_point(const double* const* values) const {
+TriangulationResult SmartReprojectionResidual::triangulate_point(const double* const* values,
+                                                                 const TriangulationGate& gate) const {
   int i = 0;
   for (std::size_t k = 0; k < views_.size(); ++k) {
     const manifold::Pose T_WB = body_pose(body_kind_, values[k]);
@@ -53,7 +54,7 @@ TriangulationResult SmartReprojectionResidual::triangulate_point(const double* c
       triangulation_views_[i++] = {&obs.camera, compose(T_WB, obs.T_BC), obs.uv};
     }
   }
-  return triangulate(triangulation_views_, gate_);
+  return triangulate(triangulation_views_, gate);
 }
 
 bool SmartReprojectionResidual::view_residual(const double* const* values, int k, const Vec3& p_W,

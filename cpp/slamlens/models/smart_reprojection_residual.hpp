@@ -49,8 +49,10 @@ class SmartReprojectionResidual final : public cost::ResidualBlock {
   bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                 double* const* jacobians) const override;
 
-  // Step 1 alone: the point triangulated from the body states `values` (world frame), with its status.
-  TriangulationResult triangulate_point(const double* const* values) const;
+  // Step 1 alone: the point triangulated from the body states `values` (world frame), with its status; with
+  // the block's gate, or another one (e.g. the stricter gate a new track must pass).
+  TriangulationResult triangulate_point(const double* const* values) const { return triangulate_point(values, gate_); }
+  TriangulationResult triangulate_point(const double* const* values, const TriangulationGate& gate) const;
   // The whitened reprojection residual of view k (2 rows per camera) at a given world point; false if the point
   // does not project. For gating one view at the triangulated point.
   bool view_residual(const double* const* values, int k, const Vec3& p_W, double* residual) const;
