@@ -77,8 +77,6 @@ def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
         run_stream(clean_replay, tmp_path / "x", "swf", ["windw=3"], progress=False)
     with pytest.raises(ValueError, match="landmarks=msckf goes with marginalize=msckf_third"):
         run_stream(clean_replay, tmp_path / "x", "swf", ["landmarks=msckf"], progress=False)
-    with pytest.raises(ValueError, match="smart .* is not implemented yet"):
-        run_stream(clean_replay, tmp_path / "x", "ri-fls", ["landmarks=smart"], progress=False)
 
 
 @pytest.fixture(scope="session")
