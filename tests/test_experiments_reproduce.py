@@ -57,14 +57,13 @@ def test_table2_quick_and_resume(tmp_path, data_dir):
     assert [r[0] for r in rows] == ["Reference", *[e.label for e in table2.ESTIMATORS]]
     by_label = {r[0]: r for r in rows}
     assert by_label["Reference"][2:8] == ["3", "3", "3", "3", "6", "6"]
-    assert by_label["RI-FLS smart"][1] == "not implemented" and by_label["RI-FLS smart"][2] == ""
-    for entry in table2.ESTIMATORS[:-1]:
+    for entry in table2.ESTIMATORS:
         row = by_label[entry.label]
         assert row[1] == "2/2", row
         assert all(finite(row[header.index(c)]) for c in ("position", "orientation", "pose", "rmse position [m]"))
     assert by_label["iSAM2"][header.index("pose (paper)")] == "9.3"
     markers = done_markers(tmp_path)
-    assert len(markers) == 2 + 2 * 7  # two streams, seven implemented estimators on each
+    assert len(markers) == 2 + 2 * 8  # two streams, eight estimators on each
     table2.reproduce(options)  # resumes: every stream and run cached, nothing written again
     assert done_markers(tmp_path) == markers
 

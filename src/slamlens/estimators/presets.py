@@ -18,7 +18,9 @@ class Settings:
     max_window: int = 0  # MSCKF N_max: when reached, a third of the clones is dropped (P1 Alg. 2); 0 = window
     horizon_s: float = 0.0  # fixed-lag horizon in seconds (FLS); 0 = use `window`
     keyframes: int = 0  # OKVIS keyframe window k (0 = no keyframes)
-    landmarks: str = "state"  # state | msckf | smart: kept as variables, used-then-marginalized, eliminated per update
+    # state | msckf | smart: kept as variables, used-then-marginalized, or smart residuals (re-triangulated and
+    # eliminated at every linearization, Forster et al. 2017; with marginalize=oldest or none)
+    landmarks: str = "state"
     landmark_model: str = "world_point"  # world_point | inverse_depth (anchored in a camera, P2 eq. 42)
     marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
     gauss_newton: str = "one"  # one | converged
@@ -77,7 +79,7 @@ DESCRIPTIONS = {
     "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",
     "fls": "fixed-lag smoother: 1 s horizon, LM until converged, traditional chart, anchored landmarks",
     "ri-fls": "right-invariant FLS (P2): right-invariant chart, identity-approximated IMU Jacobians (eq. 25), "
-              "anchored landmarks (eq. 42)",
+              "anchored landmarks (eq. 42); --set landmarks=smart for P2's RI-FLS smart",
     "batch": "batch: nothing marginalized; one GN step per frame, then GN until converged on the whole run",
 }
 

@@ -13,7 +13,7 @@ and the table shows how many. NEES (P2 eq. 26) and RMSE (eq. 27) are averaged ov
 from pathlib import Path
 
 from slamlens.eval import monte_carlo_from_dirs
-from slamlens.experiments.estimators import not_implemented, peer, preset
+from slamlens.experiments.estimators import peer, preset
 from slamlens.experiments.execution import Session
 from slamlens.experiments.figures import plot_nees_histories, plot_rmse_per_axis
 from slamlens.experiments.metrics import count_text
@@ -35,7 +35,7 @@ ESTIMATORS = [
     preset("Batch (slamlens)", "batch", note="slamlens' full batch smoother, on the first streams only",
            max_runs=5),
     preset("RI-FLS exact", "ri-fls", "imu_jacobians=exact", note="exact IMU Jacobians instead of eq. 25"),
-    not_implemented("RI-FLS smart", "needs landmarks=smart, which the engine does not implement yet"),
+    preset("RI-FLS smart", "ri-fls", "landmarks=smart", note="smart residuals: landmarks eliminated in every update"),
 ]
 FIG2 = ("Inc. FLS", "Batch FLS", "iSAM2", "RI-FLS", "FLS (slamlens)", "Batch (slamlens)")
 FIG4 = ("RI-FLS", "RI-FLS exact", "RI-FLS smart")
