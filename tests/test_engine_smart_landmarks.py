@@ -117,6 +117,8 @@ def test_a_zero_parallax_track_contributes_nothing(mono_torus, tmp_path):
     assert frames_seen > 10
 
 
-def test_smart_landmarks_need_a_marginalization_that_keeps_a_window(clean_replay, tmp_path):
+def test_unsupported_combinations_are_clear_errors(clean_replay, tmp_path):
     with pytest.raises(ValueError, match="landmarks=smart goes with marginalize=oldest or none"):
         run_stream(clean_replay, tmp_path / "x", "okvis", SMART, progress=False)
+    with pytest.raises(ValueError, match="landmarks=smart does not support first-estimate Jacobians"):
+        run_stream(clean_replay, tmp_path / "x", "ri-fls", SMART + ["fej=true"], progress=False)

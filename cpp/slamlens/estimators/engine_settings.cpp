@@ -43,6 +43,11 @@ void EngineSettings::validate() const {
       marginalize != MarginalizationPolicy::None) {
     fail("landmarks=smart goes with marginalize=oldest or none");
   }
+  if (landmarks == LandmarkPolicy::Smart && first_estimate_jacobians) {
+    // A smart residual's null-space basis N moves with the linearization point: r at x and J at the first
+    // estimate would be projected on different bases.
+    fail("landmarks=smart does not support first-estimate Jacobians (fej)");
+  }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");
   if (!(gating_chi2 > 0.0)) fail("gating_chi2 must be > 0");

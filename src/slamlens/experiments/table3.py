@@ -2,8 +2,8 @@
 
 P2 runs monocular VIO on the real EuRoC sequences with smart factors and a 1 s horizon. Here each ground truth
 of the shared data is replayed (slamlens.sim.euroc_replay, mono, synthetic ADIS16448 IMU) with 3 seeds.
-GTSAM's Inc. FLS uses smart factors as in P2; slamlens' RI-FLS variants keep landmarks as variables, because
-the engine does not implement smart landmarks yet. ATE after 4-DOF (position + yaw) alignment, the alignment
+GTSAM's Inc. FLS uses smart factors as in P2; slamlens' RI-FLS variants keep landmarks as variables (anchored,
+P2 eq. 42) -- P2's smart variant is the engine's ``landmarks=smart`` (Table 2's "RI-FLS smart"). ATE after 4-DOF (position + yaw) alignment, the alignment
 Zhang and Scaramuzza (2018, P2's ATE reference) recommend for VIO.
 """
 
@@ -67,7 +67,7 @@ def reproduce(options):
         f"mean ATE RMS [m] over the successful runs after {ALIGN} alignment; '-' = no successful run",
         "replayed EuRoC trajectories (simulated mono observations, synthetic IMU); P2 ran on the real images",
         "Inc. FLS = GTSAM's IncrementalFixedLagSmoother with smart factors (as in P2); the RI-FLS rows and FLS "
-        "(slamlens) keep landmarks as variables: smart landmarks are not implemented by the engine yet",
+        "(slamlens) keep landmarks as variables (anchored, P2 eq. 42), not P2's smart factors (landmarks=smart)",
     ] + ([f"paper sequences without a ground truth in the shared data: {', '.join(missing)}"] if missing else [])
     table = with_published(ours, published, ["estimator"])
     title = f"P2 Table 3: mean ATE RMS [m] over {runs} runs on replayed EuRoC" + (" (QUICK)" if options.quick else "")
