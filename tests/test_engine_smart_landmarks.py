@@ -1,6 +1,7 @@
 """The engine's landmarks=smart policy (P2 "RI-FLS smart"): the ri-fls preset with smart residuals recovers a
-noise-free trajectory, stays accurate with noise (stereo replay, P2's monocular torus), and a track that cannot be
-triangulated (zero parallax) contributes nothing -- the run is the same as without it -- instead of raising."""
+noise-free trajectory, stays accurate with noise (stereo replay, P2's monocular torus), a track that cannot be
+triangulated (zero parallax) contributes nothing -- the run is the same as without it -- instead of raising, and
+the chi-square gate removes a wrong match."""
 
 import shutil
 
@@ -122,3 +123,62 @@ def test_unsupported_combinations_are_clear_errors(clean_replay, tmp_path):
         run_stream(clean_replay, tmp_path / "x", "okvis", SMART, progress=False)
     with pytest.raises(ValueError, match="landmarks=smart does not support first-estimate Jacobians"):
         run_stream(clean_replay, tmp_path / "x", "ri-fls", SMART + ["fej=true"], progress=False)
+
+
+def frame_results(stream_dir, overrides, frames):
+    """The engine's FrameResults of the first `frames` frames (the counts run_stream does not write)."""
+    from slamlens import _core
+    from slamlens.estimators.presets import resolve
+    from slamlens.estimators.runner import _engine_start, _imu_rows, _observations, engine_settings
+
+    stream = Stream.open(stream_dir)
+    engine = _core.estimators.Engine(engine_settings(resolve("ri-fls", overrides), stream.calibration))
+    results = []
+    for frame in stream.frames():
+        if frame.index == frames:
+            break
+        if frame.index == 0:
+            s = _engine_start(stream, frame)
+            results.append(engine.initialize(frame.t, s.R, s.v, s.p, s.bias, s.covariance, _imu_rows(stream, frame),
+                                             *_observations(frame)))  # fmt: skip
+        else:
+            results.append(engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame)))
+    return results
+
+
+def with_an_outlier(source, folder, frame, shift_px=25.0):
+    """A copy of a stream where, in `frame`, one landmark tracked over the three frames before is moved by
+    shift_px in u (a wrong match)."""
+    shutil.copytree(source, folder)
+    lines = (folder / "observations.csv").read_text().splitlines(keepends=True)
+    seen = {}
+    for row in lines[1:]:
+        f, lm = (int(x) for x in row.split(",", 2)[:2])
+        seen.setdefault(lm, set()).add(f)
+    landmark = min(lm for lm, frames in seen.items() if {frame - 3, frame - 2, frame - 1, frame} <= frames)
+    for i, row in enumerate(lines[1:], start=1):
+        f, lm, u, rest = row.split(",", 3)
+        if int(f) == frame and int(lm) == landmark:
+            lines[i] = f"{f},{lm},{float(u) + shift_px:.6f},{rest}"
+    (folder / "observations.csv").write_text("".join(lines))
+    return folder
+
+
+def test_the_chi_square_gate_rejects_a_wrong_match(mono_torus, tmp_path):
+    frame = 20
+    outlier = with_an_outlier(mono_torus, tmp_path / "stream", frame)
+    n = frame + 1
+    clean, gated = frame_results(mono_torus, SMART, n), frame_results(outlier, SMART, n)
+    ungate = SMART + ["gating_chi2=1e9"]
+    clean_ungated, ungated = frame_results(mono_torus, ungate, n), frame_results(outlier, ungate, n)
+    # The 25 px match extends a 3-frame track: triangulation still succeeds (the reprojection bound applies to new
+    # tracks only), the update runs with it, and the gate on the new view (error >> 5.99) removes it.
+    assert gated[frame].landmarks_rejected == clean[frame].landmarks_rejected + 1
+    assert gated[frame].landmarks_used == clean[frame].landmarks_used - 1
+    assert ungated[frame].landmarks_rejected == clean_ungated[frame].landmarks_rejected
+    # Removed and re-solved, the estimate is close to that with the correct view (measured 0.35 mm apart; losing
+    # one of 32 views costs that much); kept, the wrong view moves it by centimetres (measured 3.8 cm).
+    gated_error = np.linalg.norm(gated[frame].p - clean[frame].p)
+    ungated_error = np.linalg.norm(ungated[frame].p - clean_ungated[frame].p)
+    assert gated_error < 2e-3, gated_error
+    assert ungated_error > 1e-2, ungated_error
