@@ -25,16 +25,13 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-// Largest angle between the world-frame rays of any two views.
+// Largest angle between the world-frame (unit) rays of any two views: acos of the smallest cosine.
 double max_parallax_deg(const std::vector<Vec3>& rays_W) {
-  double best = 0.0;
+  double smallest_cos = 1.0;
   for (std::size_t a = 0; a < rays_W.size(); ++a) {
-    for (std::size_t b = a + 1; b < rays_W.size(); ++b) {
-      const double c = std::clamp(rays_W[a].dot(rays_W[b]), -1.0, 1.0);
-      best = std::max(best, std::acos(c));
-    }
+    for (std::size_t b = a + 1; b < rays_W.size(); ++b) smallest_cos = std::min(smallest_cos, rays_W[a].dot(rays_W[b]));
   }
-  return best * kRadToDeg;
+  return std::acos(std::clamp(smallest_cos, -1.0, 1.0)) * kRadToDeg;
 }
 
 // Sum over views of the squared pixel error, with the 3x3 Gauss-Newton system; false if a view is behind.
