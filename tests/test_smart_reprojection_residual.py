@@ -8,8 +8,9 @@ import pytest
 
 from numdiff import central_jacobian
 from slamlens.manifold import NavStateChart
-from slamlens.models import ReprojectionResidual, nav_state_storage, split_nav_state
-from smart_scene import motion, point_ahead, smart_block, stereo_rig
+from slamlens.models import (ReprojectionResidual, SmartReprojectionResidual, make_gate, nav_state_storage,
+                             split_nav_state)
+from smart_scene import EVALUATION_GATE, motion, point_ahead, smart_block, stereo_rig
 
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
 STEREO_PATTERNS = {"mono": [False] * 4, "stereo": [True] * 4, "mixed": [True, False, False, True]}
@@ -147,3 +148,19 @@ def test_bad_construction_is_a_clear_error(rig):
     p_W = point_ahead(states[0], rig, [0.2, 0.1, 3.0])
     with pytest.raises(ValueError, match="at least 4 rows"):
         smart_block(rig, states[:1], p_W, [False])
+
+
+def test_repeated_evaluations_are_those_of_a_fresh_block(rig):
+    # evaluate() reuses its last result when called again at the same values and charts: the reuse must never
+    # return a stale result for other values or another chart.
+    block, views, states = noisy_case(rig, "mixed", seed=7)
+    other = perturbed(states, np.random.default_rng(8))
+    sequence = [(states, "right_invariant"), (states, "right_invariant"), (other, "right_invariant"),
+                (states, "traditional_global"), (states, "right_invariant")]  # fmt: skip
+    for values, chart in sequence:
+        r, J = block.evaluate(values, [chart] * 4)
+        fresh = SmartReprojectionResidual("nav_state", views, 1.0, make_gate(**EVALUATION_GATE))
+        r_fresh, J_fresh = fresh.evaluate(values, [chart] * 4)
+        np.testing.assert_array_equal(r, r_fresh)
+        for a, b in zip(J, J_fresh):
+            np.testing.assert_array_equal(a, b)

@@ -1,6 +1,7 @@
 #include "slamlens/models/smart_reprojection_residual.hpp"
 
 #include <Eigen/Householder>
+#include <algorithm>
 #include <stdexcept>
 
 #include "slamlens/cost/storage.hpp"
@@ -39,6 +40,8 @@ SmartReprojectionResidual::SmartReprojectionResidual(cost::VariableKind body_kin
     throw std::invalid_argument("SmartReprojectionResidual: needs at least 4 rows (two mono views or one stereo view)");
   }
   const int columns = 3 + tangent_ * num_variables() + 1;
+  last_values_.resize(cost::storage_dim(body_kind) * views_.size());
+  last_charts_.resize(views_.size());
   triangulation_views_.resize(rows_ / 2);
   stacked_.resize(rows_, columns);
   workspace_.resize(columns);
@@ -65,8 +68,37 @@ bool SmartReprojectionResidual::view_residual(const double* const* values, int k
   return view_blocks_[k].evaluate(block_values, charts, residual, nullptr);
 }
 
+bool SmartReprojectionResidual::same_as_last(const double* const* values, const manifold::ChartKind* charts) const {
+  const int n = cost::storage_dim(body_kind_);
+  bool same = last_result_ >= 0;
+  for (int k = 0; k < num_variables(); ++k) {
+    same = same && last_charts_[k] == charts[k] && std::equal(values[k], values[k] + n, &last_values_[n * k]);
+    last_charts_[k] = charts[k];
+    std::copy(values[k], values[k] + n, &last_values_[n * k]);
+  }
+  return same;
+}
+
 bool SmartReprojectionResidual::evaluate(const double* const* values, const manifold::ChartKind* charts,
                                          double* residual, double* const* jacobians) const {
+  if (!same_as_last(values, charts)) {
+    last_result_ = project_on_null_space(values, charts) ? 1 : 0;
+  }
+  if (last_result_ == 0) return false;
+  const int dim = residual_dim();
+  const int last = static_cast<int>(stacked_.cols()) - 1;
+  Eigen::Map<Eigen::VectorXd>(residual, dim) = stacked_.col(last).tail(dim);
+  if (jacobians != nullptr) {
+    for (int k = 0; k < num_variables(); ++k) {
+      if (jacobians[k] == nullptr) continue;
+      Eigen::Map<Eigen::MatrixXd>(jacobians[k], dim, tangent_) = stacked_.block(3, 3 + tangent_ * k, dim, tangent_);
+    }
+  }
+  return true;
+}
+
+bool SmartReprojectionResidual::project_on_null_space(const double* const* values,
+                                                      const manifold::ChartKind* charts) const {
   const TriangulationResult tri = triangulate_point(values);
   if (tri.status != TriangulationStatus::Ok) return false;
 
@@ -96,14 +128,6 @@ bool SmartReprojectionResidual::evaluate(const double* const* values, const mani
     stacked_(j, j) = beta;
     stacked_.bottomRightCorner(remaining, last - j)
         .applyHouseholderOnTheLeft(stacked_.col(j).tail(remaining - 1), tau, workspace_.data());
-  }
-  const int dim = residual_dim();
-  Eigen::Map<Eigen::VectorXd>(residual, dim) = stacked_.col(last).tail(dim);
-  if (jacobians != nullptr) {
-    for (int k = 0; k < num_variables(); ++k) {
-      if (jacobians[k] == nullptr) continue;
-      Eigen::Map<Eigen::MatrixXd>(jacobians[k], dim, tangent_) = stacked_.block(3, 3 + tangent_ * k, dim, tangent_);
-    }
   }
   return true;
 }

@@ -66,6 +66,15 @@ class SmartReprojectionResidual final : public cost::ResidualBlock {
   TriangulationGate gate_;
   int rows_ = 0;
   int tangent_ = 0;
+  // The inputs of the last evaluation: called again at the same values (an LM step's trial cost, then the next
+  // linearization there), evaluate() reuses stacked_ -- the same output, without re-triangulating.
+  // same_as_last() says whether the inputs equal the last ones, and records them.
+  bool same_as_last(const double* const* values, const manifold::ChartKind* charts) const;
+  // Steps 1-3 into stacked_ (rows 3.. of its H_x and r columns are N^T H_x, N^T r); false if inactive.
+  bool project_on_null_space(const double* const* values, const manifold::ChartKind* charts) const;
+  mutable std::vector<double> last_values_;
+  mutable std::vector<manifold::ChartKind> last_charts_;
+  mutable int last_result_ = -1;  // -1 none yet, 0 inactive, 1 stacked_ holds the projected system
   // Buffers reused by every evaluation (sized in the constructor): [H_l | H_x | r] and its Householder workspace.
   mutable std::vector<TriangulationView> triangulation_views_;
   mutable Eigen::MatrixXd stacked_;
