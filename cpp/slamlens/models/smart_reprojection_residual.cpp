@@ -43,6 +43,7 @@ SmartReprojectionResidual::SmartReprojectionResidual(cost::VariableKind body_kin
   last_values_.resize(cost::storage_dim(body_kind) * views_.size());
   last_charts_.resize(views_.size());
   triangulation_views_.resize(rows_ / 2);
+  triangulation_rays_.reserve(rows_ / 2);
   stacked_.resize(rows_, columns);
   workspace_.resize(columns);
 }
@@ -57,7 +58,7 @@ TriangulationResult SmartReprojectionResidual::triangulate_point(const double* c
       triangulation_views_[i++] = {&obs.camera, compose(T_WB, obs.T_BC), obs.uv};
     }
   }
-  return triangulate(triangulation_views_, gate);
+  return triangulate(triangulation_views_, gate, &triangulation_rays_);
 }
 
 bool SmartReprojectionResidual::view_residual(const double* const* values, int k, const Vec3& p_W,

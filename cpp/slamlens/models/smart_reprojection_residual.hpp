@@ -77,6 +77,7 @@ class SmartReprojectionResidual final : public cost::ResidualBlock {
   mutable int last_result_ = -1;  // -1 none yet, 0 inactive, 1 stacked_ holds the projected system
   // Buffers reused by every evaluation (sized in the constructor): [H_l | H_x | r] and its Householder workspace.
   mutable std::vector<TriangulationView> triangulation_views_;
+  mutable std::vector<Vec3> triangulation_rays_;
   mutable Eigen::MatrixXd stacked_;
   mutable Eigen::VectorXd workspace_;
   static constexpr int kMaxViewRows = 2 * ReprojectionResidual::kMaxObservations;

@@ -56,6 +56,11 @@ bool normal_equations(const std::vector<TriangulationView>& views, const Vec3& X
 }  // namespace
 
 TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate) {
+  return triangulate(views, gate, nullptr);
+}
+
+TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate,
+                                std::vector<Vec3>* rays_buffer) {
   if (!(gate.min_depth >= 0.0 && gate.max_depth > gate.min_depth && gate.min_parallax_deg >= 0.0 &&
         gate.max_reprojection_px > 0.0 && gate.max_iterations >= 0)) {
     throw std::invalid_argument(
@@ -69,7 +74,9 @@ TriangulationResult triangulate(const std::vector<TriangulationView>& views, con
   }
   // Linear step: each view's ray (x, y, 1) ~ P X gives x P3 - P1 = 0, y P3 - P2 = 0; accumulate A^T A (4x4).
   Mat4 AtA = Mat4::Zero();
-  std::vector<Vec3> rays_W;
+  std::vector<Vec3> local_rays;
+  std::vector<Vec3>& rays_W = rays_buffer != nullptr ? *rays_buffer : local_rays;
+  rays_W.clear();
   rays_W.reserve(views.size());
   for (const TriangulationView& v : views) {
     if (v.camera == nullptr) throw std::invalid_argument("triangulate: a view has no camera");

@@ -46,6 +46,10 @@ struct TriangulationResult {
 };
 
 TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate);
+// The same, with the per-view rays kept in a caller's buffer (reused: no allocation once it has grown; nullptr:
+// a local one).
+TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate,
+                                std::vector<Vec3>* rays_buffer);
 
 // Left-camera-frame point of a stereo match (pixels in the left and right images).
 TriangulationResult triangulate_stereo(const StereoRig& rig, const Vec2& uv_left, const Vec2& uv_right,
