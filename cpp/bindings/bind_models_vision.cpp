@@ -108,7 +108,8 @@ void bind_models_vision(nb::module_& m) {
       .def(
           "triangulate_point",
           [](const models::SmartReprojectionResidual& b, const std::vector<Eigen::VectorXd>& values) {
-            const BlockInputs in = block_inputs(b, values, std::vector<std::string>(values.size(), "traditional_global"));
+            const std::vector<std::string> charts(values.size(), "traditional_global");
+            const BlockInputs in = block_inputs(b, values, charts);
             return b.triangulate_point(in.values.data());
           },
           "values"_a, "the point triangulated from the body states (world frame)")
@@ -116,8 +117,11 @@ void bind_models_vision(nb::module_& m) {
           "view_residual",
           [](const models::SmartReprojectionResidual& b, const std::vector<Eigen::VectorXd>& values, int k,
              const Vec3& p_W) {
-            const BlockInputs in = block_inputs(b, values, std::vector<std::string>(values.size(), "traditional_global"));
-            if (k < 0 || k >= b.num_variables()) throw std::invalid_argument("view_residual: no view " + std::to_string(k));
+            const std::vector<std::string> charts(values.size(), "traditional_global");
+            const BlockInputs in = block_inputs(b, values, charts);
+            if (k < 0 || k >= b.num_variables()) {
+              throw std::invalid_argument("view_residual: no view " + std::to_string(k));
+            }
             Eigen::VectorXd r(b.view_rows(k));
             if (!b.view_residual(in.values.data(), k, p_W, r.data())) {
               throw std::invalid_argument("view_residual: the point does not project in view " + std::to_string(k));

@@ -81,8 +81,8 @@ bool Engine::rebuild_smart_residual(Track& track, bool extends) {
       cost::VariableKind::NavState, std::move(views), settings_.pixel_sigma, evaluation_gate(settings_.triangulation));
   std::vector<const double*> values;
   for (cost::VariableId id : ids) values.push_back(problem_.variable(id).value.data());
-  const models::TriangulationResult tri =
-      extends ? block->triangulate_point(values.data()) : block->triangulate_point(values.data(), settings_.triangulation);
+  const models::TriangulationResult tri = extends ? block->triangulate_point(values.data())
+                                                 : block->triangulate_point(values.data(), settings_.triangulation);
   if (tri.status != models::TriangulationStatus::Ok) return false;
   track.smart = problem_.add_residual(std::move(block), ids, settings_.loss);
   return true;
