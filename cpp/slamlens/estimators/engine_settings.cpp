@@ -7,10 +7,8 @@ namespace slamlens::estimators {
 LandmarkPolicy parse_landmark_policy(const std::string& name) {
   if (name == "state") return LandmarkPolicy::State;
   if (name == "msckf") return LandmarkPolicy::Msckf;
-  if (name == "smart") {
-    throw std::invalid_argument("landmarks=smart (landmarks re-eliminated in every update) is not implemented yet");
-  }
-  throw std::invalid_argument("unknown landmark policy '" + name + "': expected state or msckf");
+  if (name == "smart") return LandmarkPolicy::Smart;
+  throw std::invalid_argument("unknown landmark policy '" + name + "': expected state, msckf or smart");
 }
 
 CloneModel parse_clone_model(const std::string& name) {
@@ -68,6 +66,15 @@ void EngineSettings::validate() const {
          "rests on two consecutive views, the older of which is marginalized before the update, so rejecting the "
          "newer one leaves the landmark undetermined (singular). Mono needs a window of >= 2 states (e.g. swf "
          "with window=2) or landmarks=msckf; ekf/iekf need stereo");
+  }
+  if (landmarks == LandmarkPolicy::Smart && marginalize != MarginalizationPolicy::Oldest &&
+      marginalize != MarginalizationPolicy::None) {
+    fail("landmarks=smart goes with marginalize=oldest or none");
+  }
+  if (landmarks == LandmarkPolicy::Smart && first_estimate_jacobians) {
+    // A smart residual's null-space basis N moves with the linearization point: r at x and J at the first
+    // estimate would be projected on different bases.
+    fail("landmarks=smart does not support first-estimate Jacobians (fej)");
   }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");

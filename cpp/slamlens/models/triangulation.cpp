@@ -25,16 +25,13 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-// Largest angle between the world-frame rays of any two views.
+// Largest angle between the world-frame (unit) rays of any two views: acos of the smallest cosine.
 double max_parallax_deg(const std::vector<Vec3>& rays_W) {
-  double best = 0.0;
+  double smallest_cos = 1.0;
   for (std::size_t a = 0; a < rays_W.size(); ++a) {
-    for (std::size_t b = a + 1; b < rays_W.size(); ++b) {
-      const double c = std::clamp(rays_W[a].dot(rays_W[b]), -1.0, 1.0);
-      best = std::max(best, std::acos(c));
-    }
+    for (std::size_t b = a + 1; b < rays_W.size(); ++b) smallest_cos = std::min(smallest_cos, rays_W[a].dot(rays_W[b]));
   }
-  return best * kRadToDeg;
+  return std::acos(std::clamp(smallest_cos, -1.0, 1.0)) * kRadToDeg;
 }
 
 // Sum over views of the squared pixel error, with the 3x3 Gauss-Newton system; false if a view is behind.
@@ -59,6 +56,11 @@ bool normal_equations(const std::vector<TriangulationView>& views, const Vec3& X
 }  // namespace
 
 TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate) {
+  return triangulate(views, gate, nullptr);
+}
+
+TriangulationResult triangulate(const std::vector<TriangulationView>& views, const TriangulationGate& gate,
+                                std::vector<Vec3>* rays_buffer) {
   if (!(gate.min_depth >= 0.0 && gate.max_depth > gate.min_depth && gate.min_parallax_deg >= 0.0 &&
         gate.max_reprojection_px > 0.0 && gate.max_iterations >= 0)) {
     throw std::invalid_argument(
@@ -72,7 +74,9 @@ TriangulationResult triangulate(const std::vector<TriangulationView>& views, con
   }
   // Linear step: each view's ray (x, y, 1) ~ P X gives x P3 - P1 = 0, y P3 - P2 = 0; accumulate A^T A (4x4).
   Mat4 AtA = Mat4::Zero();
-  std::vector<Vec3> rays_W;
+  std::vector<Vec3> local_rays;
+  std::vector<Vec3>& rays_W = rays_buffer != nullptr ? *rays_buffer : local_rays;
+  rays_W.clear();
   rays_W.reserve(views.size());
   for (const TriangulationView& v : views) {
     if (v.camera == nullptr) throw std::invalid_argument("triangulate: a view has no camera");
