@@ -2,9 +2,9 @@
 
 P2 runs monocular VIO on the real EuRoC sequences with smart factors and a 1 s horizon. Here each ground truth
 of the shared data is replayed (slamlens.sim.euroc_replay, mono, synthetic ADIS16448 IMU) with 3 seeds.
-GTSAM's Inc. FLS uses smart factors as in P2; slamlens' RI-FLS variants keep landmarks as variables (anchored,
-P2 eq. 42) -- P2's smart variant is the engine's ``landmarks=smart`` (Table 2's "RI-FLS smart"). ATE after 4-DOF (position + yaw) alignment, the alignment
-Zhang and Scaramuzza (2018, P2's ATE reference) recommend for VIO.
+As in P2 ("all methods use smart factors to deal with degenerate landmarks"), every row uses smart factors:
+GTSAM's SmartProjectionPoseFactor for Inc. FLS, the engine's ``landmarks=smart`` for slamlens' rows. ATE after
+4-DOF (position + yaw) alignment, the alignment Zhang and Scaramuzza (2018, P2's ATE reference) recommend for VIO.
 """
 
 from pathlib import Path
@@ -19,9 +19,9 @@ from slamlens.experiments.tables import Table, read_published, with_published, w
 
 ESTIMATORS = [
     peer("Inc. FLS", "gtsam-inc-fls", landmarks="smart"),
-    preset("RI-FLS", "ri-fls"),
-    preset("RI-FLS with exact Jacobians", "ri-fls", "imu_jacobians=exact"),
-    preset("FLS (slamlens)", "fls"),
+    preset("RI-FLS", "ri-fls", "landmarks=smart"),
+    preset("RI-FLS with exact Jacobians", "ri-fls", "imu_jacobians=exact", "landmarks=smart"),
+    preset("FLS (slamlens)", "fls", "landmarks=smart"),
 ]
 ALIGN = "posyaw"
 
@@ -66,8 +66,8 @@ def reproduce(options):
                             landmarks_per_frame=sizes["landmarks"]) + [
         f"mean ATE RMS [m] over the successful runs after {ALIGN} alignment; '-' = no successful run",
         "replayed EuRoC trajectories (simulated mono observations, synthetic IMU); P2 ran on the real images",
-        "Inc. FLS = GTSAM's IncrementalFixedLagSmoother with smart factors (as in P2); the RI-FLS rows and FLS "
-        "(slamlens) keep landmarks as variables (anchored, P2 eq. 42), not P2's smart factors (landmarks=smart)",
+        "every row uses smart factors, as in P2: GTSAM's IncrementalFixedLagSmoother with smart projection "
+        "factors (Inc. FLS), the engine's landmarks=smart for the slamlens rows",
     ] + ([f"paper sequences without a ground truth in the shared data: {', '.join(missing)}"] if missing else [])
     table = with_published(ours, published, ["estimator"])
     title = f"P2 Table 3: mean ATE RMS [m] over {runs} runs on replayed EuRoC" + (" (QUICK)" if options.quick else "")
