@@ -18,7 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
+from bench_common import time_stats  # first: pins numpy's BLAS to one thread
 
 from slamlens.eval import absolute_trajectory_error, read_run_output
 from slamlens.eval.inputs import load_reference
@@ -65,14 +65,6 @@ def register_backend(name, run):
     BACKENDS[name] = run
 
 
-def _stats(values):
-    if values is None or len(values) == 0:
-        return None
-    values = np.asarray(values, dtype=float)
-    return {"median_ms": 1e3 * float(np.median(values)), "p90_ms": 1e3 * float(np.percentile(values, 90)),
-            "total_s": float(values.sum())}  # fmt: skip
-
-
 def measure(name, stream_dir, out_dir, settings=None, align="posyaw"):
     """Run back end ``name`` and summarize its run folder: timing statistics and ATE (``align`` as in evaluate)."""
     result = BACKENDS[name](name, stream_dir, out_dir, settings)
@@ -80,7 +72,7 @@ def measure(name, stream_dir, out_dir, settings=None, align="posyaw"):
     row = {"backend": name, "status": run.info["status"], "message": run.info.get("message", ""),
            "frames": len(run.states) if run.states is not None else 0}  # fmt: skip
     for key, label in PARTS:
-        row[label] = _stats(run.timing.get(key))
+        row[label] = time_stats(run.timing.get(key))
     row["ate_m"] = row["ate_deg"] = None
     if run.states is not None and getattr(result, "ok", True):
         ate = absolute_trajectory_error(load_reference(None, out_dir), run.trajectory, align_method=align)

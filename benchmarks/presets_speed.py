@@ -12,41 +12,15 @@ Run: .venv/bin/python benchmarks/presets_speed.py [--duration 10] [--presets msc
 """
 
 import argparse
-import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # single-threaded throughout, numpy's BLAS included
+from bench_common import run_preset, simulate_builtin  # first: pins numpy's BLAS to one thread
 
 import numpy as np  # noqa: E402
 
 from slamlens.estimators.presets import PRESETS  # noqa: E402
-from slamlens.estimators.runner import run_stream  # noqa: E402
-from slamlens.eval import absolute_trajectory_error  # noqa: E402
-from slamlens.eval.run_output import read_run_output  # noqa: E402
-from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay  # noqa: E402
-
-
-def simulate(out_dir, duration, landmarks, seed):
-    config = ReplayConfig(duration=duration, target_per_frame=landmarks)
-    simulate_builtin_replay(out_dir, seed=seed, duration=duration, config=config, progress=False)
-
-
-def run_preset(stream_dir, out_dir, preset, overrides, max_frames):
-    """(per-frame seconds, ATE translation RMSE [m] or NaN, failure message, wall seconds of the whole run,
-    process CPU seconds of the whole run)."""
-    wall, cpu = time.perf_counter(), time.process_time()
-    result = run_stream(stream_dir, out_dir, preset, overrides, progress=False, max_frames=max_frames)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    run = read_run_output(out_dir)
-    t0 = run.info.get("t0_ns", 0) or 0
-    ate = float("nan")
-    if run.states is not None and run.groundtruth is not None and len(run.states.t_ns) > 1:
-        ref, est = run.groundtruth.trajectory(t0), run.states.trajectory(t0)
-        ate = absolute_trajectory_error(ref, est, "none").translation_rmse_m
-    return np.asarray(result.per_frame_seconds), ate, result.failure, wall, cpu
 
 
 def format_table(rows):
@@ -87,13 +61,13 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix="slamlens-presets-speed-") as tmp:
         stream_dir = Path(args.stream) if args.stream else Path(tmp) / "stream"
         if not args.stream:
-            simulate(stream_dir, args.duration, args.landmarks, args.seed)
+            simulate_builtin(stream_dir, args.duration, args.landmarks, args.seed)
         rows = []
         for preset in presets:
-            times, ate, failure, wall, cpu = run_preset(stream_dir, Path(tmp) / preset, preset, args.set,
-                                                        args.max_frames)  # fmt: skip
-            rows.append({"preset": preset, "times": times, "ate": ate, "failure": failure, "cpu": cpu})
-            print(f"  {preset}: {len(times)} frames in {wall:.1f} s", file=sys.stderr, flush=True)
+            run = run_preset(stream_dir, Path(tmp) / preset, preset, args.set, args.max_frames)
+            rows.append({"preset": preset, "times": run.wall_seconds, "ate": run.ate_m, "failure": run.failure,
+                         "cpu": run.run_cpu})  # fmt: skip
+            print(f"  {preset}: {len(run.wall_seconds)} frames in {run.run_wall:.1f} s", file=sys.stderr, flush=True)
     print(f"stream: {'given ' + str(args.stream) if args.stream else 'builtin euroc-replay'}, "
           f"{args.duration:g} s, {args.landmarks} landmarks/frame, stereo 20 Hz; overrides {args.set or 'none'}")
     print(format_table(rows))

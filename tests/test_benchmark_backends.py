@@ -1,23 +1,18 @@
 """The back-end benchmark's bookkeeping with a registered stand-in back end (no timing is asserted)."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from slamlens.eval import RunInfo, write_run_output
 from slamlens.io.states import NavStates
 
-ROOT = Path(__file__).resolve().parents[1]
+from benchmark_scripts import load_benchmark
+
 
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("backends_bench", ROOT / "benchmarks" / "backends.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("backends")
 
 
 def fake_backend(seconds, offset_m):
