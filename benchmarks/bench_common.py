@@ -128,3 +128,14 @@ def cell(value, digits=3):
     if value is None or (isinstance(value, float) and not np.isfinite(value)):
         return None
     return round(float(value), digits)
+
+
+def script_parser(doc, out_help):
+    """A script's ArgumentParser: its docstring's first paragraph as description, the rest as epilog, and the
+    required ``--out`` folder."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc.split("\n\n")[0], epilog=doc.split("\n\n", 1)[1],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    parser.add_argument("--out", type=Path, required=True, help=out_help)
+    return parser

@@ -18,7 +18,6 @@ Outputs in ``--out``: memory_long_replay.md, .csv (summary), memory_samples.csv 
 Run: .venv/bin/python benchmarks/memory_long_replay.py --out results/memory [--minutes 30] [--mode runner|engine]
 """
 
-import argparse
 import json
 import os
 import subprocess
@@ -27,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_common import cell, save_figure, simulate_builtin, write_table  # first: BLAS single thread
+from bench_common import cell, save_figure, script_parser, simulate_builtin, write_table  # first: BLAS
 
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -182,14 +181,12 @@ def main(argv=None):
     if argv is None and len(sys.argv) > 1 and sys.argv[1] == "--child":
         child_main(*sys.argv[2:7])
         return 0
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     epilog=__doc__.split("\n\n", 1)[1])  # fmt: skip
-    parser.add_argument("--out", type=Path, required=True, help="folder for the tables and the PNG")
+    parser = script_parser(__doc__, "folder for the tables and the PNG")
     parser.add_argument("--minutes", type=float, default=30.0, help="simulated minutes (default 30)")
     parser.add_argument("--preset", default="fls", help="estimator preset (default fls)")
     parser.add_argument("--mode", choices=("runner", "engine"), default="runner",
-                        help="runner: slamlens run's path (keeps per-frame outputs); engine: the engine alone")  # fmt: skip
+                        help="runner: slamlens run's path (keeps per-frame outputs); engine: the engine "
+                        "alone")  # fmt: skip
     parser.add_argument("--landmarks", type=int, default=100, help="tracked landmarks per frame (default 100)")
     parser.add_argument("--rate", type=float, default=20.0, help="stereo frame rate [Hz] (default 20)")
     parser.add_argument("--seed", type=int, default=0)

@@ -16,12 +16,11 @@ Run: .venv/bin/python benchmarks/msckf_udel_gore.py --out results/msckf_udel_gor
      [--landmarks 125] [--peer gtsam-inc-fls|none]
 """
 
-import argparse
 import sys
 import tempfile
 from pathlib import Path
 
-from bench_common import cell, replay_config, save_figure, time_stats, write_table  # first: BLAS single thread
+from bench_common import cell, replay_config, save_figure, script_parser, time_stats, write_table  # first: BLAS
 
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -101,10 +100,7 @@ def plot(rows, targets, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     epilog=__doc__.split("\n\n", 1)[1])  # fmt: skip
-    parser.add_argument("--out", type=Path, required=True, help="folder for the table (md, csv) and the PNG")
+    parser = script_parser(__doc__, "folder for the table (md, csv) and the PNG")
     parser.add_argument("--trajectory", type=Path, help="TUM trajectory to replay (default: the shared "
                         "trajectories/udel_gore.txt)")  # fmt: skip
     parser.add_argument("--duration", type=float, help="replayed seconds (default: the whole trajectory, 172 s)")

@@ -28,7 +28,7 @@ import tempfile
 from pathlib import Path
 
 from bench_common import (cell, log_log_slope, observations_per_frame, run_preset, save_figure,  # first: BLAS
-                          simulate_builtin, time_stats, write_table)  # fmt: skip
+                          script_parser, simulate_builtin, time_stats, write_table)  # fmt: skip
 
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -131,7 +131,8 @@ def table_rows(rows):
         s = r["stats"] or {}
         out.append([r["sweep"], r["preset"], r["size"], cell(r["obs"], 1), r["n"], cell(s.get("median_ms")),
                     cell(s.get("p90_ms")), text, f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}",
-                    cell(slopes[(r["sweep"], r["preset"])], 2), cell(r["ate"], 4), r["failure"][:60] or None])  # fmt: skip
+                    cell(slopes[(r["sweep"], r["preset"])], 2), cell(r["ate"], 4),
+                    r["failure"][:60] or None])  # fmt: skip
     return out
 
 
@@ -163,10 +164,7 @@ def plot(rows, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     epilog=__doc__.split("\n\n", 1)[1])  # fmt: skip
-    parser.add_argument("--out", type=Path, required=True, help="folder for scaling.md, scaling.csv, scaling.png")
+    parser = script_parser(__doc__, "folder for scaling.md, scaling.csv, scaling.png")
     parser.add_argument("--landmarks", type=sizes, default=[50, 100, 200, 400],
                         help="landmarks per frame of the landmark sweep (default 50,100,200,400)")  # fmt: skip
     parser.add_argument("--windows", type=sizes, default=[5, 10, 20, 40],
