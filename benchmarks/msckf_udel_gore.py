@@ -33,8 +33,8 @@ from slamlens.eval.run_output import read_run_output  # noqa: E402
 RUNS = (("msckf n=11", "msckf", {"window": 11, "max_window": 11}, 2.0),
         ("msckf n=5", "msckf", {}, 1.0))  # fmt: skip
 BASELINE = "msckf n=5"
-HEADER = ["run", "frames", "engine median [ms]", "engine p90 [ms]", "target median [ms]", "meets target",
-          "per frame median [ms]", "per frame p90 [ms]", "ATE [m]", "ATE [deg]", "per frame / peer",
+HEADER = ["run", "frames", "engine median [ms]", "engine p90 [ms]", "engine mean [ms]", "target median [ms]",
+          "meets target", "per frame median [ms]", "per frame p90 [ms]", "ATE [m]", "ATE [deg]", "per frame / peer",
           f"per frame / {BASELINE}", "status"]  # fmt: skip
 
 
@@ -51,17 +51,23 @@ def simulate(out_dir, trajectory, duration, landmarks, rate, seed, progress):
 
 
 def measure_run(backends, label, name, settings, stream, out_dir, align):
-    """benchmarks/backends.py's row for one back end plus the engine's own per-frame statistics."""
+    """benchmarks/backends.py's row for one back end plus the engine's own per-frame statistics and the raw
+    per-frame seconds (for ratios over the frames two runs share)."""
     row = backends.measure(name, stream, out_dir, settings, align)
+    timing = read_run_output(out_dir).timing
     row["label"] = label
-    row["engine"] = time_stats(read_run_output(out_dir).timing.get("backend_seconds"))
+    row["engine"] = time_stats(timing.get("backend_seconds"))
+    row["seconds"] = np.asarray(timing.get("per_frame_seconds", []), dtype=float)
     return row
 
 
-def ratio(row, ref, part="per_frame"):
-    if ref is None or not row[part] or not ref[part]:
+def ratio(row, ref):
+    """Median per-frame time of ``row`` over that of ``ref``, both over the frames both ran (a failed run stops
+    early)."""
+    n = 0 if ref is None else min(row["seconds"].size, ref["seconds"].size)
+    if n == 0:
         return None
-    return row[part]["median_ms"] / ref[part]["median_ms"]
+    return float(np.median(row["seconds"][:n]) / np.median(ref["seconds"][:n]))
 
 
 def table_rows(rows, targets, peer):
@@ -71,9 +77,10 @@ def table_rows(rows, targets, peer):
     for r in rows:
         e, w, target = r["engine"] or {}, r["per_frame"] or {}, targets.get(r["label"])
         meets = None if target is None or not e else ("yes" if e["median_ms"] <= target else "no")
-        out.append([r["label"], r["frames"], cell(e.get("median_ms")), cell(e.get("p90_ms")), target, meets,
-                    cell(w.get("median_ms")), cell(w.get("p90_ms")), cell(r["ate_m"], 4), cell(r["ate_deg"], 3),
-                    cell(ratio(r, ref)), cell(ratio(r, base)), r["status"]])  # fmt: skip
+        mean = 1e3 * e["total_s"] / r["frames"] if e and r["frames"] else None
+        out.append([r["label"], r["frames"], cell(e.get("median_ms")), cell(e.get("p90_ms")), cell(mean), target,
+                    meets, cell(w.get("median_ms")), cell(w.get("p90_ms")), cell(r["ate_m"], 4),
+                    cell(r["ate_deg"], 3), cell(ratio(r, ref)), cell(ratio(r, base)), r["status"]])  # fmt: skip
     return out
 
 
@@ -138,7 +145,8 @@ def main(argv=None):
     else:
         source = f"stream {args.stream}"
     comments = [f"{source}. Engine = C++ engine time per frame (the targets' measure); per frame = the whole call "
-                f"from Python (peer: adapter + update() + estimate with covariance), used for the ratios. "
+                f"from Python (peer: adapter + update() + estimate with covariance), used for the ratios (medians over "
+                f"the frames both runs completed). "
                 f"ATE aligned {args.align}. Single-threaded."]  # fmt: skip
     markdown = write_table(args.out, "msckf_udel_gore", HEADER, table_rows(rows, targets, args.peer), comments)
     plot(rows, targets, args.out / "msckf_udel_gore.png")
