@@ -1,7 +1,9 @@
 """The OpenVINS-class MSCKF target (issue 9): ``msckf`` with 11 clones on a stereo 10 Hz replay of the udel_gore
 hand-held trajectory with 1 px noise and 100-150 tracked landmarks per frame, against 2 ms per frame (median),
 and ``msckf`` with its default 5 clones against 1 ms; ATE beside them, and the ratio of each run's time to a
-peer run in the same process (default: GTSAM's IncrementalFixedLagSmoother, 1 s lag) and to msckf n = 5.
+peer run in the same process and to msckf n = 5. The default peer is GTSAM's IncrementalFixedLagSmoother (1 s lag)
+with smart stereo factors (``gtsam-inc-fls-smart``): with projection factors (``gtsam-inc-fls``) it stops on
+this stream with GTSAM's IndeterminantLinearSystemException (frame 419 of seed 0).
 
 The trajectory is ``trajectories/udel_gore.txt`` of the shared data (OpenVINS' simulation trajectory, TUM
 columns plus six unused ones, 20 Hz, 172 s), replayed by ``slamlens.sim.euroc_replay`` with EuRoC's stereo
@@ -13,7 +15,7 @@ posyaw, as in benchmarks/backends.py). Outputs in ``--out``: msckf_udel_gore.md,
 times are of this machine and run, never asserted.
 
 Run: .venv/bin/python benchmarks/msckf_udel_gore.py --out results/msckf_udel_gore [--duration 60]
-     [--landmarks 125] [--peer gtsam-inc-fls|none]
+     [--landmarks 125] [--peer gtsam-inc-fls-smart|gtsam-inc-fls|none]
 """
 
 import sys
@@ -114,8 +116,8 @@ def main(argv=None):
     parser.add_argument("--landmarks", type=int, default=125, help="tracked landmarks per frame (default 125)")
     parser.add_argument("--rate", type=float, default=10.0, help="stereo frame rate [Hz] (default 10)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--peer", default="gtsam-inc-fls", help="peer back end of benchmarks/backends.py run on "
-                        "the same stream ('none' to skip; default gtsam-inc-fls)")  # fmt: skip
+    parser.add_argument("--peer", default="gtsam-inc-fls-smart", help="peer back end of benchmarks/backends.py run "
+                        "on the same stream ('none' to skip; default gtsam-inc-fls-smart)")  # fmt: skip
     parser.add_argument("--align", default="posyaw", help="ATE alignment: se3, sim3, posyaw, none")
     parser.add_argument("--stream", type=Path, help="use this existing stream instead of simulating one")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
