@@ -4,7 +4,10 @@ size and, for ``batch``, trajectory length, with the complexity expected beside 
 Three sweeps on built-in EuRoC-like stereo replays (20 Hz, 1 px noise; ``slamlens.sim.euroc_replay``):
 
 - landmarks: ``swf`` and ``fls`` on streams with L tracked landmarks per frame. Landmarks are Schur-eliminated
-  in 3x3 blocks before the pose system is solved, whose size does not depend on L: expected O(L) per frame.
+  in 3x3 blocks before the pose system is solved, whose size does not depend on L: O(L) per frame, expected for
+  ``fls`` (its anchored landmarks are marginalized with their anchor state). ``swf`` keeps world-point landmarks,
+  and marginalizing its oldest state leaves a prior coupling every landmark that state saw (a dense 3L x 3L
+  block), which the solve cannot eliminate block by block: expected O(L^2) to O(L^3).
 - window: ``swf`` with ``window=n`` and ``fls`` with ``horizon_s=n / rate`` (n states) at fixed L. Forming the
   reduced (Schur) pose system costs O(L n^2) (a landmark seen from m <= n states fills an m x m block) and its
   dense Cholesky O((15 n)^3): expected exponent between 2 and 3 (1 for the residual evaluation alone).
@@ -34,12 +37,15 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-# sweep -> (expected complexity, expected exponent range) printed beside the measurement.
+# (sweep, preset) -> (expected complexity, expected exponent range) printed beside the measurement.
 EXPECTED = {
-    "landmarks": ("O(L)", (1.0, 1.0)),  # 3x3 landmark Schur blocks; the pose system does not depend on L
-    "window": ("O(L n^2) + O(n^3)", (2.0, 3.0)),  # Schur fill of the reduced system + its dense Cholesky
-    "length": ("O(length)", (1.0, 1.0)),  # block-banded (sparse / band) Cholesky
+    ("landmarks", "fls"): ("O(L)", (1.0, 1.0)),  # 3x3 landmark Schur blocks; the pose system does not depend on L
+    ("landmarks", "swf"): ("O(L^2)-O(L^3)", (2.0, 3.0)),  # + the dense landmark block of the marginalization prior
+    ("window", "swf"): ("O(L n^2) + O(n^3)", (2.0, 3.0)),  # Schur fill of the reduced system + its dense Cholesky
+    ("window", "fls"): ("O(L n^2) + O(n^3)", (2.0, 3.0)),
+    ("length", "batch"): ("O(length)", (1.0, 1.0)),  # block-banded (sparse / band) Cholesky
 }
+SWEEPS = ("landmarks", "window", "length")
 HEADER = ["sweep", "preset", "size", "observations/frame", "frames timed", "median [ms]", "p90 [ms]",
           "expected", "expected exponent", "measured exponent", "ATE [m]", "failure"]  # fmt: skip
 
@@ -127,7 +133,7 @@ def table_rows(rows):
     slopes = exponents(rows)
     out = []
     for r in rows:
-        text, (lo, hi) = EXPECTED[r["sweep"]]
+        text, (lo, hi) = EXPECTED[(r["sweep"], r["preset"])]
         s = r["stats"] or {}
         out.append([r["sweep"], r["preset"], r["size"], cell(r["obs"], 1), r["n"], cell(s.get("median_ms")),
                     cell(s.get("p90_ms")), text, f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}",
@@ -137,13 +143,13 @@ def table_rows(rows):
 
 
 def plot(rows, path):
-    sweeps = [s for s in EXPECTED if any(r["sweep"] == s for r in rows)]
+    sweeps = [s for s in SWEEPS if any(r["sweep"] == s for r in rows)]
     fig = Figure(figsize=(4.5 * len(sweeps), 4.0), layout="constrained")
     labels = {"landmarks": "observations per frame", "window": "window size n [states]",
               "length": "trajectory length [states]"}  # fmt: skip
     for ax, sweep in zip(fig.subplots(1, len(sweeps), squeeze=False)[0], sweeps):
         group_presets = list(dict.fromkeys(r["preset"] for r in rows if r["sweep"] == sweep and r["stats"]))
-        for preset in group_presets:  # expected slopes drawn (dashed) through the first preset's first point
+        for preset in group_presets:  # expected slopes drawn (dashed) through each preset's first point
             group = [r for r in rows if (r["sweep"], r["preset"]) == (sweep, preset) and r["stats"]]
             if not group:
                 continue
@@ -152,12 +158,14 @@ def plot(rows, path):
             p90 = np.array([r["stats"]["p90_ms"] for r in group])
             (line,) = ax.loglog(x, median, "o-", label=f"{preset} median")
             ax.loglog(x, p90, "^:", color=line.get_color(), alpha=0.6, label=f"{preset} p90")
-            for k in sorted(set(EXPECTED[sweep][1])) if preset == group_presets[0] else ():
-                ax.loglog(x, median[0] * (x / x[0]) ** k, "--", color="gray", lw=0.8)
-                ax.annotate(f"x^{k:g}", (x[-1], median[0] * (x[-1] / x[0]) ** k), fontsize=8, color="gray")
+            for k in sorted(set(EXPECTED[(sweep, preset)][1])):
+                ax.loglog(x, median[0] * (x / x[0]) ** k, "--", color=line.get_color(), lw=0.8, alpha=0.5)
+                ax.annotate(f"x^{k:g}", (x[-1], median[0] * (x[-1] / x[0]) ** k), fontsize=8,
+                            color=line.get_color())  # fmt: skip
         ax.set_xlabel(labels[sweep])
         ax.set_ylabel("engine time per frame [ms]")
-        ax.set_title(f"{sweep}: expected {EXPECTED[sweep][0]}", fontsize=9)
+        expected = ", ".join(f"{p} {EXPECTED[(sweep, p)][0]}" for p in group_presets)
+        ax.set_title(f"{sweep}: expected {expected} (dashed)", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     return save_figure(fig, path)

@@ -45,8 +45,9 @@ def test_scaling_rows_match_the_requested_sizes(tmp_path):
         assert math.isfinite(float(r["ATE [m]"]))
     assert got == {("landmarks", "swf"): [20, 40], ("landmarks", "fls"): [20, 40], ("window", "swf"): [3, 5],
                    ("window", "fls"): [3, 5], ("length", "batch"): [6, 12]}  # fmt: skip
-    expected = {r["sweep"]: r["expected exponent"] for r in rows}
-    assert expected == {"landmarks": "1", "window": "2-3", "length": "1"}
+    expected = {(r["sweep"], r["preset"]): r["expected exponent"] for r in rows}
+    assert expected == {("landmarks", "swf"): "2-3", ("landmarks", "fls"): "1", ("window", "swf"): "2-3",
+                        ("window", "fls"): "2-3", ("length", "batch"): "1"}  # fmt: skip
 
 
 def test_msckf_udel_gore_reports_both_targets_and_the_ratios(tmp_path, data_dir):
