@@ -5,8 +5,10 @@ A built-in EuRoC-like stereo replay of ``--minutes`` (default 30) is simulated t
 100 tracked landmarks per frame, 1 px noise; about 12 MB of stream per simulated minute at these defaults, the
 size is printed), then the preset runs in a child process. Memory is read from ``/proc/<pid>/status`` (no
 psutil): the parent samples VmRSS every ``--interval`` s over the child's life, and the child records its own
-VmRSS at every 1 % of the frames and its peak (VmHWM) at the end. The table gives the peak and VmRSS at 25, 50,
-75 and 100 % of the frames, and the growth per 1000 frames from the second half of the run (a least-squares fit,
+VmRSS and VmHWM at every 1 % of the frames and at the end. The table gives the peak while the frames are processed
+(VmHWM at the last 1 % sample), the peak of the whole run (after the run folder is written: the runner then reads the
+stream's ground truth to copy it, a one-off cost that grows with the sequence), VmRSS at 25, 50, 75 and 100 % of
+the frames (100 % = after the run), and the growth per 1000 frames from the second half of the run (a least-squares fit,
 after the window and the reading buffers have filled).
 
 ``--mode runner`` (default) is ``slamlens run``'s path (``slamlens.estimators.runner.run_stream``), which keeps
@@ -37,7 +39,8 @@ from slamlens.io.tables import csv_text, write_text  # noqa: E402
 # state row (128 + 112 B), the time stamp and two per-frame times (Python int/floats, 32 B each incl. list slot).
 RECORD_BYTES_PER_FRAME = 1800 + 112 + 128 + 112 + 3 * 32
 FRACTIONS = (0.25, 0.5, 0.75, 1.0)
-HEADER = ["mode", "preset", "minutes", "frames", "stream MB", "wall [min]", "peak VmHWM [MB]",
+HEADER = ["mode", "preset", "minutes", "frames", "stream MB", "wall [min]", "peak during frames [MB]",
+          "peak of the run [MB]",
           *[f"VmRSS at {int(100 * f)} % [MB]" for f in FRACTIONS], "growth [MB / 1000 frames]",
           "expected record growth [MB / 1000 frames]", "status"]  # fmt: skip
 
@@ -57,10 +60,12 @@ def status_kb(pid="self"):
 
 
 def _sampled(frames, samples, every):
-    """The frames of iterator ``frames``, appending (frame index, VmRSS kB) before every ``every``-th frame."""
+    """The frames of iterator ``frames``, appending (frame index, VmRSS kB, VmHWM kB) before every ``every``-th
+    frame."""
     for frame in frames:
         if frame.index % every == 0:
-            samples.append((frame.index, status_kb()["VmRSS"]))
+            status = status_kb()
+            samples.append((frame.index, status["VmRSS"], status["VmHWM"]))
         yield frame
 
 
@@ -112,8 +117,11 @@ def child_main(stream_dir, run_dir, preset, mode, report):
     else:
         failure = child_engine(stream_dir, preset, samples, every)
     end = status_kb()
-    samples.append((frames, end["VmRSS"]))
+    # Peak while processing frames: VmHWM at the last 1 % sample, before the runner writes its run folder.
+    frames_peak = samples[-1][2] if samples else end["VmHWM"]
+    samples.append((frames, end["VmRSS"], end["VmHWM"]))
     write_text(report, json.dumps({"frames": frames, "samples": samples, "vmhwm_kb": end["VmHWM"],
+                                   "vmhwm_frames_kb": frames_peak,
                                    "failure": failure}) + "\n")  # fmt: skip
 
 
@@ -209,7 +217,8 @@ def main(argv=None):
     peak_mb = max(report["vmhwm_kb"], max((t[2] for t in timeline), default=0)) / 1024
     expected = RECORD_BYTES_PER_FRAME * 1000 / 2**20 if args.mode == "runner" else 0.0
     row = [args.mode, args.preset, cell(args.minutes, 2) if args.stream is None else None, frames, cell(size, 1),
-           cell(wall / 60, 2), cell(peak_mb, 1), *[cell(v, 1) for v in at_fractions(report["samples"], frames)],
+           cell(wall / 60, 2), cell(report["vmhwm_frames_kb"] / 1024, 1), cell(peak_mb, 1),
+           *[cell(v, 1) for v in at_fractions(report["samples"], frames)],
            cell(growth_per_1000(report["samples"], frames), 3), cell(expected, 3),
            "failed: " + report["failure"][:60] if report["failure"] else "ok"]  # fmt: skip
     comments = [f"Built-in stereo replay at {args.rate:g} Hz, {args.landmarks} landmarks/frame, 1 px noise, seed "

@@ -73,7 +73,8 @@ def test_memory_long_replay_samples_the_child(tmp_path):
     (row,) = assert_outputs(out, "memory_long_replay")
     assert row["status"] == "ok" and int(row["frames"]) == 61  # 3 s at 20 Hz
     rss = [float(row[f"VmRSS at {p} % [MB]"]) for p in (25, 50, 75, 100)]
-    assert all(10 < v <= float(row["peak VmHWM [MB]"]) for v in rss)  # a Python process with numpy: > 10 MB
+    assert all(10 < v <= float(row["peak of the run [MB]"]) for v in rss)  # a Python process with numpy: > 10 MB
+    assert float(row["peak during frames [MB]"]) <= float(row["peak of the run [MB]"])
     assert math.isfinite(float(row["growth [MB / 1000 frames]"]))
     samples = read_csv(out / "memory_samples.csv")
     assert samples and all(int(s["VmHWM_kB"]) >= int(s["VmRSS_kB"]) for s in samples)
