@@ -1,15 +1,16 @@
 """Peak memory of a long stereo replay (issue 9, part 4): does the resident set of an ``fls`` run stay flat as the
 sequence grows?
 
-A built-in EuRoC-like stereo replay of ``--minutes`` (default 30) is simulated to a temporary folder (20 Hz,
-100 tracked landmarks per frame, 1 px noise; about 12 MB of stream per simulated minute at these defaults, the
+A built-in EuRoC-like stereo replay of ``--minutes`` (default 30) is simulated to a temporary folder (20 Hz or
+``--rate``, 100 tracked landmarks per frame, 1 px noise; about 12 MB of stream per simulated minute at 20 Hz, the
 size is printed), then the preset runs in a child process. Memory is read from ``/proc/<pid>/status`` (no
-psutil): the parent samples VmRSS every ``--interval`` s over the child's life, and the child records its own
-VmRSS and VmHWM at every 1 % of the frames and at the end. The table gives the peak while the frames are processed
-(VmHWM at the last 1 % sample), the peak of the whole run (after the run folder is written: the runner then reads the
-stream's ground truth to copy it, a one-off cost that grows with the sequence), VmRSS at 25, 50, 75 and 100 % of
-the frames (100 % = after the run), and the growth per 1000 frames from the second half of the run (a least-squares fit,
-after the window and the reading buffers have filled).
+psutil): the parent samples VmRSS and VmHWM every ``--interval`` s over the child's life, and the child records
+its own VmRSS and VmHWM at every 1 % of the frames and at the end. The table gives the peak while the frames are
+processed (VmHWM at the last 1 % sample; it includes opening the stream, which parses the whole imu.csv), the
+peak of the whole run (in runner mode the runner finally reads the stream's ground truth to copy it into the run
+folder, a one-off cost that grows with the sequence), VmRSS at 25, 50, 75 and 100 % of the frames (100 % = after
+the run), and the growth per 1000 frames over the second half of the run (least-squares slope, after the window
+and the reading buffers have filled).
 
 ``--mode runner`` (default) is ``slamlens run``'s path (``slamlens.estimators.runner.run_stream``), which keeps
 every frame's state and 15x15 covariance in memory until it writes the run folder: about
@@ -40,8 +41,7 @@ from slamlens.io.tables import csv_text, write_text  # noqa: E402
 RECORD_BYTES_PER_FRAME = 1800 + 112 + 128 + 112 + 3 * 32
 FRACTIONS = (0.25, 0.5, 0.75, 1.0)
 HEADER = ["mode", "preset", "minutes", "frames", "stream MB", "wall [min]", "peak during frames [MB]",
-          "peak of the run [MB]",
-          *[f"VmRSS at {int(100 * f)} % [MB]" for f in FRACTIONS], "growth [MB / 1000 frames]",
+          "peak of the run [MB]", *[f"VmRSS at {int(100 * f)} % [MB]" for f in FRACTIONS], "growth [MB / 1000 frames]",
           "expected record growth [MB / 1000 frames]", "status"]  # fmt: skip
 
 
@@ -203,6 +203,10 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.minutes <= 0 and args.stream is None:
         parser.error("--minutes must be positive")
+    from slamlens.estimators.presets import PRESETS
+
+    if args.preset not in PRESETS:
+        parser.error(f"unknown preset {args.preset!r}: expected one of {', '.join(PRESETS)}")
     with tempfile.TemporaryDirectory(prefix="slamlens-memory-") as work:
         stream = args.stream
         if stream is None:
