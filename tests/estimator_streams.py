@@ -5,6 +5,8 @@ import shutil
 
 import numpy as np
 
+from slamlens.eval import absolute_trajectory_error
+from slamlens.eval.run_output import read_run_output
 from slamlens.io.initial_state import InitialState, read_initial_state, write_initial_state
 from slamlens.io.stream import Stream
 from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay
@@ -51,3 +53,10 @@ def decimated(source, folder, every):
     (folder / "observations.csv").write_text(lines[0] + "".join(f"{kept[int(f)]},{rest}" for f, rest in rows
                                                                 if int(f) in kept))  # fmt: skip
     return folder
+
+
+def run_ate(run_dir):
+    """(ATE without alignment, run output) of a successful run folder; a failed run fails the test."""
+    out = read_run_output(run_dir)
+    assert out.info["status"] == "ok", out.info["message"]
+    return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none"), out

@@ -8,9 +8,8 @@ import shutil
 import numpy as np
 import pytest
 
-from estimator_streams import replay_stream
+from estimator_streams import run_ate
 from slamlens.estimators.runner import run_stream
-from slamlens.eval import absolute_trajectory_error
 from slamlens.eval.run_output import read_run_output
 from slamlens.io.stream import Stream
 from slamlens.lie import quat_to_rot
@@ -18,37 +17,12 @@ from slamlens.lie import quat_to_rot
 SMART = ["landmarks=smart"]
 
 
-@pytest.fixture(scope="module")
-def clean_replay(tmp_path_factory):
-    return replay_stream(tmp_path_factory.mktemp("clean") / "stream", noise=False, exact_prior=True)
-
-
-@pytest.fixture(scope="module")
-def noisy_replay(tmp_path_factory):
-    return replay_stream(tmp_path_factory.mktemp("noisy") / "stream", seed=3, noise=True)
-
-
-@pytest.fixture(scope="module")
-def mono_torus(tmp_path_factory):
-    from slamlens.sim.torus import simulate_torus
-
-    folder = tmp_path_factory.mktemp("torus") / "stream"
-    simulate_torus(folder, seed=5, duration=4.0, progress=False)
-    return folder
-
-
-def _ate(run_dir):
-    out = read_run_output(run_dir)
-    assert out.info["status"] == "ok", out.info["message"]
-    return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none"), out
-
-
 def test_smart_ri_fls_recovers_a_noise_free_trajectory(clean_replay, tmp_path):
     # Same bound as every preset (test_estimators_presets_run.py: 1.5e-3 m, the IMU discretization through the
     # window); measured 3.6e-4 m (3.5e-4 m with anchored landmarks).
     result = run_stream(clean_replay, tmp_path / "run", "ri-fls", SMART, progress=False)
     assert result.failure == ""
-    ate, out = _ate(tmp_path / "run")
+    ate, out = run_ate(tmp_path / "run")
     assert len(out.trajectory) == 61
     assert ate.translation_rmse_m < 1.5e-3, ate.translation_rmse_m
     assert ate.rotation_rmse_deg < 0.05
@@ -60,7 +34,7 @@ def test_smart_ri_fls_is_accurate_on_a_noisy_stereo_replay(noisy_replay, tmp_pat
     # bound is the one every smoother preset meets (test_estimators_presets_run.py), a factor ~5 above.
     result = run_stream(noisy_replay, tmp_path / "run", "ri-fls", SMART, progress=False)
     assert result.failure == ""
-    ate, _ = _ate(tmp_path / "run")
+    ate, _ = run_ate(tmp_path / "run")
     assert ate.translation_rmse_m < 0.03, ate.translation_rmse_m
 
 
@@ -69,7 +43,7 @@ def test_smart_ri_fls_runs_on_the_monocular_torus(mono_torus, tmp_path):
     # other presets on this scene; a wrong projection or marginalization drifts by metres here.
     result = run_stream(mono_torus, tmp_path / "run", "ri-fls", SMART, progress=False)
     assert result.failure == ""
-    ate, out = _ate(tmp_path / "run")
+    ate, out = run_ate(tmp_path / "run")
     assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
     assert np.all(np.isfinite(out.covariance.covariance))
 

@@ -10,18 +10,18 @@ from slamlens.sim.torus import simulate_torus
 
 
 @pytest.fixture(scope="module")
-def mono_torus(tmp_path_factory):
+def mono_torus_seed1(tmp_path_factory):
     folder = tmp_path_factory.mktemp("mono") / "torus"
     simulate_torus(folder, seed=1, duration=4.0, progress=False)
     return folder
 
 
 @pytest.mark.parametrize("preset", ["ekf", "iekf"])
-def test_window_of_one_on_mono_is_a_clear_error(preset, mono_torus, tmp_path):
+def test_window_of_one_on_mono_is_a_clear_error(preset, mono_torus_seed1, tmp_path):
     with pytest.raises(ValueError, match="window of one state .* monocular camera is not supported"):
-        run_stream(mono_torus, tmp_path / preset, preset, progress=False)
+        run_stream(mono_torus_seed1, tmp_path / preset, preset, progress=False)
 
 
-def test_a_window_of_two_runs_on_mono(mono_torus, tmp_path):
-    result = run_stream(mono_torus, tmp_path / "swf2", "swf", ["window=2"], progress=False)
+def test_a_window_of_two_runs_on_mono(mono_torus_seed1, tmp_path):
+    result = run_stream(mono_torus_seed1, tmp_path / "swf2", "swf", ["window=2"], progress=False)
     assert result.failure == "" and result.frames == 41

@@ -4,22 +4,9 @@ does not split."""
 
 import pytest
 
-from estimator_streams import replay_stream
+from estimator_streams import run_ate
 from slamlens.estimators.presets import resolve
 from slamlens.estimators.runner import run_stream
-from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.run_output import read_run_output
-
-
-@pytest.fixture(scope="module")
-def noisy(tmp_path_factory):
-    return replay_stream(tmp_path_factory.mktemp("clones") / "noisy", seed=3, noise=True)
-
-
-def _ate(run_dir):
-    out = read_run_output(run_dir)
-    assert out.info["status"] == "ok", out.info["message"]
-    return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none").translation_rmse_m
 
 
 def test_msckf_presets_use_pose_only_clones():
@@ -31,17 +18,17 @@ def test_msckf_presets_use_pose_only_clones():
 # prior at the propagation, as in an EKF). Measured on this 3 s stereo replay (seed 3, 1 px): msckf 14.593 mm
 # (full) vs 14.594 mm (pose), imsckf 14.606 mm both; on the 4 s mono torus 26.954 vs 26.938 mm.
 @pytest.mark.parametrize("preset", ["msckf", "imsckf"])
-def test_pose_only_clones_agree_with_full_clones(preset, noisy, tmp_path):
-    run_stream(noisy, tmp_path / "pose", preset, ["clones=pose"], progress=False)
-    run_stream(noisy, tmp_path / "full", preset, ["clones=full"], progress=False)
-    pose, full = _ate(tmp_path / "pose"), _ate(tmp_path / "full")
+def test_pose_only_clones_agree_with_full_clones(preset, noisy_replay, tmp_path):
+    run_stream(noisy_replay, tmp_path / "pose", preset, ["clones=pose"], progress=False)
+    run_stream(noisy_replay, tmp_path / "full", preset, ["clones=full"], progress=False)
+    pose, full = run_ate(tmp_path / "pose")[0].translation_rmse_m, run_ate(tmp_path / "full")[0].translation_rmse_m
     assert abs(pose - full) < 0.02 * full, (pose, full)
 
 
-def test_pose_only_clones_refuse_the_right_invariant_chart(noisy, tmp_path):
+def test_pose_only_clones_refuse_the_right_invariant_chart(noisy_replay, tmp_path):
     with pytest.raises(ValueError, match="clones=pose needs a traditional chart"):
-        run_stream(noisy, tmp_path / "ri", "msckf", ["chart=right_invariant"], progress=False)
+        run_stream(noisy_replay, tmp_path / "ri", "msckf", ["chart=right_invariant"], progress=False)
     with pytest.raises(ValueError, match="clones=pose goes with landmarks=msckf"):
-        run_stream(noisy, tmp_path / "swf", "swf", ["clones=pose"], progress=False)
-    result = run_stream(noisy, tmp_path / "ri_full", "msckf", ["chart=right_invariant", "clones=full"], progress=False)
+        run_stream(noisy_replay, tmp_path / "swf", "swf", ["clones=pose"], progress=False)
+    result = run_stream(noisy_replay, tmp_path / "ri_full", "msckf", ["chart=right_invariant", "clones=full"], progress=False)
     assert result.failure == ""

@@ -4,36 +4,18 @@ below a measured bound; failures are reported with the frame and reason, not as 
 import numpy as np
 import pytest
 
-from estimator_streams import replay_stream, without_observations
+from estimator_streams import run_ate, without_observations
 from slamlens.estimators.presets import PRESETS
 from slamlens.estimators.runner import run_stream
-from slamlens.eval import absolute_trajectory_error
 from slamlens.eval.run_output import read_run_output
-
-
-@pytest.fixture(scope="session")
-def clean_replay(tmp_path_factory):
-    return replay_stream(tmp_path_factory.mktemp("clean") / "stream", noise=False, exact_prior=True)
-
-
-@pytest.fixture(scope="session")
-def noisy_replay(tmp_path_factory):
-    return replay_stream(tmp_path_factory.mktemp("noisy") / "stream", seed=3, noise=True)
-
-
-def _ate(run_dir):
-    out = read_run_output(run_dir)
-    assert out.info["status"] == "ok", out.info["message"]
-    ate = absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none")
-    return ate, out
 
 
 # Noise-free bound. The simulator's IMU is the exact derivative of a quintic spline; the engine integrates the
 # samples with the midpoint rule at 200 Hz, an O(dt^2) scheme whose position error over a 0.05 s frame interval
 # is ~1e-5 m. What remains is that discretization, propagated through the window: measured 4e-4 m (SWF-type,
 # EKF, FLS, batch, and the MSCKF with either clone model), 1.5e-3 m (OKVIS: it drops non-keyframe visual terms)
-# over 3 s. The MSCKF bound keeps the 5e-3 m of an earlier engine that measured 2.2e-3 m. A wrong Jacobian, chart or time alignment gives
-# centimetres to metres here.
+# over 3 s. The MSCKF bound keeps the 5e-3 m of an earlier engine that measured 2.2e-3 m. A wrong Jacobian,
+# chart or time alignment gives centimetres to metres here.
 CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "okvis": 4e-3}
 
 
@@ -41,7 +23,7 @@ CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "okvis": 4e-3}
 def test_every_preset_recovers_a_noise_free_trajectory(preset, clean_replay, tmp_path):
     result = run_stream(clean_replay, tmp_path / preset, preset, progress=False)
     assert result.failure == ""
-    ate, out = _ate(tmp_path / preset)
+    ate, out = run_ate(tmp_path / preset)
     assert len(out.trajectory) == 61
     assert ate.translation_rmse_m < CLEAN_BOUND_M.get(preset, 1.5e-3), ate.translation_rmse_m
     assert ate.rotation_rmse_deg < 0.05
@@ -57,7 +39,7 @@ NOISY_BOUND_M = {"ekf": 0.06, "iekf": 0.06, "msckf": 0.06, "imsckf": 0.06}
 def test_every_preset_stays_accurate_on_a_noisy_replay(preset, noisy_replay, tmp_path):
     result = run_stream(noisy_replay, tmp_path / preset, preset, progress=False)
     assert result.failure == ""
-    ate, _ = _ate(tmp_path / preset)
+    ate, _ = run_ate(tmp_path / preset)
     assert ate.translation_rmse_m < NOISY_BOUND_M.get(preset, 0.03), ate.translation_rmse_m
 
 
@@ -79,15 +61,6 @@ def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
         run_stream(clean_replay, tmp_path / "x", "swf", ["landmarks=msckf"], progress=False)
 
 
-@pytest.fixture(scope="session")
-def mono_torus(tmp_path_factory):
-    from slamlens.sim.torus import simulate_torus
-
-    folder = tmp_path_factory.mktemp("torus") / "stream"
-    simulate_torus(folder, seed=5, duration=4.0, progress=False)
-    return folder
-
-
 # P2's monocular torus (10 Hz, 40 landmarks per image, 1 px, P2 Table 1 IMU), 4 s (~9 m): measured translation
 # RMSE 2.7 cm (msckf), 3.2-3.9 cm (swf, okvis, fls, ri-fls), 2.9 cm (batch). The window-of-one filters (ekf, iekf)
 # are refused on mono streams (tests/test_estimators_mono_window_of_one.py; P1 runs its EKF on stereo EuRoC).
@@ -95,7 +68,7 @@ def mono_torus(tmp_path_factory):
 def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
     result = run_stream(mono_torus, tmp_path / preset, preset, progress=False)
     assert result.failure == ""
-    ate, _ = _ate(tmp_path / preset)
+    ate, _ = run_ate(tmp_path / preset)
     assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
 
 
@@ -117,7 +90,7 @@ def v101_replay(tmp_path_factory, data_dir):
 def test_every_preset_is_accurate_on_a_replayed_v1_01_easy(preset, v101_replay, tmp_path):
     result = run_stream(v101_replay, tmp_path / preset, preset, progress=False)
     assert result.failure == ""
-    ate, _ = _ate(tmp_path / preset)
+    ate, _ = run_ate(tmp_path / preset)
     assert ate.translation_rmse_m < 0.04, ate.translation_rmse_m
 
 
@@ -128,8 +101,8 @@ def test_every_preset_is_accurate_on_a_replayed_v1_01_easy(preset, v101_replay, 
 @pytest.mark.parametrize("preset", ["msckf", "swf", "fls", "ri-fls", "batch"])
 def test_inverse_depth_landmarks(preset, clean_replay, mono_torus, tmp_path):
     run_stream(clean_replay, tmp_path / "clean", preset, ["landmark_model=inverse_depth"], progress=False)
-    ate, _ = _ate(tmp_path / "clean")
+    ate, _ = run_ate(tmp_path / "clean")
     assert ate.translation_rmse_m < CLEAN_BOUND_M.get(preset, 1.5e-3), ate.translation_rmse_m
     run_stream(mono_torus, tmp_path / "mono", preset, ["landmark_model=inverse_depth"], progress=False)
-    ate, _ = _ate(tmp_path / "mono")
+    ate, _ = run_ate(tmp_path / "mono")
     assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
