@@ -29,6 +29,12 @@ add_library(slamlens_core STATIC ${SLAMLENS_CORE_SOURCES})
 target_include_directories(slamlens_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/cpp")
 target_link_libraries(slamlens_core PUBLIC Eigen3::Eigen)
 target_compile_options(slamlens_core PRIVATE -Wall -Wextra)
+# Opt-in: code for this machine's CPU (AVX2/FMA where present). Off by default so wheels run on any x86-64;
+# build with `SLAMLENS_NATIVE=1 make install` (Makefile) or `pip install . -Ccmake.define.SLAMLENS_NATIVE=ON`.
+option(SLAMLENS_NATIVE "Compile the C++ core with -march=native (not portable)" OFF)
+if(SLAMLENS_NATIVE)
+  target_compile_options(slamlens_core PUBLIC -march=native)
+endif()
 
 # One Python module; each layer binds itself in its own file (cpp/bindings/bind_<layer>.cpp).
 file(GLOB SLAMLENS_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp")

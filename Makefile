@@ -18,8 +18,12 @@ $(VENV)/.build-deps: $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet "scikit-build-core>=0.10" "nanobind>=2.4" "cmeel-eigen>=3.4.0"
 	touch $@
 
+# `SLAMLENS_NATIVE=1 make install` builds for this machine's CPU (-march=native, CMake option SLAMLENS_NATIVE);
+# the value is always passed so that a cached ON never outlives a plain `make install` (touch a source to rebuild).
+NATIVE_FLAG := -Ccmake.define.SLAMLENS_NATIVE=$(if $(SLAMLENS_NATIVE),ON,OFF)
+
 $(VENV)/.installed: $(VENV)/.build-deps $(SOURCES)
-	$(BIN)/python -m pip install --quiet --no-build-isolation ".[test]"
+	$(BIN)/python -m pip install --quiet --no-build-isolation $(NATIVE_FLAG) ".[test]"
 	touch $@
 
 install: $(VENV)/.installed

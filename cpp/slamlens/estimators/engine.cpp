@@ -264,6 +264,7 @@ int Engine::update(FrameResult& result) {
     if (settings_.until_converged) {
       solve::ConvergenceCriteria criteria;
       criteria.max_iterations = settings_.max_iterations;
+      criteria.relative_cost_tolerance = settings_.relative_cost_tolerance;
       criteria.levenberg_marquardt = settings_.levenberg_marquardt;
       iterations += solver_.solve(problem_, criteria).iterations;
     } else {

@@ -42,6 +42,9 @@ void EngineSettings::validate() const {
     fail("landmarks=msckf goes with marginalize=msckf_third");
   }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
+  if (!(relative_cost_tolerance >= 0.0 && relative_cost_tolerance < 1.0)) {
+    fail("relative_cost_tolerance must be in [0, 1)");
+  }
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");
   if (!(gating_chi2 > 0.0)) fail("gating_chi2 must be > 0");
   imu_noise.validate();

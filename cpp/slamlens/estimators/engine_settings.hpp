@@ -53,6 +53,10 @@ struct EngineSettings {
   MarginalizationPolicy marginalize = MarginalizationPolicy::Oldest;
   bool until_converged = false;
   int max_iterations = 10;
+  // "Until converged" stops when an accepted step lowers the cost by at most this fraction of it (or the step is
+  // below 1e-10). The default iterates to round-off (what the equivalence tests need); a smoother needs no more
+  // than the decrease that is small beside the cost's own spread (chi-square: sqrt(2 m) for m rows).
+  double relative_cost_tolerance = 1e-12;
   bool levenberg_marquardt = false;
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
   models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;

@@ -68,7 +68,9 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
   equations_.solve(o, options_.rank_tolerance, delta_);
   result.step_norm = delta_.norm();
-  step_factor_valid_ = lambda == 0.0;
+  // Damping below kStepCovarianceMaxLambda perturbs each diagonal entry by that fraction: its factor still serves
+  // step_covariance() (an LM solve near convergence has shrunk lambda to 1e-12).
+  step_factor_valid_ = lambda <= kStepCovarianceMaxLambda;
 
   backup_.clear();
   for (cost::VariableId id : o.reduced) {
@@ -83,6 +85,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   result.cost_after = problem.cost(o.residuals);
   if (lambda > 0.0 && !(result.cost_after < result.cost_before)) {
     restore(problem, o);  // LM: reject, back to x*
+    step_factor_valid_ = false;
     result.accepted = false;
     result.cost_after = result.cost_before;
     return result;

@@ -101,11 +101,13 @@ class Solver {
   Eigen::MatrixXd covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
   // The covariance P1 Thm 4.1 / eq. (15) leaves after a Gauss-Newton step: (J^T J)^{-1} at that step's
   // linearization point x* (not at the new estimate), i.e. what an EKF update reports. Reuses the step's
-  // factorization -- no relinearization, no refactorization -- when the last call on this solver was an undamped
-  // gauss_newton_step (also the last one of solve() with Gauss-Newton) on this problem and its structure has not
-  // changed since; otherwise it is covariance() at the current values. `ids` must not be eliminated landmarks
-  // (those fall back to covariance() as well).
+  // factorization -- no relinearization, no refactorization -- when the last call on this solver was a
+  // gauss_newton_step (also the last one of solve() with Gauss-Newton), or an accepted Levenberg-Marquardt step
+  // damped by lambda <= kStepCovarianceMaxLambda (H + lambda diag(H): a relative change of at most lambda per
+  // diagonal entry), on this problem and its structure has not changed since; otherwise it is covariance() at
+  // the current values. `ids` must not be eliminated landmarks (those fall back to covariance() as well).
   Eigen::MatrixXd step_covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
+  static constexpr double kStepCovarianceMaxLambda = 1e-10;
   // J^T J over all free variables at the current values, in the returned ids/offsets order.
   Eigen::MatrixXd information(const cost::Problem& problem, std::vector<cost::VariableId>* ids,
                               std::vector<int>* offsets);
@@ -132,7 +134,7 @@ class Solver {
   Eigen::VectorXd delta_;
   std::vector<double> backup_;
   std::vector<cost::ResidualId> active_;
-  // Whether equations_ holds the factorization of an undamped Gauss-Newton step on (step_problem_, step_version_).
+  // Whether equations_ holds the factorization of a Gauss-Newton step (or a nearly undamped LM step) on the cached problem.
   bool step_factor_valid_ = false;
   std::uint64_t step_problem_ = 0, step_version_ = 0;
 };

@@ -23,6 +23,7 @@ class Settings:
     marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
+    cost_tolerance: float = 1e-12  # "converged": stop when a step lowers the cost by at most this fraction
     solver: str = "gn"  # gn | lm
     chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
@@ -49,6 +50,12 @@ CHOICES = {
     "robust_loss": ("none", "huber", "cauchy"),
 }
 
+# The smoothers stop when a step lowers the cost by at most 1e-4 of it: with hundreds of rows that is a small
+# fraction of one chi-square unit, far below the cost's own spread. On the 30 s P2 torus it cuts the LM iterations
+# per frame from 6.0 (fls) / 11.1 (ri-fls, whose approximate IMU Jacobians never reach round-off) to about 2.4
+# with the same ATE to 1e-4 m (0.0798 / 0.0795 m against 0.0798 / 0.0796 when iterating to round-off, 1e-12).
+FLS_COST_TOLERANCE = 1e-4
+
 PRESETS = {
     "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
     "iekf": Settings(window=1, landmarks="state", gauss_newton="converged"),
@@ -60,10 +67,10 @@ PRESETS = {
     # P2 anchors landmarks in a camera frame (eq. 42); with world points both FLS variants gain spurious yaw
     # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks).
     "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", marginalize="oldest",
-                    gauss_newton="converged", solver="lm"),  # fmt: skip
+                    gauss_newton="converged", solver="lm", cost_tolerance=FLS_COST_TOLERANCE),  # fmt: skip
     "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth",
                        marginalize="oldest", gauss_newton="converged", solver="lm", chart="right_invariant",
-                       imu_jacobians="identity"),  # fmt: skip
+                       imu_jacobians="identity", cost_tolerance=FLS_COST_TOLERANCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }
