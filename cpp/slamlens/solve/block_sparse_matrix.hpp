@@ -24,6 +24,7 @@ class BlockSparseMatrix {
   double* block(int i, int j);
   const double* block(int i, int j) const;
   int dim(int i) const { return dims_[i]; }
+  int offset(int i) const { return offsets_[i]; }
   int size() const { return size_; }
   // The upper triangle (diagonal blocks: their upper triangle) as a compressed column-major matrix.
   void to_sparse_upper(Eigen::SparseMatrix<double>& S) const;

@@ -6,6 +6,7 @@
 
 #include "slamlens/solve/checked_cholesky.hpp"
 #include "slamlens/solve/errors.hpp"
+#include "slamlens/solve/small_blocks.hpp"
 
 namespace slamlens::solve {
 
@@ -15,6 +16,7 @@ using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
 
 void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, bool dense) {
   dense_ = dense;
+  damping_.resize(0);
   n_ = o.reduced_size;
   n_blocks_ = static_cast<int>(o.reduced.size());
   b_.setZero(n_);
@@ -104,10 +106,11 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
     const int sa = block_of_[a];
     if (sa == Ordering::kNoColumn) continue;
     const int da = cost::tangent_dim(residual.block->variable_kind(static_cast<int>(a)));
-    const ConstMap Ja(lin.jacobian(static_cast<int>(a)), m, da);
+    const double* Ja_data = lin.jacobian(static_cast<int>(a));
+    const ConstMap Ja(Ja_data, m, da);
     if (sa < 0) {
       const int l = -sa - 1;
-      H_ll_[l] += Ja.transpose().lazyProduct(Ja);
+      small_blocks::add_AtB(H_ll_[l].data(), 3, Ja_data, 3, Ja_data, 3, m);
       b_l_[l].noalias() += Ja.transpose() * r;
       continue;
     }
@@ -116,17 +119,16 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
       const int sc = block_of_[c];
       if (sc == Ordering::kNoColumn) continue;
       const int dc = cost::tangent_dim(residual.block->variable_kind(static_cast<int>(c)));
-      const ConstMap Jc(lin.jacobian(static_cast<int>(c)), m, dc);
+      const double* Jc_data = lin.jacobian(static_cast<int>(c));
+      // Small blocks, sizes fixed at compile time (small_blocks.hpp).
       if (sc < 0) {
-        Eigen::Map<Eigen::MatrixXd> W(coupling(-sc - 1, sa), da, 3);
-        W += Ja.transpose().lazyProduct(Jc);
+        small_blocks::add_AtB(coupling(-sc - 1, sa), da, Ja_data, da, Jc_data, 3, m);
       } else if (sa <= sc) {
         if (dense_) {
-          // Small blocks: coefficient-based products (Eigen's runtime choice would take its GEMM kernel).
-          H_.block(o.reduced_offset[sa], o.reduced_offset[sc], da, dc) += Ja.transpose().lazyProduct(Jc);
+          small_blocks::add_AtB(H_.data() + o.reduced_offset[sc] * n_ + o.reduced_offset[sa], n_, Ja_data, da,
+                                Jc_data, dc, m);
         } else {
-          scratch_ = Ja.transpose().lazyProduct(Jc);
-          add_reduced_block(sa, sc, scratch_, o);
+          small_blocks::add_AtB(blocks_.block(sa, sc), da, Ja_data, da, Jc_data, dc, m);
         }
       }
     }
@@ -153,18 +155,33 @@ double NormalEquations::accumulate(const cost::Problem& problem, const Ordering&
 }
 
 void NormalEquations::add_damping(double lambda, double min_diagonal) {
+  // The amounts added are kept for model_decrease(): delta is laid out as [reduced..., landmarks (3 each)].
+  damping_.resize(n_ + 3 * static_cast<int>(H_ll_.size()));
+  auto damp = [&](double& h, int at) {
+    damping_[at] = lambda * std::max(h, min_diagonal);
+    h += damping_[at];
+  };
   if (dense_) {
-    for (int i = 0; i < n_; ++i) H_(i, i) += lambda * std::max(H_(i, i), min_diagonal);
+    for (int i = 0; i < n_; ++i) damp(H_(i, i), i);
   } else {
     for (int i = 0; i < n_blocks_; ++i) {
       const int d = blocks_.dim(i);
       Eigen::Map<Eigen::MatrixXd> B(blocks_.block(i, i), d, d);
-      for (int k = 0; k < d; ++k) B(k, k) += lambda * std::max(B(k, k), min_diagonal);
+      for (int k = 0; k < d; ++k) damp(B(k, k), blocks_.offset(i) + k);
     }
   }
-  for (Mat3& H : H_ll_) {
-    for (int i = 0; i < 3; ++i) H(i, i) += lambda * std::max(H(i, i), min_diagonal);
+  for (std::size_t l = 0; l < H_ll_.size(); ++l) {
+    for (int i = 0; i < 3; ++i) damp(H_ll_[l](i, i), n_ + 3 * static_cast<int>(l) + i);
   }
+}
+
+double NormalEquations::model_decrease(const Eigen::VectorXd& delta) const {
+  // c(x [+] d) ~ c + 2 b^T d + d^T H d with (H + Lambda) d = -b, Lambda the damping added: d^T H d = -b^T d -
+  // d^T Lambda d, so the decrease the linear model predicts is -b^T d + d^T Lambda d.
+  double decrease = -b_before_schur_.dot(delta.head(n_));
+  for (std::size_t l = 0; l < b_l_.size(); ++l) decrease -= b_l_[l].dot(delta.segment<3>(n_ + 3 * static_cast<int>(l)));
+  if (damping_.size() == delta.size()) decrease += (damping_.array() * delta.array().square()).sum();
+  return decrease;
 }
 
 void NormalEquations::add_identity(const Ordering& o, const std::vector<cost::VariableId>& ids, double lambda) {
@@ -185,6 +202,7 @@ void NormalEquations::add_identity(const Ordering& o, const std::vector<cost::Va
 }
 
 void NormalEquations::schur_eliminate_landmarks(const Ordering& o, double rank_tolerance) {
+  b_before_schur_ = b_;
   for (std::size_t l = 0; l < o.landmarks.size(); ++l) {
     const Eigen::LLT<Mat3> llt(H_ll_[l]);
     bool ok = llt.info() == Eigen::Success;
@@ -205,13 +223,13 @@ void NormalEquations::schur_eliminate_landmarks(const Ordering& o, double rank_t
       for (const Coupling& cb : couplings_[l]) {
         if (ca.reduced_index > cb.reduced_index) continue;
         const int db = o.reduced_dim[cb.reduced_index];
-        const ConstMap Wb(pool_.data() + cb.pool_offset, db, 3);
+        const double* Wb = pool_.data() + cb.pool_offset;
         if (dense_) {
-          H_.block(o.reduced_offset[ca.reduced_index], o.reduced_offset[cb.reduced_index], da, db) -=
-              WaHinv.lazyProduct(Wb.transpose());
+          small_blocks::sub_ABt3(H_.data() + o.reduced_offset[cb.reduced_index] * n_ +
+                                     o.reduced_offset[ca.reduced_index],
+                                 n_, WaHinv.data(), da, Wb, db);
         } else {
-          scratch_ = -WaHinv.lazyProduct(Wb.transpose());
-          add_reduced_block(ca.reduced_index, cb.reduced_index, scratch_, o);
+          small_blocks::sub_ABt3(blocks_.block(ca.reduced_index, cb.reduced_index), da, WaHinv.data(), da, Wb, db);
         }
       }
     }

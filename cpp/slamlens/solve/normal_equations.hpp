@@ -49,6 +49,9 @@ class NormalEquations {
   // Solves the reduced system (after elimination) for d_r = -H_rr^{-1} b_r and back-substitutes the landmarks;
   // delta is laid out as [reduced..., landmark 0 (3), landmark 1 (3), ...]. Leaves the factorization in place.
   void solve(const Ordering& ordering, double rank_tolerance, Eigen::VectorXd& delta);
+  // After solve(): the cost decrease the linearized (and damped) model predicts for `delta`, -b^T d + d^T Lambda d
+  // (Lambda: the damping added), with b the gradient before the landmark elimination.
+  double model_decrease(const Eigen::VectorXd& delta) const;
   // After factorize()/solve(): the block of H_rr^{-1} at the given scalar rows/columns of the reduced system
   // (symmetrized), by solving for those unit columns only.
   Eigen::MatrixXd reduced_inverse_block(const std::vector<int>& columns) const;
@@ -79,6 +82,8 @@ class NormalEquations {
   int n_blocks_ = 0;  // reduced variables
   Eigen::MatrixXd H_;
   Eigen::VectorXd b_;
+  Eigen::VectorXd b_before_schur_;  // the reduced gradient as accumulated (schur_eliminate_landmarks changes b_)
+  Eigen::VectorXd damping_;         // add_damping: the amount added to each diagonal entry, in delta's layout
   BlockSparseMatrix blocks_;  // sparse mode: the reduced H's upper block triangle
   Eigen::SparseMatrix<double> H_sparse_;
   // The sparse factorization and the pattern it was analyzed for: windows of the same structure reuse the
@@ -102,8 +107,6 @@ class NormalEquations {
   std::vector<char> prior_has_D_;
   std::vector<double> prior_D_;  // 81 per variable
   Eigen::VectorXd prior_delta_, prior_r_, prior_g_;
-  // At most 9 x 9 (largest tangent): fixed-capacity storage, never on the heap.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, cost::kMaxTangentDim, cost::kMaxTangentDim> scratch_;
 };
 
 }  // namespace slamlens::solve
