@@ -4,7 +4,7 @@ stopping reason reported; LM rejects cost-increasing steps and restores the valu
 import numpy as np
 import pytest
 
-from random_problems import nonlinear_problem
+from random_problems import linear_problem, nonlinear_problem
 from slamlens.solve import Solver, linearize
 
 
@@ -47,3 +47,28 @@ def test_max_iterations_is_reported():
     p = nonlinear_problem(8)
     summary = Solver().solve(p, max_iterations=1, step_tolerance=0.0, relative_cost_tolerance=0.0)
     assert not summary.converged and summary.reason == "max_iterations" and summary.iterations == 1
+
+
+@pytest.mark.parametrize("method", ["gn", "lm"])
+def test_predicted_decrease_is_exact_on_a_linear_problem(method):
+    # c(x + d) = c + 2 b^T d + d^T H d holds exactly for linear residuals, damped or not, so the model's prediction
+    # (-b^T d + d^T Lambda d, Landmarks eliminated by the Schur complement included) is the actual decrease.
+    p, _, _ = linear_problem(3)
+    solver = Solver()
+    solver.damping = 0.5  # far from Gauss-Newton: the damping term of the prediction matters
+    r = solver.gn_step(p) if method == "gn" else solver.lm_step(p)
+    assert r.accepted
+    decrease = r.cost_before - r.cost_after
+    assert decrease > 1.0
+    assert abs(r.predicted_decrease - decrease) <= 1e-10 * r.cost_before
+
+
+def test_model_tolerance_stops_a_linear_problem_after_one_step():
+    a, _, _ = linear_problem(4)
+    b, _, _ = linear_problem(4)
+    plain = Solver().solve(a)
+    by_model = Solver().solve(b, model_tolerance=1e-9)
+    assert plain.iterations == 2 and plain.reason in ("cost", "step")  # the second step confirms the minimum
+    assert by_model.iterations == 1 and by_model.reason == "model" and by_model.converged
+    for vid in a.variable_ids():
+        np.testing.assert_allclose(a.value(vid), b.value(vid), atol=1e-12)

@@ -66,6 +66,7 @@ void bind_estimators(nb::module_& m) {
       .def_rw("until_converged", &EngineSettings::until_converged)
       .def_rw("max_iterations", &EngineSettings::max_iterations)
       .def_rw("relative_cost_tolerance", &EngineSettings::relative_cost_tolerance)
+      .def_rw("model_tolerance", &EngineSettings::model_tolerance)
       .def_rw("levenberg_marquardt", &EngineSettings::levenberg_marquardt)
       .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
       .def_rw("stereo", &EngineSettings::stereo)

@@ -35,6 +35,7 @@ void bind_solve(nb::module_& m) {
       .def_ro("cost_before", &solve::StepResult::cost_before)
       .def_ro("cost_after", &solve::StepResult::cost_after)
       .def_ro("step_norm", &solve::StepResult::step_norm)
+      .def_ro("predicted_decrease", &solve::StepResult::predicted_decrease)
       .def_ro("accepted", &solve::StepResult::accepted)
       .def_ro("damping", &solve::StepResult::lambda)
       .def_ro("ids", &solve::StepResult::ids)
@@ -86,15 +87,22 @@ void bind_solve(nb::module_& m) {
       .def(
           "solve",
           [](Solver& s, cost::Problem& p, int max_iterations, double step_tolerance, double relative_cost_tolerance,
-             const std::string& method) {
+             const std::string& method, double model_tolerance) {
             if (method != "gn" && method != "lm") {
               throw std::invalid_argument("solve: method must be 'gn' or 'lm', got '" + method + "'");
             }
-            return s.solve(p, solve::ConvergenceCriteria{max_iterations, step_tolerance, relative_cost_tolerance,
-                                                         method == "lm"});
+            solve::ConvergenceCriteria criteria;
+            criteria.max_iterations = max_iterations;
+            criteria.step_tolerance = step_tolerance;
+            criteria.relative_cost_tolerance = relative_cost_tolerance;
+            criteria.levenberg_marquardt = method == "lm";
+            criteria.model_tolerance = model_tolerance;
+            return s.solve(p, criteria);
           },
           "problem"_a, "max_iterations"_a = 50, "step_tolerance"_a = 1e-10, "relative_cost_tolerance"_a = 1e-12,
-          "method"_a = "gn", "Steps until ||d|| <= step_tolerance or the relative cost decrease <= tolerance")
+          "method"_a = "gn", "model_tolerance"_a = 0.0,
+          "Steps until ||d|| <= step_tolerance or the relative cost decrease <= tolerance (or, model_tolerance > 0, "
+          "the linear model predicted the decrease to that fraction of the cost)")
       .def(
           "marginalize",
           [](Solver& s, cost::Problem& p, const std::vector<cost::VariableId>& ids, bool fej, double regularization,

@@ -265,6 +265,7 @@ int Engine::update(FrameResult& result) {
       solve::ConvergenceCriteria criteria;
       criteria.max_iterations = settings_.max_iterations;
       criteria.relative_cost_tolerance = settings_.relative_cost_tolerance;
+      criteria.model_tolerance = settings_.model_tolerance;
       criteria.levenberg_marquardt = settings_.levenberg_marquardt;
       iterations += solver_.solve(problem_, criteria).iterations;
     } else {

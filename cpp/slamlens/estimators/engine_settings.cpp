@@ -45,6 +45,7 @@ void EngineSettings::validate() const {
   if (!(relative_cost_tolerance >= 0.0 && relative_cost_tolerance < 1.0)) {
     fail("relative_cost_tolerance must be in [0, 1)");
   }
+  if (!(model_tolerance >= 0.0 && model_tolerance < 1.0)) fail("model_tolerance must be in [0, 1)");
   if (!(pixel_sigma > 0.0)) fail("pixel_sigma must be > 0");
   if (!(gating_chi2 > 0.0)) fail("gating_chi2 must be > 0");
   imu_noise.validate();

@@ -57,6 +57,9 @@ struct EngineSettings {
   // below 1e-10). The default iterates to round-off (what the equivalence tests need); a smoother needs no more
   // than the decrease that is small beside the cost's own spread (chi-square: sqrt(2 m) for m rows).
   double relative_cost_tolerance = 1e-12;
+  // And (when > 0) after a step whose decrease the linearized model predicted to within this fraction of the
+  // cost (solve::ConvergenceCriteria::model_tolerance): saves the last, confirming linearization. 0: off.
+  double model_tolerance = 0.0;
   bool levenberg_marquardt = false;
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
   models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;

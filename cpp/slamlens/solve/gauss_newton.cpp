@@ -68,6 +68,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
   equations_.solve(o, options_.rank_tolerance, delta_);
   result.step_norm = delta_.norm();
+  result.predicted_decrease = equations_.model_decrease(delta_);
   // Damping below kStepCovarianceMaxLambda perturbs each diagonal entry by that fraction: its factor still serves
   // step_covariance() (an LM solve near convergence has shrunk lambda to 1e-12).
   step_factor_valid_ = lambda <= kStepCovarianceMaxLambda;
@@ -165,6 +166,12 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
     if (r.cost_before - r.cost_after <= criteria.relative_cost_tolerance * r.cost_before) {
       s.converged = true;
       s.reason = "cost";
+      return s;
+    }
+    if (criteria.model_tolerance > 0.0 &&
+        std::abs(r.cost_before - r.cost_after - r.predicted_decrease) <= criteria.model_tolerance * r.cost_before) {
+      s.converged = true;
+      s.reason = "model";
       return s;
     }
   }

@@ -41,6 +41,7 @@ struct StepResult {
   double cost_before = 0.0;  // at x*
   double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM)
   double step_norm = 0.0;    // ||d||
+  double predicted_decrease = 0.0;  // what the linearized (damped) model predicted: -b^T d + d^T Lambda d
   bool accepted = true;      // LM only: false if the step was rejected and the values restored
   double lambda = 0.0;       // LM: the damping used
   std::vector<cost::VariableId> ids;  // the solved variables, in the order of `information`
@@ -53,6 +54,10 @@ struct ConvergenceCriteria {
   int max_iterations = 50;
   double step_tolerance = 1e-10;            // stop when ||d|| <= step_tolerance
   double relative_cost_tolerance = 1e-12;   // or when (c_before - c_after) <= tol * c_before
+  // Or (when > 0) after an accepted step whose decrease the linearized model predicted to within this fraction of
+  // the cost: the cost is then nearly quadratic where the step went, and another linearization would gain about
+  // that mismatch (exact for a linear least-squares problem after one step). 0: off.
+  double model_tolerance = 0.0;
   bool levenberg_marquardt = false;
 };
 
@@ -61,7 +66,7 @@ struct SolveSummary {
   double initial_cost = 0.0;
   double final_cost = 0.0;
   bool converged = false;
-  std::string reason;  // "step", "cost", "max_iterations", "cost_increased", "lambda_overflow", "empty"
+  std::string reason;  // "step", "cost", "model", "max_iterations", "cost_increased", "lambda_overflow", "empty"
 };
 
 struct MarginalizationOptions {

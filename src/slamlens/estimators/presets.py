@@ -24,6 +24,7 @@ class Settings:
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
     cost_tolerance: float = 1e-12  # "converged": stop when a step lowers the cost by at most this fraction
+    model_tolerance: float = 0.0  # "converged": or when the linear model predicted the decrease to this fraction
     solver: str = "gn"  # gn | lm
     chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
@@ -50,11 +51,15 @@ CHOICES = {
     "robust_loss": ("none", "huber", "cauchy"),
 }
 
-# The smoothers stop when a step lowers the cost by at most 1e-4 of it: with hundreds of rows that is a small
-# fraction of one chi-square unit, far below the cost's own spread. On the 30 s P2 torus it cuts the LM iterations
-# per frame from 6.0 (fls) / 11.1 (ri-fls, whose approximate IMU Jacobians never reach round-off) to about 2.4
-# with the same ATE to 1e-4 m (0.0798 / 0.0795 m against 0.0798 / 0.0796 when iterating to round-off, 1e-12).
-FLS_COST_TOLERANCE = 1e-4
+# "Converged" for the smoothers (fls, ri-fls, okvis): a step lowers the cost by at most 1e-4 of it (with hundreds
+# of rows a small fraction of one chi-square unit, far below the cost's own spread), or the linear model predicted
+# the step's decrease to within 1e-4 of the cost (the next linearization would gain about that mismatch). On the
+# 30 s P2 torus (seed 0) that cuts the LM iterations per frame (the re-solve after gating included) from 6.0 (fls)
+# / 11.1 (ri-fls, whose approximate IMU Jacobians never reach round-off) to 1.5 / 1.6, with ATE 0.0799 / 0.0796 m
+# against 0.0798 / 0.0796 when iterating to round-off (1e-12, no model test); okvis on the stereo replay (100
+# frames, 150 landmarks per frame): 9.4 -> 2.9 GN iterations, ATE 0.0086 m either way.
+SMOOTHER_TOLERANCE = 1e-4
+SMOOTHER_CONVERGENCE = {"cost_tolerance": SMOOTHER_TOLERANCE, "model_tolerance": SMOOTHER_TOLERANCE}
 
 PRESETS = {
     "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
@@ -63,14 +68,15 @@ PRESETS = {
     "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third",
                        gauss_newton="converged"),  # fmt: skip
     "swf": Settings(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
-    "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged"),
+    "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
+                      **SMOOTHER_CONVERGENCE),  # fmt: skip
     # P2 anchors landmarks in a camera frame (eq. 42); with world points both FLS variants gain spurious yaw
     # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks).
     "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", marginalize="oldest",
-                    gauss_newton="converged", solver="lm", cost_tolerance=FLS_COST_TOLERANCE),  # fmt: skip
+                    gauss_newton="converged", solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
     "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth",
                        marginalize="oldest", gauss_newton="converged", solver="lm", chart="right_invariant",
-                       imu_jacobians="identity", cost_tolerance=FLS_COST_TOLERANCE),  # fmt: skip
+                       imu_jacobians="identity", **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }

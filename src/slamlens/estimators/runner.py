@@ -32,6 +32,7 @@ def engine_settings(settings, calibration):
     s.until_converged = settings.gauss_newton == "converged"
     s.max_iterations = settings.max_iterations
     s.relative_cost_tolerance = settings.cost_tolerance
+    s.model_tolerance = settings.model_tolerance
     s.levenberg_marquardt = settings.solver == "lm"
     s.set_chart(settings.chart)
     s.set_imu_jacobians(settings.imu_jacobians)
