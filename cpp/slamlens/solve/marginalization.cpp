@@ -26,8 +26,9 @@ namespace {
 // R (rank x n) and r0 with R^T R = H, R^T r0 = b: Cholesky when H is definite, else pivoted Cholesky, else (H
 // indefinite beyond round-off) its positive eigenpairs. Returns whether R^T R equals H to rank_tolerance
 // relative -- not so in the last case, where eigenvalues down to -1e-9 of the largest are dropped.
-bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
-                 const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R, Eigen::VectorXd& r0) {
+bool square_root_dense(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance,
+                       double rank_tolerance, const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R,
+                       Eigen::VectorXd& r0) {
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(H);
   bool definite = llt.info() == Eigen::Success;
   for (Eigen::Index i = 0; i < H.rows() && definite; ++i) {
@@ -72,6 +73,38 @@ bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivo
     r0(i) = eig.eigenvectors().col(kept[i]).dot(b) / s;
   }
   return false;
+}
+
+// The same for H with rows that are exactly zero -- no residual reaches those directions, e.g. the velocities of
+// window states seen only through reprojection rows: R is zero in their columns and the factorization runs on
+// the others, where the plain Cholesky usually succeeds instead of failing on the first such column and falling
+// back to the pivoted one (the marginalization's largest cost in the fixed-lag smoother's profile).
+bool square_root(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, double pivot_tolerance, double rank_tolerance,
+                 const std::vector<cost::VariableId>& row_owner, Eigen::MatrixXd& R, Eigen::VectorXd& r0) {
+  std::vector<Eigen::Index> informed;
+  for (Eigen::Index i = 0; i < H.rows(); ++i) {
+    if (!(H(i, i) == 0.0 && H.row(i).isZero(0.0))) informed.push_back(i);
+  }
+  const Eigen::Index k = static_cast<Eigen::Index>(informed.size());
+  if (k == H.rows()) return square_root_dense(H, b, pivot_tolerance, rank_tolerance, row_owner, R, r0);
+  Eigen::MatrixXd Hs(k, k);
+  Eigen::VectorXd bs(k);
+  std::vector<cost::VariableId> owner(k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index c = 0; c < k; ++c) Hs(a, c) = H(informed[a], informed[c]);
+    bs(a) = b(informed[a]);
+    owner[a] = row_owner[informed[a]];
+  }
+  Eigen::MatrixXd Rs;
+  const bool exact = k > 0 && square_root_dense(Hs, bs, pivot_tolerance, rank_tolerance, owner, Rs, r0);
+  if (k == 0) {
+    R.resize(0, H.cols());
+    r0.resize(0);
+    return true;
+  }
+  R.setZero(Rs.rows(), H.cols());
+  for (Eigen::Index a = 0; a < k; ++a) R.col(informed[a]) = Rs.col(a);
+  return exact;
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 #include "slamlens/solve/ordering.hpp"
 
 #include <algorithm>
-#include <set>
+#include <unordered_set>
 #include <utility>
 
 namespace slamlens::solve {
@@ -19,20 +19,27 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
                        const std::function<bool(const cost::Variable&)>& eliminate) {
   Ordering o;
   o.residuals = std::move(residuals);
-  std::set<cost::VariableId> touched;
+  // Sorted vectors rather than node-based sets: this runs whenever the structure changes (every frame).
+  std::vector<cost::VariableId> touched;
   for (cost::ResidualId rid : o.residuals) {
-    for (cost::VariableId vid : problem.residual(rid).variables) touched.insert(vid);
+    const auto& vars = problem.residual(rid).variables;
+    touched.insert(touched.end(), vars.begin(), vars.end());
   }
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
   // Landmarks first (greedy independent set in the residual graph restricted to `residuals`).
-  std::set<cost::ResidualId> in_subset(o.residuals.begin(), o.residuals.end());
-  std::set<cost::VariableId> eliminated;
+  std::vector<cost::ResidualId> in_subset(o.residuals);
+  std::sort(in_subset.begin(), in_subset.end());
+  in_subset.erase(std::unique(in_subset.begin(), in_subset.end()), in_subset.end());
+  const bool all_residuals = in_subset.size() == problem.num_residuals();
+  std::unordered_set<cost::VariableId> eliminated;
   for (cost::VariableId vid : touched) {
     const cost::Variable& v = problem.variable(vid);
     if (group(v) < 0 || !eliminate(v)) continue;
     if (v.kind != cost::VariableKind::Point3 && v.kind != cost::VariableKind::InverseDepth) continue;
     bool independent = true;
     for (cost::ResidualId rid : v.residuals) {
-      if (!in_subset.count(rid)) continue;
+      if (!all_residuals && !std::binary_search(in_subset.begin(), in_subset.end(), rid)) continue;
       for (cost::VariableId other : problem.residual(rid).variables) {
         if (other != vid && eliminated.count(other)) independent = false;
       }
@@ -40,6 +47,7 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
     if (independent) eliminated.insert(vid);
   }
   std::vector<std::pair<int, cost::VariableId>> reduced;
+  o.slot.reserve(touched.size());
   for (cost::VariableId vid : touched) {
     const cost::Variable& v = problem.variable(vid);
     const int g = group(v);
