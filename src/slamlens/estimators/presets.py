@@ -51,15 +51,14 @@ CHOICES = {
     "robust_loss": ("none", "huber", "cauchy"),
 }
 
-# "Converged" for the smoothers (fls, ri-fls, okvis): a step lowers the cost by at most 1e-4 of it (with hundreds
-# of rows a small fraction of one chi-square unit, far below the cost's own spread), or the linear model predicted
-# the step's decrease to within 1e-4 of the cost (the next linearization would gain about that mismatch). On the
-# 30 s P2 torus (seed 0) that cuts the LM iterations per frame (the re-solve after gating included) from 6.0 (fls)
-# / 11.1 (ri-fls, whose approximate IMU Jacobians never reach round-off) to 1.5 / 1.6, with ATE 0.0799 / 0.0796 m
-# against 0.0798 / 0.0796 when iterating to round-off (1e-12, no model test); okvis on the stereo replay (100
-# frames, 150 landmarks per frame): 9.4 -> 2.9 GN iterations, ATE 0.0086 m either way.
-SMOOTHER_TOLERANCE = 1e-4
-SMOOTHER_CONVERGENCE = {"cost_tolerance": SMOOTHER_TOLERANCE, "model_tolerance": SMOOTHER_TOLERANCE}
+# "Converged" for the smoothers (fls, ri-fls, okvis): a step lowers the cost by at most 1e-4 of it, or the linear
+# model predicted the step's decrease to within 1e-3 of the cost (the next linearization would gain about that
+# mismatch). With hundreds of rows both are below one chi-square unit, far below the cost's own spread. On 30 s P2
+# torus runs (seeds 0, 1, 2) that cuts the LM iterations per frame (the re-solve after gating included) from 6.0
+# (fls) / 11.1 (ri-fls, whose approximate IMU Jacobians never reach round-off) to about 1.2, with the ATE within
+# 1e-4 m of iterating to round-off (1e-12, no model test: 0.0798 / 0.0796 m on seed 0); okvis on the stereo replay
+# (100 frames, 150 landmarks per frame): 9.4 -> 2.2 GN iterations, ATE 0.0086 m either way.
+SMOOTHER_CONVERGENCE = {"cost_tolerance": 1e-4, "model_tolerance": 1e-3}
 
 PRESETS = {
     "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
