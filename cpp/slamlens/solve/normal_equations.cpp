@@ -33,8 +33,8 @@ void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, boo
   couplings_.resize(L);
   for (auto& c : couplings_) c.clear();
   int pool = 0;
-  for (cost::ResidualId rid : o.residuals) {
-    const cost::Residual& r = problem.residual(rid);
+  for (std::size_t i = 0; i < o.residuals.size(); ++i) {
+    const cost::Residual& r = o.residual(problem, i);
     for (cost::VariableId a : r.variables) {
       const int sa = o.find(a);
       if (sa >= 0 || sa == Ordering::kNoColumn) continue;
@@ -59,9 +59,9 @@ void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, boo
 // residual, and pairs coupled to the same eliminated landmark.
 void NormalEquations::declare_sparse_pattern(const cost::Problem& problem, const Ordering& o) {
   std::vector<int> slots;
-  for (cost::ResidualId rid : o.residuals) {
+  for (std::size_t i = 0; i < o.residuals.size(); ++i) {
     slots.clear();
-    for (cost::VariableId v : problem.residual(rid).variables) {
+    for (cost::VariableId v : o.residual(problem, i).variables) {
       const int s = o.find(v);
       if (s >= 0 && s != Ordering::kNoColumn) slots.push_back(s);
     }
@@ -139,17 +139,17 @@ double NormalEquations::accumulate(const cost::Problem& problem, const Ordering&
                                    std::vector<cost::ResidualId>* active) {
   double cost = 0.0;
   if (active) active->clear();
-  for (cost::ResidualId rid : o.residuals) {
-    const cost::Residual& r = problem.residual(rid);
+  for (std::size_t i = 0; i < o.residuals.size(); ++i) {
+    const cost::Residual& r = o.residual(problem, i);
     if (typeid(*r.block) == typeid(cost::LinearPriorResidual)) {
       cost += add_prior(problem, r, static_cast<const cost::LinearPriorResidual&>(*r.block), o);
-      if (active) active->push_back(rid);
+      if (active) active->push_back(r.id);
       continue;
     }
     if (!lin.linearize(problem, r)) continue;
     cost += lin.cost();
     add(r, lin, o);
-    if (active) active->push_back(rid);
+    if (active) active->push_back(r.id);
   }
   return cost;
 }

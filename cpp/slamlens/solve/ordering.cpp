@@ -21,9 +21,11 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
   o.residuals = std::move(residuals);
   // Sorted vectors rather than node-based sets: this runs whenever the structure changes (every frame).
   std::vector<cost::VariableId> touched;
+  o.residual_entries.reserve(o.residuals.size());
   for (cost::ResidualId rid : o.residuals) {
-    const auto& vars = problem.residual(rid).variables;
-    touched.insert(touched.end(), vars.begin(), vars.end());
+    const cost::Residual& r = problem.residual(rid);
+    o.residual_entries.push_back(&r);
+    touched.insert(touched.end(), r.variables.begin(), r.variables.end());
   }
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());

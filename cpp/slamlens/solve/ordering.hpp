@@ -16,8 +16,13 @@ struct Ordering {
   int reduced_size = 0;
   // Landmarks eliminated block by block (3x3 each) by the Schur complement.
   std::vector<cost::VariableId> landmarks;
-  // The residuals the linearization runs over.
+  // The residuals the linearization runs over, and their entries in the problem (same order; valid while the
+  // problem's structure is unchanged, as the ordering itself): saves a map lookup per residual per iteration.
   std::vector<cost::ResidualId> residuals;
+  std::vector<const cost::Residual*> residual_entries;
+  const cost::Residual& residual(const cost::Problem& problem, std::size_t i) const {
+    return residual_entries.size() == residuals.size() ? *residual_entries[i] : problem.residual(residuals[i]);
+  }
 
   // slot >= 0: reduced index; slot < 0: landmark index -slot-1; absent: no columns (held constant).
   std::unordered_map<cost::VariableId, int> slot;
