@@ -41,6 +41,7 @@ struct StepResult {
   double cost_before = 0.0;  // at x*
   double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM)
   double step_norm = 0.0;    // ||d||
+  double predicted_decrease = 0.0;  // what the linearized (damped) model predicted: -b^T d + d^T Lambda d
   bool accepted = true;      // LM only: false if the step was rejected and the values restored
   double lambda = 0.0;       // LM: the damping used
   std::vector<cost::VariableId> ids;  // the solved variables, in the order of `information`
@@ -53,6 +54,10 @@ struct ConvergenceCriteria {
   int max_iterations = 50;
   double step_tolerance = 1e-10;            // stop when ||d|| <= step_tolerance
   double relative_cost_tolerance = 1e-12;   // or when (c_before - c_after) <= tol * c_before
+  // Or (when > 0) after an accepted step whose decrease the linearized model predicted to within this fraction of
+  // the cost: the cost is then nearly quadratic where the step went, and another linearization would gain about
+  // that mismatch (exact for a linear least-squares problem after one step). 0: off.
+  double model_tolerance = 0.0;
   bool levenberg_marquardt = false;
 };
 
@@ -61,7 +66,7 @@ struct SolveSummary {
   double initial_cost = 0.0;
   double final_cost = 0.0;
   bool converged = false;
-  std::string reason;  // "step", "cost", "max_iterations", "cost_increased", "lambda_overflow", "empty"
+  std::string reason;  // "step", "cost", "model", "max_iterations", "cost_increased", "lambda_overflow", "empty"
 };
 
 struct MarginalizationOptions {
@@ -101,11 +106,13 @@ class Solver {
   Eigen::MatrixXd covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
   // The covariance P1 Thm 4.1 / eq. (15) leaves after a Gauss-Newton step: (J^T J)^{-1} at that step's
   // linearization point x* (not at the new estimate), i.e. what an EKF update reports. Reuses the step's
-  // factorization -- no relinearization, no refactorization -- when the last call on this solver was an undamped
-  // gauss_newton_step (also the last one of solve() with Gauss-Newton) on this problem and its structure has not
-  // changed since; otherwise it is covariance() at the current values. `ids` must not be eliminated landmarks
-  // (those fall back to covariance() as well).
+  // factorization -- no relinearization, no refactorization -- when the last call on this solver was a
+  // gauss_newton_step (also the last one of solve() with Gauss-Newton), or an accepted Levenberg-Marquardt step
+  // damped by lambda <= kStepCovarianceMaxLambda (H + lambda diag(H): a relative change of at most lambda per
+  // diagonal entry), on this problem and its structure has not changed since; otherwise it is covariance() at
+  // the current values. `ids` must not be eliminated landmarks (those fall back to covariance() as well).
   Eigen::MatrixXd step_covariance(const cost::Problem& problem, const std::vector<cost::VariableId>& ids);
+  static constexpr double kStepCovarianceMaxLambda = 1e-10;
   // J^T J over all free variables at the current values, in the returned ids/offsets order.
   Eigen::MatrixXd information(const cost::Problem& problem, std::vector<cost::VariableId>* ids,
                               std::vector<int>* offsets);
@@ -132,7 +139,7 @@ class Solver {
   Eigen::VectorXd delta_;
   std::vector<double> backup_;
   std::vector<cost::ResidualId> active_;
-  // Whether equations_ holds the factorization of an undamped Gauss-Newton step on (step_problem_, step_version_).
+  // Whether equations_ holds the factorization of a Gauss-Newton step (or a nearly undamped LM step) on the cached problem.
   bool step_factor_valid_ = false;
   std::uint64_t step_problem_ = 0, step_version_ = 0;
 };

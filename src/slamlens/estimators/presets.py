@@ -26,6 +26,8 @@ class Settings:
     clones: str = "full"  # MSCKF clones: pose (P1 Alg. 2: velocity and bias marginalized) | full (NavState + Bias)
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
+    cost_tolerance: float = 1e-12  # "converged": stop when a step lowers the cost by at most this fraction
+    model_tolerance: float = 0.0  # "converged": or when the linear model predicted the decrease to this fraction
     solver: str = "gn"  # gn | lm
     chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
@@ -62,6 +64,15 @@ CHOICES = {
     "robust_loss": ("none", "huber", "cauchy"),
 }
 
+# "Converged" for the smoothers (fls, ri-fls, okvis): a step lowers the cost by at most 1e-4 of it, or the linear
+# model predicted the step's decrease to within 1e-3 of the cost (the next linearization would gain about that
+# mismatch). With hundreds of rows both are below one chi-square unit, far below the cost's own spread. On 30 s P2
+# torus runs (seeds 0, 1, 2) that cuts the LM iterations per frame (the re-solve after gating included) from 6.0
+# (fls) / 11.1 (ri-fls, whose approximate IMU Jacobians never reach round-off) to about 1.2, with the ATE within
+# 1e-4 m of iterating to round-off (1e-12, no model test: 0.0798 / 0.0796 m on seed 0); okvis on the stereo replay
+# (100 frames, 150 landmarks per frame): 9.4 -> 2.2 GN iterations, ATE 0.0086 m either way.
+SMOOTHER_CONVERGENCE = {"cost_tolerance": 1e-4, "model_tolerance": 1e-3}
+
 PRESETS = {
     "ekf": Settings(window=1, landmarks="state", gauss_newton="one"),
     "iekf": Settings(window=1, landmarks="state", gauss_newton="converged"),
@@ -70,14 +81,15 @@ PRESETS = {
     "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", clones="pose",
                        gauss_newton="converged"),  # fmt: skip
     "swf": Settings(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
-    "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged"),
+    "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
+                      **SMOOTHER_CONVERGENCE),  # fmt: skip
     # P2 anchors landmarks in a camera frame (eq. 42); with world points both FLS variants gain spurious yaw
     # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks).
     "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", marginalize="oldest",
-                    gauss_newton="converged", solver="lm"),  # fmt: skip
+                    gauss_newton="converged", solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
     "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth",
                        marginalize="oldest", gauss_newton="converged", solver="lm", chart="right_invariant",
-                       imu_jacobians="identity"),  # fmt: skip
+                       imu_jacobians="identity", **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }
