@@ -93,3 +93,27 @@ def test_analytic_angular_velocity_matches_finite_differences():
         np.testing.assert_allclose(kin.omega[k], omega_fd, atol=1e-8)
         np.testing.assert_allclose(kin.v[k], (plus.p[k] - minus.p[k]) / (2 * h), atol=1e-8)
         np.testing.assert_allclose(kin.a[k], (plus.v[k] - minus.v[k]) / (2 * h), atol=1e-7)
+
+
+def test_stereo_torus_right_pixels_reproject_exactly(tmp_path):
+    config = TorusConfig(duration=2.0, imu_noise=False, pixel_sigma=0.0, stereo_baseline=0.11)
+    simulate_torus(tmp_path, seed=4, config=config, progress=False)
+    stream = Stream.open(tmp_path)
+    left, right = stream.calibration.cameras
+    # The right camera is the left one shifted 0.11 m along its own x axis.
+    np.testing.assert_allclose(left.T_BC[:3, :3].T @ (right.T_BC[:3, 3] - left.T_BC[:3, 3]), [0.11, 0, 0],
+                               atol=1e-12)  # fmt: skip
+    ids, xyz = stream.landmarks
+    gt = stream.groundtruth_states
+    index = {t: k for k, t in enumerate(gt.t_ns.tolist())}
+    camera, R_BC, p_BC = right.camera(), right.T_BC[:3, :3], right.T_BC[:3, 3]
+    checked = 0
+    for frame in stream:
+        k = index[frame.t_ns]
+        seen = np.isfinite(frame.uv_right[:, 0])
+        p_C = ((xyz[frame.landmark_ids[seen]] - gt.p[k]) @ lie.quat_to_rot(gt.q_wxyz[k]) - p_BC) @ R_BC
+        uv, valid = camera.project(p_C)
+        assert valid.all()
+        np.testing.assert_allclose(frame.uv_right[seen], uv, atol=2e-6)
+        checked += int(seen.sum())
+    assert checked > 500

@@ -10,6 +10,9 @@ def register(subparsers):
     torus.add_argument("--seed", type=int, default=0)
     torus.add_argument("--duration", type=float, default=300.0, help="seconds (default 300, P2's five minutes)")
     torus.add_argument("--no-noise", action="store_true", help="no IMU noise/bias walk and no pixel noise")
+    torus.add_argument("--stereo-baseline", type=float, default=0.0, metavar="M",
+                       help="add a right camera this far along the left camera's x axis (P2's scene is mono: 0); "
+                            "e.g. 0.11 as EuRoC's rig, for ekf/iekf, which need stereo")  # fmt: skip
     torus.add_argument("--quiet", action="store_true", help="no progress bar")
     torus.set_defaults(func=run_torus)
 
@@ -44,7 +47,9 @@ def run_torus(args):
 
     from slamlens.sim.torus import TorusConfig, simulate_torus
 
-    config = TorusConfig(duration=args.duration)
+    if args.stereo_baseline < 0:
+        raise SystemExit(f"slamlens simulate torus: --stereo-baseline must be >= 0, got {args.stereo_baseline}")
+    config = TorusConfig(duration=args.duration, stereo_baseline=args.stereo_baseline)
     if args.no_noise:
         config = replace(config, imu_noise=False, pixel_sigma=0.0)
     _report(args.out, simulate_torus(args.out, seed=args.seed, config=config, progress=not args.quiet))

@@ -81,6 +81,9 @@ class TorusConfig:
     t0_ns: int = 0
     intrinsics: tuple = (458.654, 457.296, 376.0, 240.0)
     p_BC: tuple = (0.05, 0.0, 0.02)
+    # P2's scene is monocular; a positive baseline adds a right camera (same orientation, shifted along the left
+    # camera's x axis, as a rectified stereo rig), e.g. for the window-of-one filters, which need stereo.
+    stereo_baseline: float = 0.0
 
 
 class TorusTrajectory:
@@ -131,14 +134,18 @@ class TorusTrajectory:
 
 
 def torus_calibration(config):
-    """Mono 752x480 pinhole (no distortion) looking along body x; P2's IMU noise (zero when noise is off)."""
+    """752x480 pinhole (no distortion) looking along body x, and a right camera when ``stereo_baseline`` > 0;
+    P2's IMU noise (zero when noise is off)."""
     R_BC = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])  # camera z = body x, x = -body y
-    T_BC = np.eye(4)
-    T_BC[:3, :3], T_BC[:3, 3] = R_BC, config.p_BC
-    camera = CameraCalibration(np.array(config.intrinsics), "none", np.zeros(4), 752, 480, T_BC, config.camera_rate)
+    cameras = []
+    for offset in [0.0] + ([config.stereo_baseline] if config.stereo_baseline > 0 else []):
+        T_BC = np.eye(4)
+        T_BC[:3, :3], T_BC[:3, 3] = R_BC, np.asarray(config.p_BC) + R_BC[:, 0] * offset
+        cameras.append(CameraCalibration(np.array(config.intrinsics), "none", np.zeros(4), 752, 480, T_BC,
+                                         config.camera_rate))  # fmt: skip
     noise = asdict(P2_IMU_NOISE) if config.imu_noise else dict.fromkeys(asdict(P2_IMU_NOISE), 0.0)
     noise["rate_hz"] = config.imu_rate
-    return StreamCalibration(cameras=[camera], imu=ImuNoise(**noise), pixel_sigma=config.pixel_sigma)
+    return StreamCalibration(cameras=cameras, imu=ImuNoise(**noise), pixel_sigma=config.pixel_sigma)
 
 
 def simulate_torus(out, seed=0, duration=None, config=None, progress=True):
@@ -166,12 +173,12 @@ def simulate_torus(out, seed=0, duration=None, config=None, progress=True):
     L = c.room_half_width
     points = points_on_box([-L, -L, c.wall_height[0]], [L, L, c.wall_height[1]], ("x-", "x+", "y-", "y+"),
                            c.landmark_density, rng)  # fmt: skip
-    view = CameraView(calibration.cameras[0])
+    views = [CameraView(camera) for camera in calibration.cameras]
     tracker = TrackSimulator(rng, c.target_per_frame, c.p_loss, c.reference_every, c.p_reassociate)
     prior = simulation_prior(truth, rng, c.velocity_prior_sigma, c.bias_prior_sigma, biases_drawn_from_prior=True,
                              pose_sigma=c.pose_prior_sigma)  # fmt: skip
     meta = {"simulator": "torus", "seed": int(seed), "config": yaml_safe(asdict(c)),
             "theta_rate": float(TorusTrajectory(c).theta_rate)}  # fmt: skip
     return write_simulated_stream(out, calibration, imu_samples(t_ns, omega_m, accel_m), truth, frame_samples,
-                                  [view], points, tracker, rng, source="slamlens simulate torus (P2 scene)",
+                                  views, points, tracker, rng, source="slamlens simulate torus (P2 scene)",
                                   meta=meta, prior=prior, progress=progress)  # fmt: skip
