@@ -11,8 +11,8 @@ from tqdm import tqdm
 from slamlens import _core, lie
 from slamlens.estimators.initialization import start_from_prior, start_static
 from slamlens.estimators.presets import as_dict, resolve
-from slamlens.eval.run_output import CovarianceSeries, RunInfo, write_run_output
-from slamlens.io.states import NavStates
+from slamlens.eval.run_output import RunInfo
+from slamlens.eval.run_writer import RunFolderWriter
 from slamlens.io.stream import Stream
 
 EstimatorFailure = _core.estimators.EstimatorFailure
@@ -96,62 +96,56 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     settings = resolve(preset, overrides)
     stream = Stream.open(stream_dir)
     engine = _core.estimators.Engine(engine_settings(settings, stream.calibration))
-    t_ns, states, covariances, seconds, backend = [], [], [], [], []
+    seconds, backend = [], []
     result = RunResult()
     frames = stream.frames()
     total = len(stream) if max_frames is None else min(len(stream), max_frames)
     bar = tqdm(total=total, desc=f"{preset}", unit="frame", disable=not progress, leave=False)
-    try:
-        for frame in frames:
-            if max_frames is not None and frame.index >= max_frames:
-                break
-            wall = time.perf_counter()
-            if frame.index == 0:
-                start = _engine_start(stream, frame)
-                result.start_source = start.source
-                out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
-                                        _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
-            else:
-                out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
-            seconds.append(time.perf_counter() - wall)
-            backend.append(out.seconds)
-            result.reintegrations += out.reintegrations
-            t_ns.append(frame.t_ns)
-            states.append(np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]))
-            covariances.append(out.covariance)
-            bar.update(1)
-    except EstimatorFailure as exc:
-        result.failure = str(exc)
-    finally:
-        bar.close()
-    if settings.batch and not result.failure:
-        # Full smoothing: the trajectory is the final (converged) estimate of every state, not the causal one;
-        # the covariances stay the per-frame marginals of the newest state (what an incremental smoother reports).
+    # Every frame's state and covariance go to disk as they come (temporary files, put in place at the end),
+    # so memory does not grow with the sequence.
+    with RunFolderWriter(out_dir, preset, settings.chart) as writer:
         try:
-            engine.finalize()
-            result.reintegrations = engine.reintegrations
-            smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
-                        for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
-            states = [smoothed[k] for k in range(len(states))]
+            for frame in frames:
+                if max_frames is not None and frame.index >= max_frames:
+                    break
+                wall = time.perf_counter()
+                if frame.index == 0:
+                    start = _engine_start(stream, frame)
+                    result.start_source = start.source
+                    out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
+                                            _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
+                else:
+                    out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
+                seconds.append(time.perf_counter() - wall)
+                backend.append(out.seconds)
+                result.reintegrations += out.reintegrations
+                writer.append(frame.t_ns, np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]),
+                              out.covariance)  # fmt: skip
+                bar.update(1)
         except EstimatorFailure as exc:
             result.failure = str(exc)
-    result.frames = len(states)
-    result.per_frame_seconds = seconds
-    info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
-                   input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
-                   status="failed" if result.failure else "ok", message=result.failure)  # fmt: skip
-    series = covariance = None
-    if states:
-        a = np.array(states)
-        stamps = np.array(t_ns, dtype=np.int64)
-        series = NavStates(t_ns=stamps, p=a[:, 0:3], q_wxyz=a[:, 3:7], v=a[:, 7:10], b_g=a[:, 10:13],
-                             b_a=a[:, 13:16])  # fmt: skip
-        covariance = CovarianceSeries(t_ns=stamps, covariance=np.array(covariances), chart=settings.chart)
-    timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
-              "per_frame_seconds": [float(s) for s in seconds],
-              # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
-              "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
-    write_run_output(out_dir, info, series, covariance, timing, stream.groundtruth_states)
+        finally:
+            bar.close()
+        if settings.batch and not result.failure:
+            # Full smoothing: the trajectory is the final (converged) estimate of every state, not the causal
+            # one; the covariances stay the per-frame marginals of the newest state (what an incremental
+            # smoother reports).
+            try:
+                engine.finalize()
+                result.reintegrations = engine.reintegrations
+                smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
+                            for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
+                writer.replace_states([smoothed[k] for k in range(writer.frames)])
+            except EstimatorFailure as exc:
+                result.failure = str(exc)
+        result.frames = writer.frames
+        result.per_frame_seconds = seconds
+        info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
+                       input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
+                       status="failed" if result.failure else "ok", message=result.failure)  # fmt: skip
+        timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
+                  "per_frame_seconds": [float(s) for s in seconds],
+                  # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
+                  "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
+        writer.finish(info, timing, stream.groundtruth_states_file)
     return result
-
-

@@ -18,6 +18,7 @@ complete):
 
 import json
 import math
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -168,10 +169,26 @@ def write_run_output(run_dir, info, states=None, covariance=None, timing=None, g
         with atomic_write(run_dir / COVARIANCE_FILE, "wb") as f:
             np.savez(f, covariance=covariance.covariance, t=covariance.t_ns.astype(np.int64))
         written.add(COVARIANCE_FILE)
+    chart = covariance.chart if covariance is not None else None
+    finish_run_folder(run_dir, info, written, chart, timing, groundtruth)
+
+
+def finish_run_folder(run_dir, info, written, covariance_chart, timing, groundtruth):
+    """The end of every run folder write: timing.json, the ground truth, removal of stale optional files not in
+    ``written`` (a set of file names already in place), and ``run.json`` last.
+
+    ``groundtruth`` as in :func:`write_run_output`, or a path to a states CSV slamlens wrote (e.g. a stream's
+    ``groundtruth_states.csv``), copied byte for byte without parsing it, so a long stream's ground truth is
+    never held in memory."""
+    written = set(written)
     _write_json(run_dir / TIMING_FILE, dict(timing or {}))
     written.add(TIMING_FILE)
     groundtruth_file = None
-    if isinstance(groundtruth, NavStates) and groundtruth.is_full:
+    if isinstance(groundtruth, (str, Path)):
+        groundtruth_file = GROUNDTRUTH_STATES_FILE
+        with open(groundtruth, "rb") as src, atomic_write(run_dir / groundtruth_file, "wb") as dst:
+            shutil.copyfileobj(src, dst, 1 << 20)
+    elif isinstance(groundtruth, NavStates) and groundtruth.is_full:
         groundtruth_file = GROUNDTRUTH_STATES_FILE
         write_states_csv(run_dir / groundtruth_file, groundtruth)
     elif isinstance(groundtruth, (NavStates, Trajectory)):
@@ -179,13 +196,12 @@ def write_run_output(run_dir, info, states=None, covariance=None, timing=None, g
         poses = groundtruth.trajectory() if isinstance(groundtruth, NavStates) else groundtruth
         write_tum(run_dir / groundtruth_file, poses, header="ground truth timestamp tx ty tz qx qy qz qw")
     elif groundtruth is not None:
-        raise TypeError(f"groundtruth must be NavStates or a Trajectory, got {type(groundtruth).__name__}")
+        raise TypeError(f"groundtruth must be NavStates, a Trajectory or a path, got {type(groundtruth).__name__}")
     if groundtruth_file:
         written.add(groundtruth_file)
     for stale in set(OPTIONAL_FILES) - written:
         (run_dir / stale).unlink(missing_ok=True)
-    chart = covariance.chart if covariance is not None else None
-    _write_json(run_dir / INFO_FILE, info.to_dict(chart, groundtruth_file))
+    _write_json(run_dir / INFO_FILE, info.to_dict(covariance_chart, groundtruth_file))
 
 
 def read_json_object(path):

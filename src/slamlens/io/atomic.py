@@ -9,22 +9,46 @@ import tempfile
 from pathlib import Path
 
 
-@contextlib.contextmanager
-def atomic_write(path, mode="w", **open_kwargs):
-    """Context manager yielding an open file; on success it replaces ``path``, on error it leaves no trace."""
+def open_temporary(path, mode="w", **open_kwargs):
+    """``(file, temporary path)``: a hidden temporary file beside ``path`` that :func:`commit_temporary` renames
+    over ``path`` (or :func:`discard_temporary` removes), for outputs written over a long time."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the permissions open() would
-        with os.fdopen(fd, mode, **open_kwargs) as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        return os.fdopen(fd, mode, **open_kwargs), tmp
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        discard_temporary(None, tmp)
+        raise
+
+
+def commit_temporary(f, tmp, path):
+    """Flush, sync and close ``f`` (opened by :func:`open_temporary`), then rename ``tmp`` over ``path``."""
+    f.flush()
+    os.fsync(f.fileno())
+    f.close()
+    os.replace(tmp, path)
+
+
+def discard_temporary(f, tmp):
+    """Close ``f`` (if any) and remove ``tmp`` (if still there)."""
+    if f is not None:
+        f.close()
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(tmp)
+
+
+@contextlib.contextmanager
+def atomic_write(path, mode="w", **open_kwargs):
+    """Context manager yielding an open file; on success it replaces ``path``, on error it leaves no trace."""
+    f, tmp = open_temporary(path, mode, **open_kwargs)
+    try:
+        with f:
+            yield f
+            commit_temporary(f, tmp, path)
+    except BaseException:
+        discard_temporary(f, tmp)
         raise
 
 

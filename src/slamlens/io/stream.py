@@ -141,11 +141,17 @@ class Stream:
         traj.t = (traj.t - t0_s) - t0_frac * 1e-9
         return traj
 
+    @property
+    def groundtruth_states_file(self):
+        """The path of ``groundtruth_states.csv``, or None (to copy it without parsing it)."""
+        path = self.path / "groundtruth_states.csv"
+        return path if path.is_file() else None
+
     @functools.cached_property
     def groundtruth_states(self):
         """NavStates (p, q, v, b_g, b_a at int64 ns), or None."""
-        path = self.path / "groundtruth_states.csv"
-        return read_states_csv(path) if path.is_file() else None
+        path = self.groundtruth_states_file
+        return read_states_csv(path) if path is not None else None
 
     @functools.cached_property
     def initial_state(self):

@@ -60,6 +60,13 @@ def read_tum(path):
     return Trajectory(t=data[:, 0], p=data[:, 1:4], q_wxyz=q_xyzw[:, [3, 0, 1, 2]])
 
 
+def tum_line(t, p, q_wxyz):
+    """One TUM row ``t tx ty tz qx qy qz qw`` (9 decimals, newline-terminated) of time ``t`` [s], position and
+    Hamilton quaternion (w, x, y, z)."""
+    w, x, y, z = q_wxyz
+    return f"{t:.9f} {p[0]:.9f} {p[1]:.9f} {p[2]:.9f} {x:.9f} {y:.9f} {z:.9f} {w:.9f}\n"
+
+
 def write_tum(path, trajectory, header=None):
     """Write a trajectory in TUM format, atomically; timestamps with nanosecond resolution."""
     t, p, q = trajectory.t, trajectory.p, trajectory.q_wxyz
@@ -69,5 +76,4 @@ def write_tum(path, trajectory, header=None):
         if header:
             f.write(f"# {header}\n")
         for k in range(t.shape[0]):
-            w, x, y, z = q[k]
-            f.write(f"{t[k]:.9f} {p[k, 0]:.9f} {p[k, 1]:.9f} {p[k, 2]:.9f} {x:.9f} {y:.9f} {z:.9f} {w:.9f}\n")
+            f.write(tum_line(t[k], p[k], q[k]))
