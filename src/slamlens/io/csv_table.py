@@ -159,7 +159,13 @@ class _Reader:
         self.last[name] = values[-1]
 
 
-def iter_table(path, spec, block_rows=100_000):
+# Rows parsed at a time. Parsing goes through a fixed-width string array of all cells of a block (about 2.3 kB
+# per row of a 7-column table, measured), so the block, not the file, bounds the transient memory of a read:
+# 10,000 rows ~ 23 MB, whatever the file's length.
+BLOCK_ROWS = 10_000
+
+
+def iter_table(path, spec, block_rows=BLOCK_ROWS):
     """Yield dicts of column arrays, ``block_rows`` rows at a time, validating as described in the module doc."""
     path = Path(path)
     reader = _Reader(path, spec)
@@ -193,9 +199,10 @@ def iter_table(path, spec, block_rows=100_000):
             yield reader.parse_block(numbers, texts, last_is_final_unterminated=unterminated)
 
 
-def read_table(path, spec):
-    """Read a whole table into a dict of column arrays (see :func:`iter_table`)."""
-    blocks = list(iter_table(path, spec))
+def read_table(path, spec, block_rows=BLOCK_ROWS):
+    """Read a whole table into a dict of column arrays (see :func:`iter_table`), parsed ``block_rows`` at a
+    time."""
+    blocks = list(iter_table(path, spec, block_rows=block_rows))
     if not blocks:
         empty = {c.name: np.empty(0, dtype=_dtype(c.kind)) for c in spec.columns}
         return {"_line": np.empty(0, dtype=np.int64), **empty}

@@ -28,7 +28,7 @@ import yaml
 
 from slamlens.io.atomic import atomic_write
 from slamlens.io.calibration import read_yaml, yaml_field
-from slamlens.io.csv_table import TableSpec, append_rows, columns, iter_table, read_table, write_table
+from slamlens.io.csv_table import BLOCK_ROWS, TableSpec, append_rows, columns, iter_table, read_table, write_table
 from slamlens.io.errors import InputFileError
 from slamlens.io.imu import ImuSamples, read_imu_csv, write_imu_rows
 from slamlens.io.initial_state import read_initial_state, write_initial_state
@@ -172,7 +172,7 @@ class Stream:
     def __iter__(self):
         return self.frames()
 
-    def frames(self, block_rows=50_000):
+    def frames(self, block_rows=BLOCK_ROWS):
         """Yield :class:`Frame` objects in order; observations are read ``block_rows`` lines at a time."""
         obs_path = self.path / "observations.csv"
         blocks = _ObservationBuffer(obs_path, iter_table(obs_path, OBS_SPEC, block_rows=block_rows), len(self))
