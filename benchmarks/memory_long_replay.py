@@ -6,15 +6,16 @@ A built-in EuRoC-like stereo replay of ``--minutes`` (default 30) is simulated t
 size is printed), then the preset runs in a child process. Memory is read from ``/proc/<pid>/status`` (no
 psutil): the parent samples VmRSS and VmHWM every ``--interval`` s over the child's life, and the child records
 its own VmRSS and VmHWM at every 1 % of the frames and at the end. The table gives the peak while the frames are
-processed (VmHWM at the last 1 % sample; it includes opening the stream, which parses the whole imu.csv), the
-peak of the whole run (in runner mode the runner finally reads the stream's ground truth to copy it into the run
-folder, a one-off cost that grows with the sequence), VmRSS at 25, 50, 75 and 100 % of the frames (100 % = after
+processed (VmHWM at the last 1 % sample; it includes opening the stream, which loads imu.csv, parsed 10,000
+rows at a time), the peak of the whole run (in runner mode it includes assembling the run folder at the end),
+VmRSS at 25, 50, 75 and 100 % of the frames (100 % = after
 the run), and the growth per 1000 frames over the second half of the run (least-squares slope, after the window
 and the reading buffers have filled).
 
-``--mode runner`` (default) is ``slamlens run``'s path (``slamlens.estimators.runner.run_stream``), which keeps
-every frame's state and 15x15 covariance in memory until it writes the run folder: about
-``RECORD_BYTES_PER_FRAME`` bytes per frame of expected growth, printed beside the measured one. ``--mode engine``
+``--mode runner`` (default) is ``slamlens run``'s path (``slamlens.estimators.runner.run_stream``), which writes
+every frame's state and 15x15 covariance to temporary files as it goes (``slamlens.eval.run_writer``) and keeps
+only the two per-frame times for timing.json: ``RECORD_BYTES_PER_FRAME`` bytes per frame of expected growth,
+printed beside the measured one. ``--mode engine``
 drives the engine alone (the same calls, nothing kept), so its growth is the estimator's own.
 Outputs in ``--out``: memory_long_replay.md, .csv (summary), memory_samples.csv (the time series), .png.
 
@@ -36,9 +37,9 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from slamlens.io.tables import csv_text, write_text  # noqa: E402
 
-# What run_stream keeps per frame until the end: the 15x15 covariance (1800 B + numpy header ~112 B), the 16-value
-# state row (128 + 112 B), the time stamp and two per-frame times (Python int/floats, 32 B each incl. list slot).
-RECORD_BYTES_PER_FRAME = 1800 + 112 + 128 + 112 + 3 * 32
+# What run_stream keeps per frame until the end: two per-frame times for timing.json (Python floats, 32 B each
+# incl. list slot). States and covariances go to disk frame by frame (before, they were kept: 2.2 kB per frame).
+RECORD_BYTES_PER_FRAME = 2 * 32
 FRACTIONS = (0.25, 0.5, 0.75, 1.0)
 HEADER = ["mode", "preset", "minutes", "frames", "stream MB", "wall [min]", "peak during frames [MB]",
           "peak of the run [MB]", *[f"VmRSS at {int(100 * f)} % [MB]" for f in FRACTIONS], "growth [MB / 1000 frames]",
@@ -193,8 +194,8 @@ def main(argv=None):
     parser.add_argument("--minutes", type=float, default=30.0, help="simulated minutes (default 30)")
     parser.add_argument("--preset", default="fls", help="estimator preset (default fls)")
     parser.add_argument("--mode", choices=("runner", "engine"), default="runner",
-                        help="runner: slamlens run's path (keeps per-frame outputs); engine: the engine "
-                        "alone")  # fmt: skip
+                        help="runner: slamlens run's path (writes per-frame outputs as they come); engine: "
+                        "the engine alone")  # fmt: skip
     parser.add_argument("--landmarks", type=int, default=100, help="tracked landmarks per frame (default 100)")
     parser.add_argument("--rate", type=float, default=20.0, help="stereo frame rate [Hz] (default 20)")
     parser.add_argument("--seed", type=int, default=0)

@@ -116,17 +116,19 @@ def _frame(k):
 
 
 def test_interruption_leaves_no_file(tmp_path):
-    """An interrupt before finish(): no temporary file and no output file (a run.json of an earlier run goes too,
-    so the folder never looks complete)."""
+    """An interrupt before finish(): no temporary file, no new output, an earlier complete run left as it was."""
     folder = tmp_path / "run"
-    folder.mkdir()
-    (folder / "run.json").write_text("{}")
+    with RunFolderWriter(folder, "fls", "traditional_global") as w:
+        w.append(*_frame(0))
+        w.finish(RunInfo(estimator="fls"))
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
     with pytest.raises(KeyboardInterrupt):
-        with RunFolderWriter(folder, "fls", "traditional_global") as w:
+        with RunFolderWriter(folder, "ekf", "traditional_global") as w:
             for k in range(3):
                 w.append(*_frame(k))
             raise KeyboardInterrupt
-    assert list(folder.iterdir()) == []
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    assert len(read_run_output(folder).states) == 1
 
 
 def test_bad_frame_raises_and_cleans_up(tmp_path):

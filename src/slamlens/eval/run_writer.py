@@ -5,7 +5,7 @@ files and its 15x15 covariance and time stamp to temporary raw binary files; :me
 streams the raw covariances into ``covariance.npz`` (the .npy header, then the bytes in chunks) and renames every
 file into place, ``run.json`` last. The folder it writes is the one ``write_run_output`` writes from whole arrays
 (same files, same text, same arrays); an exception or interruption before ``finish`` removes the temporary files
-and leaves no half-written output.
+and leaves the folder as it was (an earlier run's files, complete, or nothing).
 """
 
 import shutil
@@ -37,7 +37,6 @@ class RunFolderWriter:
         self._last_t_ns = None
         self._temps = []
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        (self.run_dir / INFO_FILE).unlink(missing_ok=True)  # the folder is incomplete until run.json is rewritten
         try:
             self._states = self._open(STATES_FILE, "w")
             self._trajectory = self._open(TRAJECTORY_FILE, "w")
@@ -123,6 +122,8 @@ class RunFolderWriter:
             raise ValueError(f"run status '{info.status}' is not one of {', '.join(STATUSES)}")
         if self.frames == 0 and info.status == "ok":
             raise ValueError("a successful run must have states")
+        # Until now the folder held the previous run, if any, complete; from here it is incomplete until run.json.
+        (self.run_dir / INFO_FILE).unlink(missing_ok=True)
         written = set()
         if self.frames:
             commit_temporary(self._states, self._path_of(self._states), self.run_dir / STATES_FILE)
