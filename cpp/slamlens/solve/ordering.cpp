@@ -1,6 +1,7 @@
 #include "slamlens/solve/ordering.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <unordered_set>
 #include <utility>
 
@@ -72,13 +73,61 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
   return o;
 }
 
-Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks) {
+Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
+                            const std::vector<cost::VariableId>& kept) {
   std::vector<cost::ResidualId> all;
   all.reserve(problem.num_residuals());
   for (const auto& [rid, r] : problem.residuals()) all.push_back(rid);
+  std::unordered_map<cost::VariableId, int> kept_rank;  // kept landmarks go last, in the order given
+  for (std::size_t i = 0; i < kept.size(); ++i) kept_rank.emplace(kept[i], static_cast<int>(i) + 1);
   return make_ordering(
-      problem, std::move(all), [](const cost::Variable& v) { return v.fixed ? -1 : 0; },
-      [schur_landmarks](const cost::Variable&) { return schur_landmarks; });
+      problem, std::move(all),
+      [&](const cost::Variable& v) {
+        if (v.fixed) return -1;
+        const auto it = kept_rank.find(v.id);
+        return it == kept_rank.end() ? 0 : it->second;
+      },
+      [&](const cost::Variable& v) { return schur_landmarks && !kept_rank.count(v.id); });
+}
+
+std::vector<cost::VariableId> long_span_landmarks(const cost::Problem& problem, const Ordering& o) {
+  // (span in reduced unknowns, first coupled row, id) of every eliminated landmark.
+  struct Span {
+    double span;
+    int first;
+    cost::VariableId id;
+  };
+  std::vector<Span> spans;
+  spans.reserve(o.landmarks.size());
+  for (cost::VariableId lid : o.landmarks) {
+    int first = o.reduced_size, last = 0;
+    for (cost::ResidualId rid : problem.variable(lid).residuals) {
+      for (cost::VariableId other : problem.residual(rid).variables) {
+        const int s = o.find(other);
+        if (s < 0 || s == Ordering::kNoColumn) continue;
+        first = std::min(first, o.reduced_offset[s]);
+        last = std::max(last, o.reduced_offset[s] + o.reduced_dim[s]);
+      }
+    }
+    spans.push_back({static_cast<double>(std::max(0, last - first)), first, lid});
+  }
+  std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.span > b.span; });
+  const double n = o.reduced_size;
+  // The band left by the eliminated landmarks is at least that of the other residuals (IMU: two states);
+  // taking the landmarks' alone only favours eliminating.
+  std::size_t best_k = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k <= spans.size(); ++k) {
+    const double b = k < spans.size() ? spans[k].span : 0.0;
+    const double n_k = n + 3.0 * static_cast<double>(k);
+    const double flops = n * b * b + 3.0 * static_cast<double>(k) * n_k * n_k;
+    if (flops < best) best = flops, best_k = k;
+  }
+  // By first coupled row: the envelope's panels of kept columns then start as low as their landmarks allow.
+  std::sort(spans.begin(), spans.begin() + best_k, [](const Span& a, const Span& b) { return a.first < b.first; });
+  std::vector<cost::VariableId> kept;
+  for (std::size_t k = 0; k < best_k; ++k) kept.push_back(spans[k].id);
+  return kept;
 }
 
 }  // namespace slamlens::solve

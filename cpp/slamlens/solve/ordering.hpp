@@ -44,7 +44,19 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
                        const std::function<int(const cost::Variable&)>& group,
                        const std::function<bool(const cost::Variable&)>& eliminate);
 
-// All residuals; free variables get columns, every free landmark may be eliminated if `schur_landmarks`.
-Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks);
+// All residuals; free variables get columns, every free landmark may be eliminated if `schur_landmarks`, except
+// those in `kept`, which stay in the reduced system after every other variable, in the order of `kept`.
+Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
+                            const std::vector<cost::VariableId>& kept = {});
+
+// The eliminated landmarks of `o` worth keeping in its reduced system instead, ordered by the first
+// reduced row they couple (see make_free_ordering).
+// Eliminating a landmark couples every pair of variables that observe it: the landmarks of a room, revisited
+// all along a batch, fill the whole reduced system, whose Cholesky is then O(n^3). Kept and ordered last, a
+// landmark costs 3 full-height columns of the envelope (about 3 n^2 multiply-adds) and no longer widens the band
+// of the time-ordered variables it couples (about n b^2 with b the widest span, in unknowns, among the landmarks
+// still eliminated). The k landmarks of widest span are kept, k minimizing n b_k^2 + 3 k n^2: an arrowhead
+// matrix whose envelope factorization grows as n (b^2 + 3 k n), k bounded by the landmarks of the scene.
+std::vector<cost::VariableId> long_span_landmarks(const cost::Problem& problem, const Ordering& o);
 
 }  // namespace slamlens::solve
