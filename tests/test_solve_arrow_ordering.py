@@ -49,7 +49,8 @@ def test_arrowhead_ordering_gives_the_gauss_newton_step_and_covariance_of_p1():
         reference = room_chain(seed)
         Solver(schur_landmarks=False).gn_step(reference)
         result = solver.gn_step(p)
-        assert result.ids == list(range(N_POSES)) + [1000, 1001, 1002]  # the room landmarks kept, last
+        # The room landmarks kept, last (among themselves by first observation: here all tie).
+        assert result.ids[:N_POSES] == list(range(N_POSES)) and sorted(result.ids[N_POSES:]) == [1000, 1001, 1002]
         for vid in ids:
             np.testing.assert_allclose(p.value(vid), reference.value(vid), atol=1e-9, rtol=0)
         assert result.predicted_decrease == pytest.approx(-(J.T @ C) @ delta, rel=1e-9)
