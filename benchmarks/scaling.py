@@ -12,8 +12,12 @@ Three sweeps on built-in EuRoC-like stereo replays (20 Hz, 1 px noise; ``slamlen
   reduced (Schur) pose system costs O(L n^2) (a landmark seen from m <= n states fills an m x m block) and its
   dense Cholesky O((15 n)^3): expected exponent between 2 and 3 (1 for the residual evaluation alone).
 - length: ``batch`` (nothing marginalized, one GN step per frame) on one stream; the per-frame time at k states
-  is taken over the frames just before k. The system is block-banded in time (landmarks live a few frames), so
-  the sparse/band Cholesky is O(k): expected O(length) per frame.
+  is taken over the frames just before k. The replay's room is revisited: its landmarks are seen by states far
+  apart in time, and eliminating them fills the whole reduced system (O(n^3), n = 15 k). Above ``dense_limit``
+  the landmarks of widest span stay in the reduced system, ordered last (solve/ordering.hpp
+  long_span_landmarks): the time-ordered states keep a band b and each of the k_L kept landmarks adds 3
+  full-height envelope columns, O(n b^2 + k_L n^2) per frame, k_L bounded by the room's landmarks: expected
+  exponent between 1 and 2.
 
 Time per frame is the engine's own (``backend_seconds`` of the run folder's timing.json, inside C++). Frames
 while the window is filling are left out of the landmark and window sweeps. The measured exponent is the
@@ -43,7 +47,7 @@ EXPECTED = {
     ("landmarks", "swf"): ("O(L^2)-O(L^3)", (2.0, 3.0)),  # + the dense landmark block of the marginalization prior
     ("window", "swf"): ("O(L n^2) + O(n^3)", (2.0, 3.0)),  # Schur fill of the reduced system + its dense Cholesky
     ("window", "fls"): ("O(L n^2) + O(n^3)", (2.0, 3.0)),
-    ("length", "batch"): ("O(length)", (1.0, 1.0)),  # block-banded (sparse / band) Cholesky
+    ("length", "batch"): ("O(n b^2 + k_L n^2)", (1.0, 2.0)),  # band + the kept (room) landmarks' columns
 }
 SWEEPS = ("landmarks", "window", "length")
 HEADER = ["sweep", "preset", "size", "observations/frame", "frames timed", "median [ms]", "p90 [ms]",

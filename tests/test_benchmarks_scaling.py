@@ -47,7 +47,7 @@ def test_scaling_rows_match_the_requested_sizes(tmp_path):
                    ("window", "fls"): [3, 5], ("length", "batch"): [6, 12]}  # fmt: skip
     expected = {(r["sweep"], r["preset"]): r["expected exponent"] for r in rows}
     assert expected == {("landmarks", "swf"): "2-3", ("landmarks", "fls"): "1", ("window", "swf"): "2-3",
-                        ("window", "fls"): "2-3", ("length", "batch"): "1"}  # fmt: skip
+                        ("window", "fls"): "2-3", ("length", "batch"): "1-2"}  # fmt: skip
 
 
 def test_msckf_udel_gore_reports_both_targets_and_the_ratios(tmp_path, data_dir):
