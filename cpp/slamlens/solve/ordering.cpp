@@ -124,7 +124,8 @@ std::vector<cost::VariableId> long_span_landmarks(const cost::Problem& problem, 
     if (flops < best) best = flops, best_k = k;
   }
   // By first coupled row: the envelope's panels of kept columns then start as low as their landmarks allow.
-  std::sort(spans.begin(), spans.begin() + best_k, [](const Span& a, const Span& b) { return a.first < b.first; });
+  std::stable_sort(spans.begin(), spans.begin() + best_k,
+                   [](const Span& a, const Span& b) { return a.first < b.first; });
   std::vector<cost::VariableId> kept;
   for (std::size_t k = 0; k < best_k; ++k) kept.push_back(spans[k].id);
   return kept;
