@@ -69,6 +69,7 @@ void bind_estimators(nb::module_& m) {
       .def_rw("model_tolerance", &EngineSettings::model_tolerance)
       .def_rw("levenberg_marquardt", &EngineSettings::levenberg_marquardt)
       .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
+      .def_rw("reanchor", &EngineSettings::reanchor)
       .def_rw("stereo", &EngineSettings::stereo)
       .def_rw("gating_chi2", &EngineSettings::gating_chi2)
       .def_rw("reintegrate_gyro", &EngineSettings::reintegrate_gyro)

@@ -415,6 +415,9 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
     ids.push_back(body_id(f));
     if (problem_.has_variable(bias_id(f))) ids.push_back(bias_id(f));  // a pose-only clone has none
   }
+  if (settings_.reanchor && settings_.landmark_model == LandmarkParameterization::InverseDepth) {
+    reanchor_landmarks(leaving);
+  }
   std::vector<std::int64_t> landmarks;
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem) continue;

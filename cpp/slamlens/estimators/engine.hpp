@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -150,6 +151,9 @@ class Engine {
   std::vector<std::int64_t> frames_leaving_before_update() const;
   void apply_okvis_policy();
   void marginalize_frames(const std::vector<std::int64_t>& frames);
+  // Before `leaving` is marginalized: re-anchors the inverse-depth landmarks anchored in a leaving state and seen
+  // by a staying one, where the landmark is in no other residual than its reprojections (engine_reanchor.cpp).
+  void reanchor_landmarks(const std::set<std::int64_t>& leaving);
   void marginalize_landmarks(const std::vector<std::int64_t>& landmarks);
   void drop_visual_residuals(std::int64_t frame);
   void remove_weak_landmarks();

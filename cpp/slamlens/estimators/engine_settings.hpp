@@ -75,6 +75,9 @@ struct EngineSettings {
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
   models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;
   bool first_estimate_jacobians = false;
+  // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
+  // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.
+  bool reanchor = false;
   bool stereo = true;
   cost::LossFunction loss;
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile
