@@ -6,11 +6,15 @@
 // observed). Instead, while l appears in no residual but its own reprojections -- with marginalize=oldest that
 // holds the first time: x_a is the oldest state observing l, so no earlier marginalization touched it -- its
 // cost is the sum of those reprojections, a function of (poses, l). The map l -> l' = inverse depth of the same
-// world point in the camera of x_b (the oldest staying state observing l) is a bijection for fixed poses, so
-// re-expressing every reprojection in l' is an exact change of variables of the nonlinear cost: same minimum,
-// same Hessian after elimination. x_a is then marginalized with its view of l' (now an ordinary two-state
-// reprojection) and l' stays in the window. A landmark already in a prior keeps the old rule (marginalized with
-// its anchor): moving it would need the prior's columns transformed by the map's Jacobian.
+// world point in the camera of x_b is a bijection for fixed poses, so re-expressing every reprojection in l' is
+// an exact change of variables of the nonlinear cost: same minimum, same Hessian after elimination. x_a is then
+// marginalized with its view of l' (now an ordinary two-state reprojection) and l' stays in the window, now in
+// x_a's prior. A landmark already in a prior keeps the old rule (marginalized with its anchor): moving it would
+// need the prior's columns transformed by the map's Jacobian. x_b is the oldest staying state observing l (so
+// l' usually goes with the next marginalization). Measured on 6 x 30 s mono torus runs (ri-fls): ATE 0.073 ->
+// 0.068 m, NEES position/orientation/pose 2.51/2.34/5.36 -> 2.99/2.46/5.72, 1.5 -> 2.2 ms/frame. The newest
+// observer instead (l' lives ~1 s longer, entangled with ever older linearization points of the prior) gives
+// the same ATE (0.068 m) at NEES 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
 #include "slamlens/estimators/engine.hpp"
 #include "slamlens/models/landmark.hpp"
 
@@ -27,7 +31,7 @@ void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     for (const TrackObservation& o : track.observations) {
       if (o.residual < 0) continue;
       ++reprojections;
-      if (new_anchor < 0 && !leaving.count(o.frame)) new_anchor = o.frame;  // observations are in time order
+      if (new_anchor < 0 && !leaving.count(o.frame)) new_anchor = o.frame;  // in time order: the oldest
     }
     if (new_anchor < 0 || problem_.variable(lm).residuals.size() != reprojections) continue;
     // The landmark's world point from the old anchor, and its inverse depth in the new anchor's left camera.

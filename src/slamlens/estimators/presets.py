@@ -32,8 +32,8 @@ class Settings:
     chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
     fej: bool = False  # first-estimate Jacobians for the variables of marginalization priors
-    # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest window
-    # state observing it (exact change of variables while it is in no prior) rather than marginalized with it
+    # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
+    # window state observing it (exact change of variables while it is in no prior) rather than marginalized with it
     reanchor: bool = False
     stereo: bool = True
     robust_loss: str = "none"  # none | huber | cauchy
