@@ -13,7 +13,8 @@ from slamlens.estimators.presets import resolve
 from slamlens.estimators.runner import _engine_start, _imu_rows, _observations, engine_settings, run_stream
 from slamlens.io.stream import Stream
 
-REANCHOR = ["reanchor=true"]
+REANCHOR = ["reanchor=true"]  # the fls presets' default, spelled out
+PLAIN = ["reanchor=false"]
 
 
 def landmarks_in_window(stream_dir, preset, overrides):
@@ -47,7 +48,7 @@ def test_reanchored_smoothers_recover_a_noise_free_trajectory(clean_replay, tmp_
 
 
 def test_reanchored_landmarks_outlive_their_anchors(clean_replay):
-    plain = landmarks_in_window(clean_replay, "ri-fls", [])
+    plain = landmarks_in_window(clean_replay, "ri-fls", PLAIN)
     kept = landmarks_in_window(clean_replay, "ri-fls", REANCHOR)
     # Identical until the first anchor leaves the 1 s horizon; afterwards the re-anchored tracks stay.
     first = int(np.argmax(kept != plain))

@@ -33,7 +33,7 @@ class Settings:
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
     fej: bool = False  # first-estimate Jacobians for the variables of marginalization priors
     # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
-    # window state observing it (exact change of variables while it is in no prior) rather than marginalized with it
+    # window state observing it (an exact change of variables while it is in no prior), not marginalized with it
     reanchor: bool = False
     stereo: bool = True
     robust_loss: str = "none"  # none | huber | cauchy
@@ -87,10 +87,12 @@ PRESETS = {
     "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
                       **SMOOTHER_CONVERGENCE),  # fmt: skip
     # P2 anchors landmarks in a camera frame (eq. 42); with world points both FLS variants gain spurious yaw
-    # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks).
-    "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", marginalize="oldest",
-                    gauss_newton="converged", solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
-    "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth",
+    # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks). Re-anchoring
+    # (engine_reanchor.cpp) keeps a landmark past its anchor: ATE 0.073 -> 0.068 m on those runs, NEES
+    # position/orientation/pose 2.51/2.34/5.36 -> 2.99/2.46/5.72 (expected 3/3/6), 1.5 -> 2.2 ms per frame.
+    "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", reanchor=True,
+                    marginalize="oldest", gauss_newton="converged", solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
+    "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", reanchor=True,
                        marginalize="oldest", gauss_newton="converged", solver="lm", chart="right_invariant",
                        imu_jacobians="identity", **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
