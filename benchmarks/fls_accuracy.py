@@ -1,0 +1,75 @@
+"""fls / ri-fls accuracy against GTSAM's IncrementalFixedLagSmoother on P2's monocular torus (issue 9): ATE
+(posyaw), NEES over the last 10 s and per-frame median back-end time, averaged over seeds, per variant (a
+preset with ``--set``-style overrides).
+
+Simulates ``--seeds`` torus streams of ``--duration`` s into ``--out`` (kept, so a second call only re-runs the
+back ends). Single-threaded; times are of this machine and run, never asserted anywhere.
+
+Run: .venv/bin/python benchmarks/fls_accuracy.py --out /tmp/fls_acc [--seeds 0,1,2,3,4,5] [--duration 30]
+Measured (6 x 30 s): gtsam-inc-fls 0.057 m, NEES 2.41/2.49/5.30; ri-fls 0.068 m (0.073 m with reanchor=false),
+NEES 2.99/2.46/5.72 (2.51/2.34/5.36).
+"""
+
+import argparse
+from pathlib import Path
+
+from backends import BACKENDS, measure  # first: pins numpy's BLAS to one thread (bench_common)
+
+import numpy as np
+
+from slamlens.estimators.runner import run_stream
+from slamlens.eval import monte_carlo_from_dirs
+from slamlens.sim.torus import simulate_torus
+
+# label -> (back end or preset, overrides)
+VARIANTS = {
+    "gtsam-inc-fls": ("gtsam-inc-fls", []),
+    "fls": ("fls", []),
+    "fls reanchor=false": ("fls", ["reanchor=false"]),
+    "ri-fls": ("ri-fls", []),
+    "ri-fls reanchor=false": ("ri-fls", ["reanchor=false"]),
+    "ri-fls world_point fej": ("ri-fls", ["landmark_model=world_point", "fej=true"]),
+}
+
+
+def run_variant(label, backend, overrides, streams, out):
+    """Mean ATE [m], NEES summary and mean per-frame median [ms] of one variant over the streams."""
+    ates, medians, dirs = [], [], []
+    for seed, stream in streams.items():
+        run_dir = out / f"{label.replace(' ', '_')}_{seed}"
+        if backend in BACKENDS and backend.startswith("gtsam"):
+            row = measure(backend, stream, run_dir, {"covariance": True})
+        else:
+            BACKENDS[label] = lambda _name, s, o, _settings, b=backend, ov=overrides: run_stream(s, o, b, ov, progress=False)
+            row = measure(label, stream, run_dir, {})
+        if row["status"] != "ok":
+            raise RuntimeError(f"{label} on seed {seed}: {row['message']}")
+        ates.append(row["ate_m"])
+        medians.append(row["per_frame"]["median_ms"])
+        dirs.append(run_dir)
+    return float(np.mean(ates)), monte_carlo_from_dirs(dirs).summary(last_seconds=10.0), float(np.mean(medians))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, required=True, help="folder for the streams and runs")
+    parser.add_argument("--seeds", default="0,1,2,3,4,5")
+    parser.add_argument("--duration", type=float, default=30.0, help="seconds per torus stream")
+    parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated labels (default: all)")
+    args = parser.parse_args()
+    streams = {}
+    for seed in (int(s) for s in args.seeds.split(",")):
+        streams[seed] = args.out / f"torus_{seed}"
+        if not (streams[seed] / "stream.yaml").is_file():
+            simulate_torus(streams[seed], seed=seed, duration=args.duration, progress=False)
+    print(f"{len(streams)} torus runs of {args.duration:g} s; NEES over the last 10 s (expected 3 / 3 / 6)")
+    print("| variant | ATE [m] | NEES pos | NEES ori | NEES pose | median ms/frame |\n|---|---|---|---|---|---|")
+    for label in (v.strip() for v in args.variants.split(",")):
+        backend, overrides = VARIANTS[label]
+        ate, s, ms = run_variant(label, backend, overrides, streams, args.out)
+        print(f"| {label} | {ate:.4f} | {s['nees_position']:.2f} | {s['nees_orientation']:.2f} | {s['nees_pose']:.2f} "
+              f"| {ms:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
