@@ -58,13 +58,3 @@ def test_reanchored_landmarks_outlive_their_anchors(clean_replay):
     # repeat this: 2.4 more landmarks per frame on average from then on.
     assert kept[first] - plain[first] > 30, (kept[first], plain[first])
     assert (kept - plain)[first:].mean() > 1.0, (kept - plain)[first:].mean()
-
-
-def test_reanchored_ri_fls_on_the_monocular_torus(mono_torus, tmp_path):
-    # P2's torus, 4 s (~9 m), mono: bound 0.1 m as for the other presets on this scene (a wrong projection or
-    # marginalization drifts by metres here).
-    result = run_stream(mono_torus, tmp_path / "run", "ri-fls", REANCHOR, progress=False)
-    assert result.failure == ""
-    ate, out = run_ate(tmp_path / "run")
-    assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
-    assert np.all(np.isfinite(out.covariance.covariance))

@@ -64,12 +64,14 @@ def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
 # P2's monocular torus (10 Hz, 40 landmarks per image, 1 px, P2 Table 1 IMU), 4 s (~9 m): measured translation
 # RMSE 2.7 cm (msckf), 3.2-3.9 cm (swf, okvis, fls, ri-fls), 2.9 cm (batch). The window-of-one filters (ekf, iekf)
 # are refused on mono streams (tests/test_estimators_mono_window_of_one.py; P1 runs its EKF on stereo EuRoC).
+# fls and ri-fls re-anchor landmarks by default (tests/test_engine_reanchor.py).
 @pytest.mark.parametrize("preset", ["msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"])
 def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
     result = run_stream(mono_torus, tmp_path / preset, preset, progress=False)
     assert result.failure == ""
-    ate, _ = run_ate(tmp_path / preset)
+    ate, out = run_ate(tmp_path / preset)
     assert ate.translation_rmse_m < 0.1, ate.translation_rmse_m
+    assert np.all(np.isfinite(out.covariance.covariance))
 
 
 @pytest.fixture(scope="session")
