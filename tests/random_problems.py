@@ -57,17 +57,22 @@ def stacked(p, kinds, blocks):
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
 
 
-def nonlinear_problem(seed, n_poses=4, n_points=6):
-    """Poses 0..n_poses-1 (charts cycling), landmarks 100.., planar robot 200/201 and planar point 300, a
-    right-invariant nav state 400 and a bias 401 tied to pose 0 by a linear prior taken at a nearby point."""
-    rng = np.random.default_rng(seed)
-    p = Problem()
+def add_random_poses_with_priors(p, rng, n_poses):
+    """Poses 0..n_poses-1 at random (charts cycling), each with a prior taken at a nearby pose."""
     for i in range(n_poses):
         R = np.asarray(lie.so3_exp(0.3 * rng.normal(size=3)))
         value = pose_storage(R, rng.normal(size=3))
         p.add_variable(i, "pose", value, chart=CHARTS[i % 3])
         p.add_prior(i, pose_storage(np.asarray(lie.so3_exp(0.1 * rng.normal(size=3))) @ R,
-                                    value[9:] + 0.1 * rng.normal(size=3)), 3 * np.eye(6))
+                                    value[9:] + 0.1 * rng.normal(size=3)), 3 * np.eye(6))  # fmt: skip
+
+
+def nonlinear_problem(seed, n_poses=4, n_points=6):
+    """Poses 0..n_poses-1 (charts cycling), landmarks 100.., planar robot 200/201 and planar point 300, a
+    right-invariant nav state 400 and a bias 401 tied to pose 0 by a linear prior taken at a nearby point."""
+    rng = np.random.default_rng(seed)
+    p = Problem()
+    add_random_poses_with_priors(p, rng, n_poses)
     for j in range(n_points):
         f = rng.normal(size=3) * 3
         p.add_variable(100 + j, "point3", f)

@@ -5,9 +5,8 @@ gives). The step and the covariance must be those of P1 Thm 4.1 as without it, t
 import numpy as np
 import pytest
 
-from random_problems import CHARTS, block_columns
-from slamlens import lie
-from slamlens.cost import Problem, pose_storage
+from random_problems import add_random_poses_with_priors, block_columns
+from slamlens.cost import Problem
 from slamlens.solve import Solver, linearize
 
 N_POSES = 40
@@ -19,12 +18,7 @@ def room_chain(seed):
     all costs n 240^2 = 1.4e7, keeping the 3 room landmarks n 18^2 + 9 (n + 9)^2 = 6.4e5: they are kept."""
     rng = np.random.default_rng(seed)
     p = Problem()
-    for i in range(N_POSES):
-        R = np.asarray(lie.so3_exp(0.3 * rng.normal(size=3)))
-        value = pose_storage(R, rng.normal(size=3))
-        p.add_variable(i, "pose", value, chart=CHARTS[i % 3])
-        p.add_prior(i, pose_storage(np.asarray(lie.so3_exp(0.1 * rng.normal(size=3))) @ R,
-                                    value[9:] + 0.1 * rng.normal(size=3)), 3 * np.eye(6))  # fmt: skip
+    add_random_poses_with_priors(p, rng, N_POSES)
     seen = {100 + j: range(j, min(j + 3, N_POSES)) for j in range(N_POSES)}
     seen.update({1000 + j: range(N_POSES) for j in range(3)})
     for lid, poses in seen.items():
