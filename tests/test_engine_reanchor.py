@@ -5,12 +5,10 @@ recovered; the landmarks really outlive their anchors (more of them in the windo
 monocular torus stays accurate."""
 
 import numpy as np
-import pytest
 
-from estimator_streams import run_ate
 from slamlens import _core
 from slamlens.estimators.presets import resolve
-from slamlens.estimators.runner import _engine_start, _imu_rows, _observations, engine_settings, run_stream
+from slamlens.estimators.runner import _engine_start, _imu_rows, _observations, engine_settings
 from slamlens.io.stream import Stream
 
 REANCHOR = ["reanchor=true"]  # the fls presets' default, spelled out
@@ -31,20 +29,6 @@ def landmarks_in_window(stream_dir, preset, overrides):
             result = engine.process_frame(frame.t, imu, *obs)
         counts.append(result.landmarks_in_window)
     return np.array(counts)
-
-
-@pytest.mark.parametrize("preset", ["fls", "ri-fls"])
-def test_reanchored_smoothers_recover_a_noise_free_trajectory(clean_replay, tmp_path, preset):
-    # Same bound as every preset (test_estimators_presets_run.py: 1.5e-3 m, the IMU discretization through the
-    # window). A wrong re-anchored value or a residual re-added on the wrong states leaves a reprojection error
-    # that no noise explains: measured with it right, ATE is the same as without re-anchoring.
-    result = run_stream(clean_replay, tmp_path / "run", preset, REANCHOR, progress=False)
-    assert result.failure == ""
-    ate, out = run_ate(tmp_path / "run")
-    assert len(out.trajectory) == 61
-    assert ate.translation_rmse_m < 1.5e-3, ate.translation_rmse_m
-    assert ate.rotation_rmse_deg < 0.05
-    assert np.all(np.isfinite(out.covariance.covariance))
 
 
 def test_reanchored_landmarks_outlive_their_anchors(clean_replay):

@@ -17,18 +17,6 @@ from slamlens.lie import quat_to_rot
 SMART = ["landmarks=smart"]
 
 
-def test_smart_ri_fls_recovers_a_noise_free_trajectory(clean_replay, tmp_path):
-    # Same bound as every preset (test_estimators_presets_run.py: 1.5e-3 m, the IMU discretization through the
-    # window); measured 3.6e-4 m (3.5e-4 m with anchored landmarks).
-    result = run_stream(clean_replay, tmp_path / "run", "ri-fls", SMART, progress=False)
-    assert result.failure == ""
-    ate, out = run_ate(tmp_path / "run")
-    assert len(out.trajectory) == 61
-    assert ate.translation_rmse_m < 1.5e-3, ate.translation_rmse_m
-    assert ate.rotation_rmse_deg < 0.05
-    assert np.all(np.isfinite(out.covariance.covariance))
-
-
 def test_smart_ri_fls_is_accurate_on_a_noisy_stereo_replay(noisy_replay, tmp_path):
     # 1 px, ADIS16448, 3 s stereo replay (seed 3). Measured: 6.2 mm smart, 6.0 mm with anchored landmarks; the
     # bound is the one every smoother preset meets (test_estimators_presets_run.py), a factor ~5 above.

@@ -19,9 +19,11 @@ from slamlens.eval.run_output import read_run_output
 CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "okvis": 4e-3}
 
 
-@pytest.mark.parametrize("preset", list(PRESETS))
-def test_every_preset_recovers_a_noise_free_trajectory(preset, clean_replay, tmp_path):
-    result = run_stream(clean_replay, tmp_path / preset, preset, progress=False)
+# fls and ri-fls re-anchor their landmarks by default (a wrong re-anchored value or a residual re-added on the
+# wrong states would leave a reprojection error no noise explains); ri-fls smart measured 3.6e-4 m.
+@pytest.mark.parametrize("preset, overrides", [(p, []) for p in PRESETS] + [("ri-fls", ["landmarks=smart"])])
+def test_every_preset_recovers_a_noise_free_trajectory(preset, overrides, clean_replay, tmp_path):
+    result = run_stream(clean_replay, tmp_path / preset, preset, overrides, progress=False)
     assert result.failure == ""
     ate, out = run_ate(tmp_path / preset)
     assert len(out.trajectory) == 61
