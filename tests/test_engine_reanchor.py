@@ -1,8 +1,8 @@
 """Re-anchoring inverse-depth landmarks (setting ``reanchor``, engine_reanchor.cpp): a landmark still observed
 when its anchor state leaves the smoother's horizon moves to the oldest staying state observing it instead of
-being marginalized with the anchor. The change of variables is exact, so a noise-free trajectory is still
-recovered; the landmarks really outlive their anchors (more of them in the window than without); and P2's
-monocular torus stays accurate."""
+being marginalized with the anchor. Here: the landmarks really outlive their anchors (more of them in the window
+than without). That the change of variables is exact (a noise-free trajectory is still recovered) and P2's
+monocular torus stays accurate is tested with the presets, whose default it is (test_estimators_presets_run.py)."""
 
 import numpy as np
 
