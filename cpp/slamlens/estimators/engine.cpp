@@ -433,11 +433,30 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
       landmarks.push_back(landmark);
     }
   }
-  solve::MarginalizationOptions options;
-  options.first_estimate_jacobians = settings_.first_estimate_jacobians;
-  solver_.marginalize(problem_, ids, options);
+  marginalize_variables(ids);
   for (std::int64_t landmark : landmarks) tracks_.erase(landmark);
   forget_frames(frames);
+}
+
+// A landmark whose own information is rank-deficient when it is marginalized -- held only by a prior that one
+// mono view left, after gating removed its other view (seen on the full MH_02 replay with ekf) -- carries no
+// information along its undetermined direction, so that direction can be dropped: the Schur complement is
+// retaken with a vanishing Tikhonov term (information 1e-6 on every marginalized direction: a 1 km prior on a
+// point, far below any measurement), which changes the blanket's prior only by terms of that order. Any other
+// undetermined variable is still reported.
+void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
+  constexpr double kVanishingInformation = 1e-6;
+  solve::MarginalizationOptions options;
+  options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+  try {
+    solver_.marginalize(problem_, ids, options);
+  } catch (const solve::RankDeficientError& e) {
+    for (cost::VariableId id : e.variables()) {
+      if (id < kLandmarkBase) throw;
+    }
+    options.regularization = kVanishingInformation;
+    solver_.marginalize(problem_, ids, options);
+  }
 }
 
 void Engine::marginalize_landmarks(const std::vector<std::int64_t>& landmarks) {
@@ -445,11 +464,7 @@ void Engine::marginalize_landmarks(const std::vector<std::int64_t>& landmarks) {
   for (std::int64_t landmark : landmarks) {
     if (problem_.has_variable(landmark_variable(landmark))) ids.push_back(landmark_variable(landmark));
   }
-  if (!ids.empty()) {
-    solve::MarginalizationOptions options;
-    options.first_estimate_jacobians = settings_.first_estimate_jacobians;
-    solver_.marginalize(problem_, ids, options);
-  }
+  if (!ids.empty()) marginalize_variables(ids);
   for (std::int64_t landmark : landmarks) tracks_.erase(landmark);
 }
 

@@ -155,6 +155,7 @@ class Engine {
   // by a staying one, where the landmark is in no other residual than its reprojections (engine_reanchor.cpp).
   void reanchor_landmarks(const std::set<std::int64_t>& leaving);
   void marginalize_landmarks(const std::vector<std::int64_t>& landmarks);
+  void marginalize_variables(const std::vector<cost::VariableId>& ids);
   void drop_visual_residuals(std::int64_t frame);
   void remove_weak_landmarks();
   void forget_frames(const std::vector<std::int64_t>& frames);
