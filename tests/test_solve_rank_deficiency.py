@@ -69,3 +69,27 @@ def test_gn_step_reports_a_gauge_freedom():
     p.add_residual("planar_unicycle", [0, 1], v=1.0, omega=0.0, dt=1.0, sqrt_information=np.eye(3))
     with pytest.raises(RankDeficientError, match=r"\[0, 1\]"):
         Solver().gn_step(p)
+
+
+def test_a_vanishing_regularization_drops_only_the_uninformed_direction():
+    # What the engine does with a landmark undetermined at marginalization (Engine::marginalize_variables): a
+    # point3 seen in x and y only, by two pose2 states. Its z carries no information, so the exact marginal is
+    # the Schur complement with the pseudo-inverse, H_RR - H_RM H_MM^+ H_MR; a 1e-6 Tikhonov term gives it to
+    # O(1e-6) (without it, the marginalization is refused, test above).
+    p = Problem()
+    for i in (0, 1):
+        p.add_variable(i, "pose2", [0.0, 0.0, 0.0])
+    p.add_variable(7, "point3", np.zeros(3))
+    A = np.zeros((4, 9))
+    A[0:2, 0:2] = np.eye(2)
+    A[2:4, 3:5] = 2.0 * np.eye(2)
+    A[0:2, 6:8] = A[2:4, 6:8] = -np.eye(2)
+    p.add_linear_prior([0, 1, 7], A, np.zeros(4), [np.zeros(3), np.zeros(3), np.zeros(3)])
+    with pytest.raises(RankDeficientError, match=r"\[7\]"):
+        Solver().marginalize(p, [7])
+    result = Solver().marginalize(p, [7], regularization=1e-6)
+    H = A.T @ A
+    exact = H[:6, :6] - H[:6, 6:] @ np.linalg.pinv(H[6:, 6:]) @ H[6:, :6]
+    S = np.asarray(result.sqrt_information)
+    np.testing.assert_allclose(S.T @ S, exact, atol=1e-5)
+    assert np.abs(exact).max() > 0.5  # the relative information between the poses survives
