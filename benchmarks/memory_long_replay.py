@@ -87,21 +87,14 @@ def child_engine(stream_dir, preset, samples, every):
     """The engine alone on the stream: the runner's per-frame calls (its helpers reused), nothing recorded."""
     from tqdm import tqdm
 
-    from slamlens import _core
     from slamlens.estimators import runner
-    from slamlens.estimators.presets import resolve
     from slamlens.io.stream import Stream
 
     stream = Stream.open(stream_dir)
-    engine = _core.estimators.Engine(runner.engine_settings(resolve(preset), stream.calibration))
+    engine = runner.engine_for(stream, preset)
     try:
         for frame in tqdm(_sampled(stream.frames(), samples, every), total=len(stream), desc=preset, unit="frame"):
-            imu, obs = runner._imu_rows(stream, frame), runner._observations(frame)
-            if frame.index == 0:
-                s = runner._engine_start(stream, frame)
-                engine.initialize(frame.t, s.R, s.v, s.p, s.bias, s.covariance, imu, *obs)
-            else:
-                engine.process_frame(frame.t, imu, *obs)
+            runner.step_engine(engine, stream, frame)
     except runner.EstimatorFailure as exc:
         return str(exc)
     return ""

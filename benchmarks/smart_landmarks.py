@@ -21,10 +21,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from slamlens import _core  # noqa: E402
-from slamlens.estimators.presets import resolve  # noqa: E402
-from slamlens.estimators.runner import (_engine_start, _imu_rows, _observations, engine_settings,  # noqa: E402
-                                        run_stream)
+from slamlens.estimators.runner import engine_for, run_stream, step_engine  # noqa: E402
 from slamlens.eval import monte_carlo_from_dirs  # noqa: E402
 from slamlens.io.stream import Stream  # noqa: E402
 from slamlens.sim.torus import simulate_torus  # noqa: E402
@@ -35,16 +32,11 @@ VARIANTS = {"RI-FLS": [], "RI-FLS smart": ["landmarks=smart"]}
 def engine_cpu_ms(stream_dir, overrides):
     """Mean CPU time [ms] of the engine's per-frame call on a stream."""
     stream = Stream.open(stream_dir)
-    engine = _core.estimators.Engine(engine_settings(resolve("ri-fls", overrides), stream.calibration))
+    engine = engine_for(stream, "ri-fls", overrides)
     per_frame = []
     for frame in stream.frames():
-        imu, obs = _imu_rows(stream, frame), _observations(frame)
         start = time.process_time()
-        if frame.index == 0:
-            s = _engine_start(stream, frame)
-            engine.initialize(frame.t, s.R, s.v, s.p, s.bias, s.covariance, imu, *obs)
-        else:
-            engine.process_frame(frame.t, imu, *obs)
+        step_engine(engine, stream, frame)
         per_frame.append(time.process_time() - start)
     return 1e3 * float(np.mean(per_frame))
 

@@ -6,9 +6,7 @@ monocular torus stays accurate is tested with the presets, whose default it is (
 
 import numpy as np
 
-from slamlens import _core
-from slamlens.estimators.presets import resolve
-from slamlens.estimators.runner import _engine_start, _imu_rows, _observations, engine_settings
+from slamlens.estimators.runner import engine_for, step_engine
 from slamlens.io.stream import Stream
 
 REANCHOR = ["reanchor=true"]  # the fls presets' default, spelled out
@@ -18,16 +16,8 @@ PLAIN = ["reanchor=false"]
 def landmarks_in_window(stream_dir, preset, overrides):
     """The engine's landmark count after every frame."""
     stream = Stream.open(stream_dir)
-    engine = _core.estimators.Engine(engine_settings(resolve(preset, overrides), stream.calibration))
-    counts = []
-    for frame in stream.frames():
-        imu, obs = _imu_rows(stream, frame), _observations(frame)
-        if frame.index == 0:
-            s = _engine_start(stream, frame)
-            result = engine.initialize(frame.t, s.R, s.v, s.p, s.bias, s.covariance, imu, *obs)
-        else:
-            result = engine.process_frame(frame.t, imu, *obs)
-        counts.append(result.landmarks_in_window)
+    engine = engine_for(stream, preset, overrides)
+    counts = [step_engine(engine, stream, frame)[0].landmarks_in_window for frame in stream.frames()]
     return np.array(counts)
 
 

@@ -3,6 +3,7 @@ noise-free trajectory, stays accurate with noise (stereo replay, P2's monocular 
 triangulated (zero parallax) contributes nothing -- the run is the same as without it -- instead of raising, and
 the chi-square gate removes a wrong match."""
 
+import itertools
 import shutil
 
 import numpy as np
@@ -89,23 +90,11 @@ def test_unsupported_combinations_are_clear_errors(clean_replay, tmp_path):
 
 def frame_results(stream_dir, overrides, frames):
     """The engine's FrameResults of the first `frames` frames (the counts run_stream does not write)."""
-    from slamlens import _core
-    from slamlens.estimators.presets import resolve
-    from slamlens.estimators.runner import _engine_start, _imu_rows, _observations, engine_settings
+    from slamlens.estimators.runner import engine_for, step_engine
 
     stream = Stream.open(stream_dir)
-    engine = _core.estimators.Engine(engine_settings(resolve("ri-fls", overrides), stream.calibration))
-    results = []
-    for frame in stream.frames():
-        if frame.index == frames:
-            break
-        if frame.index == 0:
-            s = _engine_start(stream, frame)
-            results.append(engine.initialize(frame.t, s.R, s.v, s.p, s.bias, s.covariance, _imu_rows(stream, frame),
-                                             *_observations(frame)))  # fmt: skip
-        else:
-            results.append(engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame)))
-    return results
+    engine = engine_for(stream, "ri-fls", overrides)
+    return [step_engine(engine, stream, frame)[0] for frame in itertools.islice(stream.frames(), frames)]
 
 
 def with_an_outlier(source, folder, frame, shift_px=25.0):

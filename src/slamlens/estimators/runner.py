@@ -88,6 +88,24 @@ def _engine_start(stream, first_frame):
     return start_static(stream.seconds(imu.t_ns), imu.omega, imu.accel, first_frame.t)
 
 
+def engine_for(stream, preset, overrides=()):
+    """A C++ engine configured by ``preset`` (with ``key=value`` overrides) for an open stream (what run_stream
+    builds, for callers that step the engine themselves)."""
+    return _core.estimators.Engine(engine_settings(resolve(preset, overrides), stream.calibration))
+
+
+def step_engine(engine, stream, frame):
+    """One frame into the engine -- the one Python -> C++ crossing per frame: frame 0 initializes it (from the
+    stream's prior, or a static segment of its IMU), every later frame is processed. Returns the FrameResult and,
+    for frame 0, the start it used (else None)."""
+    if frame.index == 0:
+        start = _engine_start(stream, frame)
+        out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
+                                _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
+        return out, start
+    return engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame)), None
+
+
 def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_frames=None, seed=None):
     """Run ``preset`` (with ``key=value`` overrides) on a stream folder and write the run folder ``out_dir``.
 
@@ -110,13 +128,9 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 if max_frames is not None and frame.index >= max_frames:
                     break
                 wall = time.perf_counter()
-                if frame.index == 0:
-                    start = _engine_start(stream, frame)
+                out, start = step_engine(engine, stream, frame)
+                if start is not None:
                     result.start_source = start.source
-                    out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
-                                            _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
-                else:
-                    out = engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame))
                 seconds.append(time.perf_counter() - wall)
                 backend.append(out.seconds)
                 result.reintegrations += out.reintegrations
