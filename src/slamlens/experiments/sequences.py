@@ -8,7 +8,10 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from slamlens.datasets.paths import shared_data_dir
+from slamlens.io.states import read_groundtruth
 
 # V1_01_easy's complete real IMU stream (data/README.md) and the ground truth that lines up with it.
 REAL_IMU_SEQUENCE = "V1_01_easy"
@@ -55,3 +58,53 @@ def select(sequences, wanted):
 
 def real_imu_file(data_dir=None):
     return Path(data_dir or shared_data_dir()) / REAL_IMU_FILE
+
+
+# A platform whose position moves less than STILL_DISPLACEMENT_M over STILL_WINDOW_S stands still (EuRoC: the MAV
+# on the floor before take-off and after landing; a monocular VIO sees no parallax there).
+STILL_WINDOW_S = 1.0
+STILL_DISPLACEMENT_M = 0.02
+# Shorter still intervals are the turning points of the hand-shaking or a slow hover: the vision still works there.
+MIN_STAND_STILL_S = 2.0
+
+
+def still_intervals(t, p, window=STILL_WINDOW_S, displacement=STILL_DISPLACEMENT_M):
+    """[(begin, end)] seconds during which ``p`` (at times ``t``) stays within ``displacement`` over every
+    ``window``-long stretch: the windows that start at t_i and end at t_i + window, merged."""
+    t, p = np.asarray(t, float), np.asarray(p, float)
+    j = np.searchsorted(t, t + window)
+    valid = j < len(t)
+    still = np.zeros(len(t), bool)
+    still[valid] = np.linalg.norm(p[j[valid]] - p[valid], axis=1) < displacement
+    intervals, k = [], 0
+    while k < len(t):
+        if not still[k]:
+            k += 1
+            continue
+        first = k
+        while k + 1 < len(t) and still[k + 1]:
+            k += 1
+        intervals.append((float(t[first]), float(t[k] + window)))
+        k += 1
+    return intervals
+
+
+def flight_window(groundtruth_file):
+    """(start, duration) in seconds after the ground truth's first pose: from the end of the last stand-still
+    (at least MIN_STAND_STILL_S) that begins in the first half of the sequence to the beginning of the first one in the second half (or the
+    end). EuRoC's Machine Hall sequences are shaken by hand, then put on the floor for 10-20 s before take-off;
+    the Vicon Room ones stand 3-4 s before take-off; all end standing after landing."""
+    states = read_groundtruth(groundtruth_file)
+    t = (states.t_ns - states.t_ns[0]) * 1e-9
+    half = 0.5 * t[-1]
+    start, end = 0.0, float(t[-1])
+    stand_stills = [(b, f) for b, f in still_intervals(t, states.p) if f - b >= MIN_STAND_STILL_S]
+    for begin, finish in stand_stills:
+        if begin < half:
+            start = finish
+        elif finish > half:
+            end = min(end, begin)
+            break
+    if end - start < 1.0:
+        raise ValueError(f"{groundtruth_file}: no flight between stand-stills (moving {start:.1f}-{end:.1f} s)")
+    return start, end - start

@@ -13,7 +13,7 @@ from slamlens.experiments.estimators import peer, preset
 from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.metrics import count_text, mean_or_none, run_ate
 from slamlens.experiments.report import made_by, size_notes
-from slamlens.experiments.sequences import euroc_sequences, select
+from slamlens.experiments.sequences import euroc_sequences, flight_window, select
 from slamlens.experiments.streams import replay_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
 
@@ -25,7 +25,10 @@ ESTIMATORS = [
 ]
 ALIGN = "posyaw"
 
-FULL = {"runs": 3, "start": 0.0, "duration": None, "landmarks": 100, "sequences": []}
+# Full: each sequence's flight (sequences.flight_window): a monocular VIO sees no parallax while the MAV stands
+# on the floor (EuRoC's first 3-45 s and after landing); run from t = 0, 51 of 54 slamlens runs and 11 of 18
+# GTSAM runs failed there (no usable landmark for 51 frames; GTSAM's indeterminate linear system), commit d00582e.
+FULL = {"runs": 3, "start": "flight", "duration": None, "landmarks": 100, "sequences": []}
 # Quick: 4 s while the MAV flies (see table1.QUICK), on one Vicon and one Machine Hall sequence.
 QUICK = {"runs": 1, "start": 15.0, "duration": 4.0, "landmarks": 30, "sequences": ["V1_02", "MH_01"]}
 
@@ -47,23 +50,44 @@ def _table(sequences, runs, records):
     return Table(header, rows)
 
 
+def _replay_window(sequence, sizes):
+    """The replay configuration of one sequence: mono, its flight (or the given start), at most ``duration``."""
+    config = {"mono": True, "target_per_frame": sizes["landmarks"]}
+    if sizes["start"] == "flight":
+        config["start"], flight = flight_window(sequence.groundtruth)
+        config["duration"] = flight if sizes["duration"] is None else min(flight, float(sizes["duration"]))
+    else:
+        config["start"] = float(sizes["start"])
+        if sizes["duration"] is not None:
+            config["duration"] = float(sizes["duration"])
+    return config
+
+
+def _window_text(config):
+    duration = config.get("duration")
+    return f"{config['start']:.1f} s + " + ("the rest" if duration is None else f"{duration:.1f} s")
+
+
 def reproduce(options):
     """Run P2 Table 3; returns the paths written."""
     sizes = options.sizes(FULL, QUICK)
     runs = sizes["runs"]
     sequences = select(euroc_sequences(), sizes["sequences"])
-    config = {"mono": True, "target_per_frame": sizes["landmarks"], "start": float(sizes["start"])}
-    if sizes["duration"] is not None:
-        config["duration"] = float(sizes["duration"])
-    stream_specs = [replay_spec(s.groundtruth, seed, **config) for s in sequences for seed in range(runs)]
+    stream_specs = [replay_spec(s.groundtruth, seed, **_replay_window(s, sizes)) for s in sequences
+                    for seed in range(runs)]  # fmt: skip
     with Session(options) as session:
         dirs = session.streams(stream_specs)
         records = session.runs([e.spec(d, s.seed) for e in ESTIMATORS for d, s in zip(dirs, stream_specs)])
     ours = _table(sequences, runs, records)
     published = read_published("p2_table3_ate")
     missing = [c for c in published.header[1:] if c not in ours.header]
+    flights = ", ".join(f"{s.short} {_window_text(spec.settings['config'])}"
+                        for s, spec in zip(sequences, stream_specs[::runs]))  # fmt: skip
     ours.notes = size_notes(options, runs=runs, duration_s=sizes["duration"] or "full",
                             landmarks_per_frame=sizes["landmarks"]) + [
+        f"replayed window (start + duration after the first ground-truth pose): {flights}"
+        + (" -- each sequence's flight, between the stand-stills on the floor (a monocular VIO sees no parallax "
+           "there)" if sizes["start"] == "flight" else ""),
         f"mean ATE RMS [m] over the successful runs after {ALIGN} alignment; '-' = no successful run",
         "replayed EuRoC trajectories (simulated mono observations, synthetic IMU); P2 ran on the real images",
         "every row uses smart factors, as in P2: GTSAM's IncrementalFixedLagSmoother with smart projection "
