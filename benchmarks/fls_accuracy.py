@@ -26,8 +26,10 @@ VARIANTS = {
     "gtsam-inc-fls": ("gtsam-inc-fls", []),
     "fls": ("fls", []),
     "fls reanchor=false": ("fls", ["reanchor=false"]),
+    "fls reanchor_in_prior": ("fls", ["reanchor_in_prior=true"]),
     "ri-fls": ("ri-fls", []),
     "ri-fls reanchor=false": ("ri-fls", ["reanchor=false"]),
+    "ri-fls reanchor_in_prior": ("ri-fls", ["reanchor_in_prior=true"]),
     "ri-fls world_point fej": ("ri-fls", ["landmark_model=world_point", "fej=true"]),
 }
 

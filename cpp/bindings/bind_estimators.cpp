@@ -7,6 +7,7 @@
 
 #include "bindings.hpp"
 #include "slamlens/estimators/engine.hpp"
+#include "slamlens/estimators/landmark_reanchoring.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -70,6 +71,7 @@ void bind_estimators(nb::module_& m) {
       .def_rw("levenberg_marquardt", &EngineSettings::levenberg_marquardt)
       .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
       .def_rw("reanchor", &EngineSettings::reanchor)
+      .def_rw("reanchor_in_prior", &EngineSettings::reanchor_in_prior)
       .def_rw("stereo", &EngineSettings::stereo)
       .def_rw("gating_chi2", &EngineSettings::gating_chi2)
       .def_rw("reintegrate_gyro", &EngineSettings::reintegrate_gyro)
@@ -122,6 +124,21 @@ void bind_estimators(nb::module_& m) {
       .def_ro("iterations", &estimators::FrameResult::iterations)
       .def_ro("reintegrations", &estimators::FrameResult::reintegrations)
       .def_ro("seconds", &estimators::FrameResult::seconds);
+
+  m.def(
+      "reanchor_inverse_depth",
+      [](cost::Problem& problem, const std::vector<std::tuple<cost::VariableId, cost::VariableId, cost::VariableId>>& items,
+         const Mat4& T_BC, bool first_estimate_jacobians) {
+        std::vector<estimators::Reanchoring> list;
+        for (const auto& [landmark, old_anchor, new_anchor] : items) list.push_back({landmark, old_anchor, new_anchor});
+        return estimators::reanchor_inverse_depth(problem, list, {T_BC.topLeftCorner<3, 3>(), T_BC.topRightCorner<3, 1>()},
+                                                  first_estimate_jacobians);
+      },
+      "problem"_a, "items"_a, "T_BC"_a, "first_estimate_jacobians"_a = false,
+      "Re-anchor inverse-depth landmarks, items (landmark, old_anchor, new_anchor), in the camera T_BC of their new "
+      "anchor body variable: values and columns in every linear prior (landmark_reanchoring.hpp); their reprojection "
+      "residuals are the caller's to re-add. Returns per item whether it was done (not: the point is behind the new "
+      "camera; nothing changed).");
 
   nb::class_<Engine>(m, "Engine", "The one engine; a preset is an EngineSettings value.")
       .def(nb::init<EngineSettings>(), "settings"_a)

@@ -12,6 +12,7 @@
 
 #include "residual_block_methods.hpp"
 #include "slamlens/models/landmark.hpp"
+#include "slamlens/models/inverse_depth_transfer.hpp"
 #include "slamlens/models/reprojection_residual.hpp"
 #include "slamlens/models/smart_reprojection_residual.hpp"
 #include "slamlens/models/stereo_rig.hpp"
@@ -164,6 +165,17 @@ void bind_models_vision(nb::module_& m) {
   m.def("inverse_depth_from_point", &models::inverse_depth_from_point, "p_A"_a,
         "(x/z, y/z, 1/z) of a point in its anchor camera");
   m.def("point_from_inverse_depth", &models::point_from_inverse_depth, "inverse_depth"_a);
+  m.def(
+      "transfer_inverse_depth",
+      [](const Vec3& l, const Mat4& T_W_source, const Mat4& T_W_target, const Mat4& T_BC) {
+        const models::InverseDepthTransfer t = models::transfer_inverse_depth(
+            l, pose_from_matrix(T_W_source), pose_from_matrix(T_W_target), pose_from_matrix(T_BC));
+        return nb::make_tuple(t.ok, t.l, t.d_landmark, t.d_source, t.d_target);
+      },
+      "l_source"_a, "T_W_source"_a, "T_W_target"_a, "T_BC"_a,
+      "(ok, l_target, d l_t/d l_s, d l_t/d source (dtheta, dp), d l_t/d target (dtheta, dp)): an inverse-depth "
+      "landmark anchored in camera T_BC of body pose source, re-expressed in the same camera of body pose target; "
+      "pose Jacobians in the traditional-global chart (R = exp(dtheta) R, p = p + dp)");
   m.def(
       "triangulate_stereo",
       [](const models::StereoRig& rig, const Vec2& uv_left, const Vec2& uv_right, const models::TriangulationGate& gate) {

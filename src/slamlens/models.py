@@ -41,6 +41,7 @@ TriangulationGate = _core.models.TriangulationGate
 TriangulationResult = _core.models.TriangulationResult
 inverse_depth_from_point = _core.models.inverse_depth_from_point
 point_from_inverse_depth = _core.models.point_from_inverse_depth
+transfer_inverse_depth = _core.models.transfer_inverse_depth
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 

@@ -16,12 +16,14 @@
 // observer instead (l' lives ~1 s longer, entangled with ever older linearization points of the prior) gives
 // the same ATE (0.068 m) at NEES 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
 #include "slamlens/estimators/engine.hpp"
-#include "slamlens/models/landmark.hpp"
+#include "slamlens/cost/linear_prior.hpp"
+#include "slamlens/estimators/landmark_reanchoring.hpp"
 
 namespace slamlens::estimators {
 
 void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
-  const manifold::Pose& T_BA = settings_.cameras[0].T_BC;
+  std::vector<Reanchoring> items;
+  std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem || !leaving.count(track.anchor)) continue;
     const cost::VariableId lm = landmark_variable(landmark);
@@ -33,24 +35,32 @@ void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
       ++reprojections;
       if (new_anchor < 0 && !leaving.count(o.frame)) new_anchor = o.frame;  // in time order: the oldest
     }
-    if (new_anchor < 0 || problem_.variable(lm).residuals.size() != reprojections) continue;
-    // The landmark's world point from the old anchor, and its inverse depth in the new anchor's left camera.
-    const manifold::Pose xa = body_pose(track.anchor), xb = body_pose(new_anchor);
-    const Vec3 l_old(problem_.variable(lm).value.data());
-    const Vec3 p_W = xa.R * (T_BA.R * models::point_from_inverse_depth(l_old) + T_BA.p) + xa.p;
-    const Vec3 p_B = T_BA.R.transpose() * (xb.R.transpose() * (p_W - xb.p) - T_BA.p);
-    if (!(p_B.z() > 0.0)) continue;  // behind the new anchor's camera: no inverse depth; marginalize as before
+    if (new_anchor < 0) continue;
+    std::size_t priors = 0;
+    for (cost::ResidualId r : problem_.variable(lm).residuals) {
+      priors += dynamic_cast<const cost::LinearPriorResidual*>(problem_.residual(r).block.get()) != nullptr;
+    }
+    if (problem_.variable(lm).residuals.size() != reprojections + priors) continue;  // another kind of term
+    if (priors > 0 && !settings_.reanchor_in_prior) continue;
+    items.push_back({lm, body_id(track.anchor), body_id(new_anchor)});
+    moves.emplace_back(landmark, new_anchor);
+  }
+  if (items.empty()) return;
+  // Values and priors first (false: behind the new anchor's camera -- marginalized with its anchor as before),
+  // then every reprojection again with the new anchor.
+  const std::vector<bool> done =
+      reanchor_inverse_depth(problem_, items, settings_.cameras[0].T_BC, settings_.first_estimate_jacobians);
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    if (!done[i]) continue;
+    Track& track = tracks_.at(moves[i].first);
     for (TrackObservation& o : track.observations) {
       if (o.residual < 0) continue;
       problem_.remove_residual(o.residual);
       o.residual = -2;  // to be re-added below
     }
-    const Vec3 l_new = models::inverse_depth_from_point(p_B);
-    problem_.set_value(lm, l_new.data());
-    if (problem_.variable(lm).has_first_estimate) problem_.clear_first_estimate(lm);  // was in the old chart
-    track.anchor = new_anchor;
+    track.anchor = moves[i].second;
     for (TrackObservation& o : track.observations) {
-      if (o.residual == -2) add_reprojection(landmark, track, o);
+      if (o.residual == -2) add_reprojection(moves[i].first, track, o);
     }
   }
 }

@@ -78,6 +78,9 @@ struct EngineSettings {
   // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
   // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.
   bool reanchor = false;
+  // With reanchor: also move landmarks already in a marginalization prior, transforming the prior's columns by
+  // the change of variables (landmark_reanchoring.hpp); otherwise those are marginalized with their anchor.
+  bool reanchor_in_prior = false;
   bool stereo = true;
   cost::LossFunction loss;
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile

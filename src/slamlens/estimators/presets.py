@@ -35,6 +35,9 @@ class Settings:
     # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
     # window state observing it (an exact change of variables while it is in no prior), not marginalized with it
     reanchor: bool = False
+    # with reanchor: also landmarks already in a marginalization prior, whose columns are transformed by the change
+    # of variables (exact to first order at the prior's linearization point); otherwise marginalized with the anchor
+    reanchor_in_prior: bool = False
     stereo: bool = True
     robust_loss: str = "none"  # none | huber | cauchy
     robust_scale: float = 1.0  # pixels
