@@ -63,6 +63,7 @@ void bind_estimators(nb::module_& m) {
       .def_rw("window", &EngineSettings::window)
       .def_rw("max_window", &EngineSettings::max_window)
       .def_rw("horizon_s", &EngineSettings::horizon_s)
+      .def_rw("horizon_after_update", &EngineSettings::horizon_after_update)
       .def_rw("keyframes", &EngineSettings::keyframes)
       .def_rw("until_converged", &EngineSettings::until_converged)
       .def_rw("max_iterations", &EngineSettings::max_iterations)

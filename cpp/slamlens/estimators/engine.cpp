@@ -118,6 +118,7 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
     have_imu_ = true;
   }
   ++frame_;
+  t_previous_ = t_;
   t_ = t;
   double storage[15];
   cost::store_nav_state(pim.predict(x_prev, b_prev.head<3>(), b_prev.tail<3>()), storage);
@@ -356,8 +357,12 @@ std::vector<std::int64_t> Engine::frames_leaving_before_update() const {
   std::vector<std::int64_t> leaving;
   if (settings_.marginalize != MarginalizationPolicy::Oldest) return leaving;
   if (settings_.horizon_s > 0.0) {
+    // GTSAM's fixed-lag smoothers (and P2's RI-FLS built on them) update first and then marginalize the states
+    // older than the lag: a state leaves after the update of the first frame more than horizon_s after it.
+    // Deferred to before the next update, that marginalization happens at the same estimate.
+    const double now = settings_.horizon_after_update ? t_previous_ : t_;
     for (const WindowState& w : window_) {
-      if (w.t < t_ - settings_.horizon_s - 1e-9) leaving.push_back(w.frame);
+      if (w.t < now - settings_.horizon_s - 1e-9) leaving.push_back(w.frame);
     }
   } else {
     const std::size_t n = static_cast<std::size_t>(settings_.window);

@@ -173,6 +173,7 @@ class Engine {
   std::map<std::int64_t, Track> tracks_;
   std::int64_t frame_ = -1;
   double t_ = 0.0;
+  double t_previous_ = 0.0;  // the previous frame's time (horizon_after_update)
   TimedImuSample last_imu_;
   bool have_imu_ = false;
   int frames_without_landmarks_ = 0;

@@ -57,6 +57,10 @@ struct EngineSettings {
   int window = 1;
   int max_window = 0;
   double horizon_s = 0.0;
+  // Fixed-lag horizon as GTSAM's smoothers apply it (update, then marginalize what is older than the lag): a state
+  // takes part in the update of the first frame more than horizon_s after it and leaves before the next one, so
+  // each update holds the states of the previous frame's horizon (at 10 Hz and 1 s: 12, not 11).
+  bool horizon_after_update = false;
   int keyframes = 0;
   LandmarkPolicy landmarks = LandmarkPolicy::State;
   LandmarkParameterization landmark_model = LandmarkParameterization::WorldPoint;

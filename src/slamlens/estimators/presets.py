@@ -17,6 +17,8 @@ class Settings:
     window: int = 1  # navigation states kept (EKF = SWF with n = 1, P1 Sec. VI); clones for the MSCKF
     max_window: int = 0  # MSCKF N_max: when reached, a third of the clones is dropped (P1 Alg. 2); 0 = window
     horizon_s: float = 0.0  # fixed-lag horizon in seconds (FLS); 0 = use `window`
+    # GTSAM's (and P2's) lag: a state leaving the horizon takes part in one more update before it is marginalized
+    horizon_after_update: bool = False
     keyframes: int = 0  # OKVIS keyframe window k (0 = no keyframes)
     # state | msckf | smart: kept as variables, used-then-marginalized, or smart residuals (re-triangulated and
     # eliminated at every linearization, Forster et al. 2017; with marginalize=oldest or none)

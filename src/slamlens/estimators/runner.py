@@ -39,6 +39,7 @@ def engine_settings(settings, calibration):
     s.set_imu_jacobians(settings.imu_jacobians)
     s.first_estimate_jacobians = settings.fej
     s.reanchor = settings.reanchor
+    s.horizon_after_update = settings.horizon_after_update
     s.reanchor_in_prior = settings.reanchor_in_prior
     s.stereo = settings.stereo and calibration.stereo
     s.set_robust_loss(settings.robust_loss, settings.robust_scale)
