@@ -25,9 +25,11 @@ from slamlens.sim.torus import simulate_torus
 VARIANTS = {
     "gtsam-inc-fls": ("gtsam-inc-fls", []),
     "fls": ("fls", []),
+    "fls horizon_after_update=false": ("fls", ["horizon_after_update=false"]),
     "fls reanchor=false": ("fls", ["reanchor=false"]),
     "fls reanchor_in_prior": ("fls", ["reanchor_in_prior=true"]),
     "ri-fls": ("ri-fls", []),
+    "ri-fls horizon_after_update=false": ("ri-fls", ["horizon_after_update=false"]),
     "ri-fls reanchor=false": ("ri-fls", ["reanchor=false"]),
     "ri-fls reanchor_in_prior": ("ri-fls", ["reanchor_in_prior=true"]),
     "ri-fls world_point fej": ("ri-fls", ["landmark_model=world_point", "fej=true"]),

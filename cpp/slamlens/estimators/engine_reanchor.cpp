@@ -9,12 +9,19 @@
 // world point in the camera of x_b is a bijection for fixed poses, so re-expressing every reprojection in l' is
 // an exact change of variables of the nonlinear cost: same minimum, same Hessian after elimination. x_a is then
 // marginalized with its view of l' (now an ordinary two-state reprojection) and l' stays in the window, now in
-// x_a's prior. A landmark already in a prior keeps the old rule (marginalized with its anchor): moving it would
-// need the prior's columns transformed by the map's Jacobian. x_b is the oldest staying state observing l (so
-// l' usually goes with the next marginalization). Measured on 6 x 30 s mono torus runs (ri-fls): ATE 0.073 ->
-// 0.068 m, NEES position/orientation/pose 2.51/2.34/5.36 -> 2.99/2.46/5.72, 1.5 -> 2.2 ms/frame. The newest
-// observer instead (l' lives ~1 s longer, entangled with ever older linearization points of the prior) gives
-// the same ATE (0.068 m) at NEES 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
+// x_a's prior. x_b is the oldest staying state observing l (so l' usually goes with the next marginalization).
+// Measured on 6 x 30 s mono torus runs (ri-fls): ATE 0.073 -> 0.068 m, NEES position/orientation/pose
+// 2.51/2.34/5.36 -> 2.99/2.46/5.72, 1.5 -> 2.2 ms/frame. The newest observer instead (l' lives ~1 s longer,
+// entangled with ever older linearization points of the prior) gives the same ATE (0.068 m) at NEES
+// 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
+//
+// A landmark already in a prior is marginalized with its anchor, unless settings.reanchor_in_prior: then the
+// prior's columns are rewritten by the change of variables too, to first order at the prior's linearization
+// point (landmark_reanchoring.hpp), and the landmark lives until no window state observes it, as GTSAM's points
+// do. Measured on the same runs: ATE 0.068 -> 0.067 m, NEES 2.99/2.46/5.72 -> 4.47/3.51/7.58, about 2.5x the
+// time per frame (every such landmark joins the dense prior and the reduced system): not worth it, so off in
+// the presets. The likely reason: the prior keeps the landmark linearized where it was when its first observer
+// left (a few views, a poor depth), while its estimate moves on with every new view.
 #include "slamlens/estimators/engine.hpp"
 #include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/estimators/landmark_reanchoring.hpp"

@@ -95,11 +95,18 @@ PRESETS = {
     # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks). Re-anchoring
     # (engine_reanchor.cpp) keeps a landmark past its anchor: ATE 0.073 -> 0.068 m on those runs, NEES
     # position/orientation/pose 2.51/2.34/5.36 -> 2.99/2.46/5.72 (expected 3/3/6), 1.5 -> 2.2 ms per frame.
-    "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", reanchor=True,
-                    marginalize="oldest", gauss_newton="converged", solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
-    "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", reanchor=True,
-                       marginalize="oldest", gauss_newton="converged", solver="lm", chart="right_invariant",
-                       imu_jacobians="identity", **SMOOTHER_CONVERGENCE),  # fmt: skip
+    # The 1 s horizon is GTSAM's lag, as P2 ran it (IncrementalFixedLagSmoother: update, then marginalize what is
+    # older than the lag), so each update holds the same 12 states as the peer's: ATE 0.068 -> 0.066 m (ri-fls),
+    # NEES 2.95/2.62/5.61 (benchmarks/fls_accuracy.py). Re-anchoring landmarks already in a prior
+    # (reanchor_in_prior) keeps them as long as GTSAM keeps its points, but measured no better (0.066 m) at NEES
+    # 4.4/3.5/7.5 and 2.5x the time: off.
+    "fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
+                    landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
+                    solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
+    "ri-fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
+                       landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
+                       solver="lm", chart="right_invariant", imu_jacobians="identity",
+                       **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }
