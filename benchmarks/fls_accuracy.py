@@ -6,8 +6,26 @@ Simulates ``--seeds`` torus streams of ``--duration`` s into ``--out`` (kept, so
 back ends). Single-threaded; times are of this machine and run, never asserted anywhere.
 
 Run: .venv/bin/python benchmarks/fls_accuracy.py --out /tmp/fls_acc [--seeds 0,1,2,3,4,5] [--duration 30]
-Measured (6 x 30 s): gtsam-inc-fls 0.057 m, NEES 2.41/2.49/5.30; ri-fls 0.068 m (0.073 m with reanchor=false),
-NEES 2.99/2.46/5.72 (2.51/2.34/5.36).
+Measured (6 x 30 s, one run on the shared 2-core machine; ms are per-frame medians, loaded and noisy):
+
+| variant | ATE [m] | NEES pos / ori / pose | ms/frame |
+|---|---|---|---|
+| gtsam-inc-fls | 0.0567 | 2.41 / 2.49 / 5.30 | 7.83 |
+| fls (preset: reanchor, horizon_after_update) | 0.0655 | 2.57 / 2.61 / 5.60 | 4.41 |
+| fls horizon_after_update=false (the earlier preset) | 0.0681 | 2.49 / 2.48 / 5.73 | 3.54 |
+| fls reanchor=false | 0.0688 | 2.50 / 2.44 / 5.70 | 2.65 |
+| fls reanchor_in_prior | 0.0662 | 3.64 / 3.55 / 7.52 | 7.54 |
+| ri-fls (preset) | 0.0656 | 2.95 / 2.62 / 5.61 | 4.28 |
+| ri-fls horizon_after_update=false (the earlier preset) | 0.0681 | 2.99 / 2.46 / 5.72 | 4.03 |
+| ri-fls reanchor=false | 0.0688 | 2.93 / 2.43 / 5.68 | 1.73 |
+| ri-fls reanchor_in_prior | 0.0661 | 4.36 / 3.51 / 7.47 | 7.32 |
+| ri-fls world_point fej | 0.0657 | 4.32 / 3.45 / 7.40 | 7.04 |
+
+horizon_after_update applies the 1 s horizon as GTSAM's IncrementalFixedLagSmoother does (update, then marginalize
+what is older than the lag: 12 states per update at 10 Hz, not 11). Keeping landmarks alive past their anchors
+inside the prior (reanchor_in_prior, or world points, both like GTSAM's points) gains 1 mm but makes NEES
+overconfident and doubles the time. The remaining gap to GTSAM (16 %) is not explained by track length at insertion
+(GTSAM with min_track_length=2: 0.0570 m) nor by its relinearization threshold (0.01: 0.0566 m).
 """
 
 import argparse

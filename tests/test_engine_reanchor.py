@@ -27,8 +27,8 @@ def test_reanchored_landmarks_outlive_their_anchors(clean_replay):
     # Identical until the first anchor leaves the 1 s horizon; afterwards the re-anchored tracks stay.
     first = int(np.argmax(kept != plain))
     assert first > 0 and np.array_equal(kept[:first], plain[:first])
-    # Measured: at the first departure of anchors the plain engine keeps 59 landmarks, the re-anchoring one 117
-    # (those seen by a staying state); they go one step later, with their new anchor, and later departures
-    # repeat this: 2.4 more landmarks per frame on average from then on.
+    # Measured (horizon_after_update, the presets' default): at the first departure of anchors the plain engine
+    # keeps 60 landmarks, the re-anchoring one 118 (those seen by a staying state); they go one step later, with
+    # their new anchor, and later departures repeat this: 2.4 more landmarks per frame on average from then on.
     assert kept[first] - plain[first] > 30, (kept[first], plain[first])
     assert (kept - plain)[first:].mean() > 1.0, (kept - plain)[first:].mean()

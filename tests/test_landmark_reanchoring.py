@@ -213,8 +213,8 @@ def test_landmarks_in_a_prior_outlive_their_second_anchor(clean_replay, tmp_path
     once = landmarks_in_window(clean_replay, ["reanchor_in_prior=false"])
     always = landmarks_in_window(clean_replay, ["reanchor_in_prior=true"])
     # Re-anchored once (out of no prior), a landmark goes with its second anchor; re-anchored in its prior it stays
-    # while a window state observes it. Measured: identical until frame 22, where 61 -> 115 landmarks stay, then
-    # 17.3 more per frame on average (at least 1).
+    # while a window state observes it. Measured: identical until frame 23, where 61 -> 115 landmarks stay, then
+    # 17.4 more per frame on average (at least 6).
     first = int(np.argmax(always != once))
     assert first > 0 and np.array_equal(always[:first], once[:first])
     assert always[first] - once[first] > 30, (always[first], once[first])
