@@ -20,8 +20,10 @@
 // point (landmark_reanchoring.hpp), and the landmark lives until no window state observes it, as GTSAM's points
 // do. Measured on the same runs: ATE 0.068 -> 0.067 m, NEES 2.99/2.46/5.72 -> 4.47/3.51/7.58, about 2.5x the
 // time per frame (every such landmark joins the dense prior and the reduced system): not worth it, so off in
-// the presets. The likely reason: the prior keeps the landmark linearized where it was when its first observer
-// left (a few views, a poor depth), while its estimate moves on with every new view.
+// the presets. World points with FEJ, kept as long, measure the same (0.066 m, NEES 4.32/3.45/7.40), and FEJ does
+// not help here either (4.37/3.52/7.49), so it is not a mismatch of Jacobians. A guess, weakly supported (NEES
+// 4.06/3.38/7.11 when new landmarks need 4 degrees of parallax instead of 1): the prior keeps the landmark
+// linearized where it was when its first observer left (a few views, a poor depth), while its estimate moves on.
 #include "slamlens/estimators/engine.hpp"
 #include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/estimators/landmark_reanchoring.hpp"
