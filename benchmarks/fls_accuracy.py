@@ -25,7 +25,11 @@ horizon_after_update applies the 1 s horizon as GTSAM's IncrementalFixedLagSmoot
 what is older than the lag: 12 states per update at 10 Hz, not 11). Keeping landmarks alive past their anchors
 inside the prior (reanchor_in_prior, or world points, both like GTSAM's points) gains 1 mm but makes NEES
 overconfident and doubles the time. The remaining gap to GTSAM (16 %) is not explained by track length at insertion
-(GTSAM with min_track_length=2: 0.0570 m) nor by its relinearization threshold (0.01: 0.0566 m).
+(GTSAM with min_track_length=2: 0.0570 m) nor by its relinearization threshold (0.01: 0.0566 m). Nor by the
+horizon: on seed 0, ri-fls with nothing marginalized (horizon_s=1000, causal estimates) has 0.0686 m where
+gtsam-isam2 has 0.0632 m and gtsam-inc-fls 0.0630 m (ri-fls: 0.0727 m, 3 s horizon 0.0674 m). About half of the
+gap is upstream of the marginalization (the measurements used, their models or the per-frame solve); the batch
+preset's 0.058 m is of its smoothed trajectory, not comparable.
 """
 
 import argparse
