@@ -9,19 +9,30 @@
 // world point in the camera of x_b is a bijection for fixed poses, so re-expressing every reprojection in l' is
 // an exact change of variables of the nonlinear cost: same minimum, same Hessian after elimination. x_a is then
 // marginalized with its view of l' (now an ordinary two-state reprojection) and l' stays in the window, now in
-// x_a's prior. A landmark already in a prior keeps the old rule (marginalized with its anchor): moving it would
-// need the prior's columns transformed by the map's Jacobian. x_b is the oldest staying state observing l (so
-// l' usually goes with the next marginalization). Measured on 6 x 30 s mono torus runs (ri-fls): ATE 0.073 ->
-// 0.068 m, NEES position/orientation/pose 2.51/2.34/5.36 -> 2.99/2.46/5.72, 1.5 -> 2.2 ms/frame. The newest
-// observer instead (l' lives ~1 s longer, entangled with ever older linearization points of the prior) gives
-// the same ATE (0.068 m) at NEES 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
+// x_a's prior. x_b is the oldest staying state observing l (so l' usually goes with the next marginalization).
+// Measured on 6 x 30 s mono torus runs (ri-fls): ATE 0.073 -> 0.068 m, NEES position/orientation/pose
+// 2.51/2.34/5.36 -> 2.99/2.46/5.72, 1.5 -> 2.2 ms/frame. The newest observer instead (l' lives ~1 s longer,
+// entangled with ever older linearization points of the prior) gives the same ATE (0.068 m) at NEES
+// 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
+//
+// A landmark already in a prior is marginalized with its anchor, unless settings.reanchor_in_prior: then the
+// prior's columns are rewritten by the change of variables too, to first order at the prior's linearization
+// point (landmark_reanchoring.hpp), and the landmark lives until no window state observes it, as GTSAM's points
+// do. Measured on the same runs: ATE 0.068 -> 0.067 m, NEES 2.99/2.46/5.72 -> 4.47/3.51/7.58, about 2.5x the
+// time per frame (every such landmark joins the dense prior and the reduced system): not worth it, so off in
+// the presets. World points with FEJ, kept as long, measure the same (0.066 m, NEES 4.32/3.45/7.40), and FEJ does
+// not help here either (4.37/3.52/7.49), so it is not a mismatch of Jacobians. A guess, weakly supported (NEES
+// 4.06/3.38/7.11 when new landmarks need 4 degrees of parallax instead of 1): the prior keeps the landmark
+// linearized where it was when its first observer left (a few views, a poor depth), while its estimate moves on.
 #include "slamlens/estimators/engine.hpp"
-#include "slamlens/models/landmark.hpp"
+#include "slamlens/cost/linear_prior.hpp"
+#include "slamlens/estimators/landmark_reanchoring.hpp"
 
 namespace slamlens::estimators {
 
 void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
-  const manifold::Pose& T_BA = settings_.cameras[0].T_BC;
+  std::vector<Reanchoring> items;
+  std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem || !leaving.count(track.anchor)) continue;
     const cost::VariableId lm = landmark_variable(landmark);
@@ -33,24 +44,32 @@ void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
       ++reprojections;
       if (new_anchor < 0 && !leaving.count(o.frame)) new_anchor = o.frame;  // in time order: the oldest
     }
-    if (new_anchor < 0 || problem_.variable(lm).residuals.size() != reprojections) continue;
-    // The landmark's world point from the old anchor, and its inverse depth in the new anchor's left camera.
-    const manifold::Pose xa = body_pose(track.anchor), xb = body_pose(new_anchor);
-    const Vec3 l_old(problem_.variable(lm).value.data());
-    const Vec3 p_W = xa.R * (T_BA.R * models::point_from_inverse_depth(l_old) + T_BA.p) + xa.p;
-    const Vec3 p_B = T_BA.R.transpose() * (xb.R.transpose() * (p_W - xb.p) - T_BA.p);
-    if (!(p_B.z() > 0.0)) continue;  // behind the new anchor's camera: no inverse depth; marginalize as before
+    if (new_anchor < 0) continue;
+    std::size_t priors = 0;
+    for (cost::ResidualId r : problem_.variable(lm).residuals) {
+      priors += dynamic_cast<const cost::LinearPriorResidual*>(problem_.residual(r).block.get()) != nullptr;
+    }
+    if (problem_.variable(lm).residuals.size() != reprojections + priors) continue;  // another kind of term
+    if (priors > 0 && !settings_.reanchor_in_prior) continue;
+    items.push_back({lm, body_id(track.anchor), body_id(new_anchor)});
+    moves.emplace_back(landmark, new_anchor);
+  }
+  if (items.empty()) return;
+  // Values and priors first (false: behind the new anchor's camera -- marginalized with its anchor as before),
+  // then every reprojection again with the new anchor.
+  const std::vector<bool> done =
+      reanchor_inverse_depth(problem_, items, settings_.cameras[0].T_BC, settings_.first_estimate_jacobians);
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    if (!done[i]) continue;
+    Track& track = tracks_.at(moves[i].first);
     for (TrackObservation& o : track.observations) {
       if (o.residual < 0) continue;
       problem_.remove_residual(o.residual);
       o.residual = -2;  // to be re-added below
     }
-    const Vec3 l_new = models::inverse_depth_from_point(p_B);
-    problem_.set_value(lm, l_new.data());
-    if (problem_.variable(lm).has_first_estimate) problem_.clear_first_estimate(lm);  // was in the old chart
-    track.anchor = new_anchor;
+    track.anchor = moves[i].second;
     for (TrackObservation& o : track.observations) {
-      if (o.residual == -2) add_reprojection(landmark, track, o);
+      if (o.residual == -2) add_reprojection(moves[i].first, track, o);
     }
   }
 }

@@ -57,6 +57,10 @@ struct EngineSettings {
   int window = 1;
   int max_window = 0;
   double horizon_s = 0.0;
+  // Fixed-lag horizon as GTSAM's smoothers apply it (update, then marginalize what is older than the lag): a state
+  // takes part in the update of the first frame more than horizon_s after it and leaves before the next one, so
+  // each update holds the states of the previous frame's horizon (at 10 Hz and 1 s: 12, not 11).
+  bool horizon_after_update = false;
   int keyframes = 0;
   LandmarkPolicy landmarks = LandmarkPolicy::State;
   LandmarkParameterization landmark_model = LandmarkParameterization::WorldPoint;
@@ -78,6 +82,9 @@ struct EngineSettings {
   // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
   // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.
   bool reanchor = false;
+  // With reanchor: also move landmarks already in a marginalization prior, transforming the prior's columns by
+  // the change of variables (landmark_reanchoring.hpp); otherwise those are marginalized with their anchor.
+  bool reanchor_in_prior = false;
   bool stereo = true;
   cost::LossFunction loss;
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile

@@ -17,6 +17,8 @@ class Settings:
     window: int = 1  # navigation states kept (EKF = SWF with n = 1, P1 Sec. VI); clones for the MSCKF
     max_window: int = 0  # MSCKF N_max: when reached, a third of the clones is dropped (P1 Alg. 2); 0 = window
     horizon_s: float = 0.0  # fixed-lag horizon in seconds (FLS); 0 = use `window`
+    # GTSAM's (and P2's) lag: a state leaving the horizon takes part in one more update before it is marginalized
+    horizon_after_update: bool = False
     keyframes: int = 0  # OKVIS keyframe window k (0 = no keyframes)
     # state | msckf | smart: kept as variables, used-then-marginalized, or smart residuals (re-triangulated and
     # eliminated at every linearization, Forster et al. 2017; with marginalize=oldest or none)
@@ -35,6 +37,9 @@ class Settings:
     # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
     # window state observing it (an exact change of variables while it is in no prior), not marginalized with it
     reanchor: bool = False
+    # with reanchor: also landmarks already in a marginalization prior, whose columns are transformed by the change
+    # of variables (exact to first order at the prior's linearization point); otherwise marginalized with the anchor
+    reanchor_in_prior: bool = False
     stereo: bool = True
     robust_loss: str = "none"  # none | huber | cauchy
     robust_scale: float = 1.0  # pixels
@@ -90,11 +95,18 @@ PRESETS = {
     # information (orientation NEES ~12 on 6 x 30 s torus runs, 2.3 with anchored landmarks). Re-anchoring
     # (engine_reanchor.cpp) keeps a landmark past its anchor: ATE 0.073 -> 0.068 m on those runs, NEES
     # position/orientation/pose 2.51/2.34/5.36 -> 2.99/2.46/5.72 (expected 3/3/6), 1.5 -> 2.2 ms per frame.
-    "fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", reanchor=True,
-                    marginalize="oldest", gauss_newton="converged", solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
-    "ri-fls": Settings(horizon_s=1.0, window=0, landmarks="state", landmark_model="inverse_depth", reanchor=True,
-                       marginalize="oldest", gauss_newton="converged", solver="lm", chart="right_invariant",
-                       imu_jacobians="identity", **SMOOTHER_CONVERGENCE),  # fmt: skip
+    # The 1 s horizon is GTSAM's lag, as P2 ran it (IncrementalFixedLagSmoother: update, then marginalize what is
+    # older than the lag), so each update holds the same 12 states as the peer's: ATE 0.068 -> 0.066 m (ri-fls),
+    # NEES 2.95/2.62/5.61 (benchmarks/fls_accuracy.py). Re-anchoring landmarks already in a prior
+    # (reanchor_in_prior) keeps them as long as GTSAM keeps its points, but measured no better (0.066 m) at NEES
+    # 4.4/3.5/7.5 and 2.5x the time: off.
+    "fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
+                    landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
+                    solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
+    "ri-fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
+                       landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
+                       solver="lm", chart="right_invariant", imu_jacobians="identity",
+                       **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }
