@@ -50,6 +50,7 @@ class FrameFactors:
         self.poses = {}  # frame index -> (R_WB, p_WB): latest estimates of recent frames (for triangulation)
         self.frame_t = {}  # frame index -> seconds
         self.previous = None  # (index, t_ns) of the previous frame
+        self.newest = None  # (Pose3, velocity, ConstantBias) of the previous frame right after its update
 
     # -- keys -------------------------------------------------------------------------------------------------
     def X(self, k):
@@ -102,9 +103,7 @@ class FrameFactors:
     def _add_imu(self, graph, frame):
         g = self.g
         i, t_prev_ns = self.previous
-        pose_i = self.backend.pose(self.X(i))
-        velocity_i = self.backend.velocity(self.V(i))
-        bias_i = self.backend.bias(self.B(i))
+        pose_i, velocity_i, bias_i = self.newest  # no update since frame i's: its estimate is still current
         pim = self.imu.integrate(frame.imu, t_prev_ns, frame.t_ns, bias_i)
         if pim is None:
             raise ValueError("no IMU sample before this frame: the IMU factor cannot be built")
@@ -142,10 +141,16 @@ class FrameFactors:
             self.frame_t.pop(k)
         self.landmarks.forget(self.poses)
 
-    def refresh_poses(self):
-        """After an update: the cached poses take the smoother's new estimates; marginalized frames leave."""
+    def refresh_poses(self, newest):
+        """After an update: ``newest`` is the new frame's estimate (Pose3, velocity, ConstantBias), read back by
+        the caller; the cached poses take the smoother's new estimates; marginalized frames leave."""
+        self.newest = newest
         self.landmarks.after_update()
+        k_new = self.previous[0]
+        self.poses[k_new] = (newest[0].rotation().matrix(), newest[0].translation())
         for k in list(self.poses):
+            if k == k_new:
+                continue
             key = self.X(k)
             if self.backend.exists(key):
                 pose = self.backend.pose(key)

@@ -15,6 +15,9 @@ class LandmarkModel:
         self.noise = noise
         self.backend = backend
         self.tracks = {}  # landmark id -> its track
+        # The tracks not (or no longer) in the graph, the only ones ``forget`` looks at: ``tracks`` keeps every
+        # landmark ever seen, so scanning it each frame would grow with the run.
+        self.waiting = {}
         self.num_landmarks = 0
         self.num_factors = 0
 
@@ -24,6 +27,13 @@ class LandmarkModel:
 
     def after_update(self):
         pass
+
+    def _mark(self, lid, track, waiting):
+        """Keep ``waiting`` in step with whether track ``lid`` is outside the graph."""
+        if waiting:
+            self.waiting[lid] = track
+        else:
+            self.waiting.pop(lid, None)
 
 
 class ProjectionLandmarks(LandmarkModel):
@@ -47,6 +57,7 @@ class ProjectionLandmarks(LandmarkModel):
             self._add(graph, track.key, observations)
         if track.key is not None:
             stamps[track.key] = observations[0].t  # a fixed-lag smoother keeps a landmark while it is observed
+        self._mark(lid, track, track.key is None)
 
     def _try_insert(self, track, poses, graph, values):
         alive = {ob.frame: poses[ob.frame] for ob in track.pending if ob.frame in poses}
@@ -67,8 +78,7 @@ class ProjectionLandmarks(LandmarkModel):
 
     def forget(self, poses):
         """Drop buffered observations on frames no longer cached, and tracks left with none."""
-        for lid in [lid for lid, tr in self.tracks.items() if tr.key is None]:
-            track = self.tracks[lid]
+        for lid, track in list(self.waiting.items()):
             track.pending = [ob for ob in track.pending if ob.frame in poses]
             if not track.pending:
-                del self.tracks[lid]
+                del self.tracks[lid], self.waiting[lid]

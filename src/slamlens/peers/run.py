@@ -4,7 +4,8 @@
 Per frame: the adapter builds factors and values (timed as ``adapter_seconds``), the back end's ``update()``
 runs (``update_seconds``), the newest state is read back (``estimate_seconds``) and, with
 ``settings.covariance``, its 15x15 joint marginal is queried and converted to slamlens' order and chart
-(``covariance_seconds``). The states written are the online ones: frame k's state as estimated right after
+(``covariance_seconds``) -- at every frame, or with ``covariance_every = k`` at frames 0, k, 2k, ... and the last
+one (covariance.npz then holds those stamps only). The states written are the online ones: frame k's state as estimated right after
 frame k's update (a filter's view, what NEES over time compares).
 
 Any exception inside a frame (GTSAM's IndeterminantLinearSystemException arrives as RuntimeError) or a
@@ -62,7 +63,8 @@ class _Recorder:
     """Collects the per-frame states, covariances and timings."""
 
     def __init__(self):
-        self.t_ns, self.rows, self.covariances = [], [], []
+        self.t_ns, self.rows = [], []
+        self.covariance_t_ns, self.covariances = [], []  # the frames that have one (all, or every k-th)
         self.timing = {key: [] for key in TIMING_KEYS}
 
     def add(self, t_ns, pose, velocity, bias, covariance, seconds):
@@ -75,6 +77,7 @@ class _Recorder:
         self.t_ns.append(t_ns)
         self.rows.append(row)
         if covariance is not None:
+            self.covariance_t_ns.append(t_ns)
             self.covariances.append(covariance)
         for key, value in zip(TIMING_KEYS, seconds):
             self.timing[key].append(value)
@@ -87,9 +90,10 @@ class _Recorder:
                            v=rows[:, 7:10], b_g=rows[:, 10:13], b_a=rows[:, 13:16])  # fmt: skip
 
     def covariance(self):
-        if not self.covariances or len(self.covariances) != len(self.rows):
+        if not self.covariances:
             return None
-        return CovarianceSeries(np.asarray(self.t_ns, dtype=np.int64), np.asarray(self.covariances), chart=CHART)
+        return CovarianceSeries(np.asarray(self.covariance_t_ns, dtype=np.int64), np.asarray(self.covariances),
+                                chart=CHART)  # fmt: skip
 
     def timing_dict(self, name):
         per_frame = [a + u + e for a, u, e in zip(*(self.timing[k] for k in TIMING_KEYS[:3]))]
@@ -109,6 +113,12 @@ def _groundtruth(stream):
     return trajectory
 
 
+def wants_covariance(settings, index, last):
+    """Whether frame ``index`` (of frames 0..``last``) gets its marginal: every ``covariance_every``-th frame from
+    frame 0, and the last frame, so a window ending at the stream's end ("last 10 s") ends at a sampled frame."""
+    return settings.covariance and (index % settings.covariance_every == 0 or index == last)
+
+
 def _step(backend, factors, frame, recorder, want_covariance):
     tic = time.perf_counter()
     graph, values, stamps, remove = factors.build(frame)
@@ -119,7 +129,7 @@ def _step(backend, factors, frame, recorder, want_covariance):
     tic = time.perf_counter()
     keys = factors.nav_keys(frame.index)
     pose, velocity, bias = backend.pose(keys[0]), backend.velocity(keys[1]), backend.bias(keys[2])
-    factors.refresh_poses()
+    factors.refresh_poses((pose, velocity, bias))
     t_estimate = time.perf_counter() - tic
     covariance = None
     tic = time.perf_counter()
@@ -149,9 +159,10 @@ def run_peer(name, stream_dir, out_dir, settings=None):
     factors = FrameFactors(gtsam, stream.calibration, peer_settings, prior, backend)
     recorder = _Recorder()
     failure = None
+    last = len(stream) - 1
     for frame in stream:
         try:
-            _step(backend, factors, frame, recorder, peer_settings.covariance)
+            _step(backend, factors, frame, recorder, wants_covariance(peer_settings, frame.index, last))
         except Exception as exc:  # noqa: BLE001 - any GTSAM/numeric error is this estimator's failure
             reason = " ".join(str(exc).split()) or type(exc).__name__
             failure = EstimatorFailure(frame.index, frame.t, f"{type(exc).__name__}: {reason}")

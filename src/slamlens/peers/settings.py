@@ -47,6 +47,11 @@ class PeerSettings:
     relinearize_threshold: float = 0.1
     relinearize_skip: int | None = None
     covariance: bool = True  # per-frame 15x15 joint marginal of the newest state (costs a Bayes-tree query)
+    # Query that marginal only at frames 0, k, 2k, ... and the last frame (k = covariance_every; 1 = every
+    # frame). The states are estimated and written at every frame either way; NEES then uses the sampled frames
+    # (slamlens.eval.monte_carlo pairs states with covariance stamps). Measured on a 300 s torus: the marginal
+    # costs Inc. FLS 69 s and Batch FLS 92 s per run at k = 1.
+    covariance_every: int = 1
 
     @classmethod
     def from_dict(cls, overrides=None):
@@ -82,6 +87,9 @@ class PeerSettings:
             raise ValueError(f"peer setting '{zeros[0]}' must be positive")
         if self.min_track_length < 1:
             raise ValueError("peer setting 'min_track_length' must be at least 1")
+        if not isinstance(self.covariance_every, int) or isinstance(self.covariance_every, bool) \
+                or self.covariance_every < 1:  # fmt: skip
+            raise ValueError(f"peer setting 'covariance_every' must be an integer >= 1, got {self.covariance_every!r}")
 
     def for_peer(self, name):
         """These settings with the per-peer defaults filled in (what run.json records)."""

@@ -43,6 +43,7 @@ class SmartLandmarks(LandmarkModel):
         track = self.tracks.setdefault(lid, SmartTrack())
         if track.slot is not None and not self.backend.factor_exists(track.slot):
             track.observations, track.slot = [], None  # marginalized with an old pose: start over
+        self._mark(lid, track, track.slot is None)
         kept = [ob for ob in track.observations if ob.frame in poses or self.backend.exists(self.X(ob.frame))]
         track.observations = kept + list(observations)
         if len({ob.frame for ob in track.observations}) < self.min_track_length:
@@ -56,7 +57,7 @@ class SmartLandmarks(LandmarkModel):
             self._remove.append(track.slot)
         track.position = graph.size()
         graph.add(factor)
-        self._placed.append(track)
+        self._placed.append((lid, track))
         self.num_factors += 1
 
     def removals(self):
@@ -67,14 +68,14 @@ class SmartLandmarks(LandmarkModel):
     def after_update(self):
         """Record the slots the smoother gave this frame's new factors."""
         slots = self.backend.new_factor_slots()
-        for track in self._placed:
+        for lid, track in self._placed:
             track.slot, track.position = int(slots[track.position]), None
+            self._mark(lid, track, False)
         self._placed = []
 
     def forget(self, poses):
         """Drop landmarks that hold no factor and whose every observation is on a frame no longer cached."""
-        for lid in [lid for lid, tr in self.tracks.items() if tr.slot is None]:
-            track = self.tracks[lid]
+        for lid, track in list(self.waiting.items()):
             track.observations = [ob for ob in track.observations if ob.frame in poses]
             if not track.observations:
-                del self.tracks[lid]
+                del self.tracks[lid], self.waiting[lid]
