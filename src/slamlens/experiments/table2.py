@@ -24,10 +24,17 @@ from slamlens.experiments.tables import Table, read_published, with_published, w
 MAX_FINAL_POSITION_ERROR_M = 100.0  # P2: "error in position <= 100 m at the end"
 LAST_SECONDS = 10.0  # P2 Table 2: NEES averaged over the last 10 s
 
+# The GTSAM peers query their 15x15 marginal at every PEER_COVARIANCE_EVERY-th frame and the last (2 Hz at the
+# torus' 10 Hz; the states stay every frame): the joint marginal cost Inc. FLS 69 s and Batch FLS 92 s of a 300 s
+# run at every frame. The last-10 s NEES (and RMSE, computed at the same epochs by slamlens.eval.monte_carlo) is
+# then the mean over 21 of its 101 frames, the same window sampled (on one 60 s Inc. FLS run the sampled mean
+# moved by 0.2 % in position and 5 % in orientation; over 100 runs the run average is smoother still); Figs. 2-4
+# draw those frames.
+PEER_COVARIANCE_EVERY = 5
 ESTIMATORS = [
-    peer("Inc. FLS", "gtsam-inc-fls"),
-    peer("Batch FLS", "gtsam-batch-fls"),
-    peer("iSAM2", "gtsam-isam2"),
+    peer("Inc. FLS", "gtsam-inc-fls", covariance_every=PEER_COVARIANCE_EVERY),
+    peer("Batch FLS", "gtsam-batch-fls", covariance_every=PEER_COVARIANCE_EVERY),
+    peer("iSAM2", "gtsam-isam2", covariance_every=PEER_COVARIANCE_EVERY),
     preset("RI-FLS", "ri-fls"),
     preset("FLS (slamlens)", "fls", note="slamlens' traditional-chart FLS"),
     # Full batch smoothing costs grow with the square of the run length (measured: 12 s for a 10 s torus, 115 s
@@ -123,6 +130,9 @@ def reproduce(options):
         f"successful = status ok and final position error <= {MAX_FINAL_POSITION_ERROR_M:g} m; only those count",
         "Inc. FLS, Batch FLS, iSAM2 = GTSAM 4.3's IncrementalFixedLagSmoother, BatchFixedLagSmoother, ISAM2 "
         "(slamlens.peers); the other rows are presets of slamlens' engine",
+        f"the GTSAM peers' covariances are queried at every {PEER_COVARIANCE_EVERY}th frame and the last (their "
+        "states at every frame), so their NEES and RMSE averages and histories use those frames of the same "
+        "window; slamlens' rows use every frame",
     ] + ours.notes  # fmt: skip
     table = with_published(ours, read_published("p2_table2_nees"), ["estimator"])
     title = f"P2 Table 2: NEES averaged over the last {LAST_SECONDS:g} s, {runs} simulated torus runs" + (
