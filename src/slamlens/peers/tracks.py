@@ -38,53 +38,57 @@ def max_parallax_deg(directions):
 
 
 def triangulate_midpoint(origins, directions):
-    """Point minimizing the summed squared distances to the rays ``origin + s direction`` (unit directions)."""
-    A = np.zeros((3, 3))
-    b = np.zeros(3)
-    for c, d in zip(origins, directions):
-        P = np.eye(3) - np.outer(d, d)
-        A += P
-        b += P @ c
+    """Point minimizing the summed squared distances to the rays ``origin + s direction`` (unit directions):
+    ``sum_i (I - d_i d_i^T) x = sum_i (I - d_i d_i^T) c_i``."""
+    origins, directions = np.asarray(origins, dtype=float), np.asarray(directions, dtype=float)
+    A = len(directions) * np.eye(3) - directions.T @ directions
+    b = origins.sum(axis=0) - directions.T @ np.einsum("ij,ij->i", directions, origins)
     return np.linalg.solve(A, b)
 
 
 class TrackGate:
     """Decides when a buffered track becomes a landmark; ``T_BC``: camera extrinsics (4x4) per camera,
-    ``focal``: (fx, fy) per camera, to state reprojection errors in pixels."""
+    ``focal``: (fx, fy) per camera, to state reprojection errors in pixels.
+
+    A track's observations are handled as arrays (one numpy operation for all its rays), not one by one: the gate
+    runs for every waiting track at every frame."""
 
     def __init__(self, T_BC, focal, settings):
-        self.T_BC = [np.asarray(T, dtype=float) for T in T_BC]
-        self.focal = [np.asarray(f, dtype=float) for f in focal]
+        T_BC = [np.asarray(T, dtype=float) for T in T_BC]
+        self.R_BC = np.array([T[:3, :3] for T in T_BC])  # (cameras, 3, 3)
+        self.t_BC = np.array([T[:3, 3] for T in T_BC])  # (cameras, 3)
+        self.focal = np.array([np.asarray(f, dtype=float) for f in focal])  # (cameras, 2)
         self.s = settings
 
-    def reprojection_px(self, point, observations, poses):
-        """Largest pixel distance between an observation and the projection of ``point`` (world)."""
-        worst = 0.0
-        for ob in observations:
-            R_WB, p_WB = poses[ob.frame]
-            T = self.T_BC[ob.camera]
-            p_C = T[:3, :3].T @ (R_WB.T @ (point - p_WB) - T[:3, 3])
-            worst = max(worst, float(np.linalg.norm((p_C[:2] / p_C[2] - ob.bearing[:2]) * self.focal[ob.camera])))
-        return worst
+    @staticmethod
+    def _stack(observations, poses):
+        """Arrays of the observations: R_WB (n, 3, 3), p_WB (n, 3), camera (n,), bearing (n, 3)."""
+        R = np.array([poses[ob.frame][0] for ob in observations]).reshape(-1, 3, 3)
+        p = np.array([poses[ob.frame][1] for ob in observations]).reshape(-1, 3)
+        cameras = np.array([ob.camera for ob in observations], dtype=int)
+        bearings = np.array([ob.bearing for ob in observations]).reshape(-1, 3)
+        return R, p, cameras, bearings
 
-    def rays(self, observations, poses):
-        """World origins and unit directions of the observations whose frame has a pose in ``poses``."""
-        origins, directions = [], []
-        for ob in observations:
-            if ob.frame not in poses:
-                continue
-            R_WB, p_WB = poses[ob.frame]
-            T = self.T_BC[ob.camera]
-            d = R_WB @ T[:3, :3] @ ob.bearing
-            origins.append(p_WB + R_WB @ T[:3, 3])
-            directions.append(d / np.linalg.norm(d))
-        return np.asarray(origins).reshape(-1, 3), np.asarray(directions).reshape(-1, 3)
+    def _reprojection_px(self, point, R, p, cameras, bearings):
+        """Largest pixel distance between an observation and the projection of ``point`` (world)."""
+        body = np.einsum("nji,nj->ni", R, point - p)  # R_WB^T (point - p_WB)
+        p_C = np.einsum("nji,nj->ni", self.R_BC[cameras], body - self.t_BC[cameras])
+        pixels = (p_C[:, :2] / p_C[:, 2:] - bearings[:, :2]) * self.focal[cameras]
+        return float(np.sqrt((pixels * pixels).sum(axis=1)).max()) if len(pixels) else 0.0
+
+    def _rays(self, R, p, cameras, bearings):
+        """World origins and unit directions of the observations' rays."""
+        d = np.einsum("nij,nj->ni", R @ self.R_BC[cameras], bearings)
+        origins = p + np.einsum("nij,nj->ni", R, self.t_BC[cameras])
+        return origins, d / np.sqrt((d * d).sum(axis=1))[:, None]
 
     def try_point(self, observations, poses):
         """The triangulated world point if the track passes the gate, else None."""
-        if len({ob.frame for ob in observations if ob.frame in poses}) < self.s.min_track_length:
+        seen = [ob for ob in observations if ob.frame in poses]
+        if len({ob.frame for ob in seen}) < self.s.min_track_length:
             return None
-        origins, directions = self.rays(observations, poses)
+        stacked = self._stack(seen, poses)
+        origins, directions = self._rays(*stacked)
         if len(origins) < 2 or max_parallax_deg(directions) < self.s.min_parallax_deg:
             return None
         try:
@@ -94,7 +98,6 @@ class TrackGate:
         depths = np.einsum("ij,ij->i", point - origins, directions)
         if depths.min() < self.s.min_depth_m or depths.max() > self.s.max_depth_m:
             return None
-        seen = [ob for ob in observations if ob.frame in poses]
-        if self.reprojection_px(point, seen, poses) > self.s.max_reprojection_px:
+        if self._reprojection_px(point, *stacked) > self.s.max_reprojection_px:
             return None
         return point
