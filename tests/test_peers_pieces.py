@@ -6,7 +6,7 @@ import pytest
 from peer_streams import torus
 from slamlens import lie
 from slamlens.io.stream import Stream
-from slamlens.peers.imu import ImuIntervals, combined_params, rotate_by_exp
+from slamlens.peers.imu import ImuIntervals, combined_params
 from slamlens.peers.settings import PeerSettings
 from slamlens.peers.tracks import Observation, TrackGate, max_parallax_deg, triangulate_midpoint
 
@@ -37,14 +37,6 @@ def test_frame_intervals_predict_the_true_state(tmp_path):
     assert worst[0] < 2e-5
     assert worst[1] < 5e-5
     assert worst[2] < 5e-6
-
-
-def test_rotate_by_exp_is_so3_exp_row_by_row(rng):
-    phi = np.vstack([np.zeros(3), 1e-9 * rng.normal(size=3), 1e-3 * rng.normal(size=(3, 3)), rng.normal(size=(3, 3)),
-                     [[0.0, 0.0, np.pi]]])  # fmt: skip
-    x = rng.normal(size=phi.shape)
-    expected = np.array([lie.so3_exp(w) @ v for w, v in zip(phi, x)])
-    np.testing.assert_allclose(rotate_by_exp(phi, x), expected, rtol=0, atol=1e-14)
 
 
 def test_parallax_and_midpoint_triangulation(rng):

@@ -14,6 +14,7 @@ piece's mid attitude; that makes the velocity second order (measured: 1.2e-5 m/s
 
 import numpy as np
 
+from slamlens import lie
 from slamlens.peers.settings import nonzero
 
 
@@ -51,35 +52,26 @@ class ImuIntervals:
 
         Returns None when there is no reading at all to integrate (no IMU data yet).
         """
-        times = np.asarray(samples.t_ns, dtype=np.int64).reshape(-1)
-        readings = np.hstack([samples.omega, samples.accel]).reshape(-1, 6)
+        times, readings = [], []
         if self.last_t_ns is not None:
-            times = np.concatenate(([self.last_t_ns], times))
-            readings = np.vstack([self.last_reading, readings])
+            times.append(self.last_t_ns)
+            readings.append(self.last_reading)
+        if len(samples):
+            times.extend(int(t) for t in samples.t_ns)
+            readings.extend(np.hstack([samples.omega, samples.accel]))
         self.remember(samples)
-        if not times.size:
+        if not times:
             return None
-        times = (times - t_start_ns) * 1e-9
+        times = (np.asarray(times, dtype=np.int64) - t_start_ns) * 1e-9
+        readings = np.asarray(readings)
         duration = (t_end_ns - t_start_ns) * 1e-9
         cuts = np.concatenate(([0.0], times[(times > 0) & (times < duration)], [duration]))
         mid = 0.5 * (cuts[:-1] + cuts[1:])
         values = np.column_stack([np.interp(mid, times, readings[:, j]) for j in range(6)])
-        dts = np.diff(cuts)
-        keep = dts > 0
-        omega, accel, dts = values[keep, :3], values[keep, 3:], dts[keep]
         pim = self.gtsam.PreintegratedCombinedMeasurements(self.params, bias)
         b_g, b_a = bias.gyroscope(), bias.accelerometer()
-        accel_mid = rotate_by_exp((omega - b_g) * (0.5 * dts)[:, None], accel - b_a) + b_a
-        for a, w, dt in zip(accel_mid, omega, dts):
-            pim.integrateMeasurement(a, w, dt)
+        for (omega, accel), dt in zip(zip(values[:, :3], values[:, 3:]), np.diff(cuts)):
+            if dt > 0:
+                accel_mid = lie.so3_exp((omega - b_g) * (0.5 * dt)) @ (accel - b_a) + b_a
+                pim.integrateMeasurement(accel_mid, omega, dt)
         return pim
-
-
-def rotate_by_exp(phi, x):
-    """Rows ``Exp(phi_i) x_i`` (Rodrigues' formula, all rows at once): ``x + a phi x x + b phi x (phi x x)`` with
-    ``a = sin(t)/t``, ``b = (1 - cos t)/t^2 = (sin(t/2)/(t/2))^2 / 2``, t = |phi| (numpy's sinc keeps t = 0 exact)."""
-    t = np.sqrt((phi * phi).sum(axis=1))
-    a = np.sinc(t / np.pi)[:, None]
-    b = 0.5 * np.sinc(t / (2 * np.pi))[:, None] ** 2
-    cross = np.cross(phi, x)
-    return x + a * cross + b * np.cross(phi, cross)
