@@ -11,6 +11,7 @@ from slamlens.eval import monte_carlo_from_dirs, read_run_output
 from slamlens.eval.monte_carlo import run_errors
 from slamlens.peers import PeerSettings, run_peer
 from slamlens.peers.run import wants_covariance
+from slamlens.settings_overrides import parse_overrides
 
 pytest.importorskip("gtsam")
 
@@ -70,3 +71,9 @@ def test_nees_over_sampled_frames_is_nees_over_all_frames_at_those_stamps(runs):
 def test_covariance_every_must_be_a_positive_integer(value):
     with pytest.raises(ValueError, match="covariance_every"):
         PeerSettings.from_dict({"covariance_every": value})
+
+
+def test_covariance_every_from_the_command_line():
+    assert parse_overrides(PeerSettings, ["covariance_every=5"]) == {"covariance_every": 5}
+    with pytest.raises(ValueError, match="covariance_every=2.5: expected an integer"):
+        parse_overrides(PeerSettings, ["covariance_every=2.5"])
