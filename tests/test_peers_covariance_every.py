@@ -48,6 +48,10 @@ def test_sampled_series_has_the_sampled_stamps_and_the_same_states(runs):
     np.testing.assert_allclose(sampled.covariance.covariance, full.covariance.covariance[frames], rtol=1e-12,
                                atol=1e-15)  # fmt: skip
     assert sampled.info["settings"]["covariance_every"] == EVERY
+    # Both runs time every frame's parts (wall, per frame) and their CPU totals; no timing value is asserted.
+    for run in runs:
+        assert all(len(run.timing[key]) == 101 for key in run.timing["cpu_seconds"])
+        assert all(np.isfinite(v) and v >= 0 for v in run.timing["cpu_seconds"].values())
 
 
 def test_nees_over_sampled_frames_is_nees_over_all_frames_at_those_stamps(runs):

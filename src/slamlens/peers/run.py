@@ -65,7 +65,8 @@ class _Recorder:
     def __init__(self):
         self.t_ns, self.rows = [], []
         self.covariance_t_ns, self.covariances = [], []  # the frames that have one (all, or every k-th)
-        self.timing = {key: [] for key in TIMING_KEYS}
+        self.timing = {key: [] for key in TIMING_KEYS}  # wall seconds per frame
+        self.cpu = dict.fromkeys(TIMING_KEYS, 0.0)  # this process's CPU seconds, summed over frames
 
     def add(self, t_ns, pose, velocity, bias, covariance, seconds):
         q = lie.rot_to_quat(pose.rotation().matrix())
@@ -79,8 +80,9 @@ class _Recorder:
         if covariance is not None:
             self.covariance_t_ns.append(t_ns)
             self.covariances.append(covariance)
-        for key, value in zip(TIMING_KEYS, seconds):
-            self.timing[key].append(value)
+        for key, (wall, cpu) in zip(TIMING_KEYS, seconds):
+            self.timing[key].append(wall)
+            self.cpu[key] += cpu
 
     def states(self):
         if not self.rows:
@@ -100,7 +102,9 @@ class _Recorder:
         return {"backend": name, "frames": len(per_frame), "total_seconds": float(sum(per_frame)),
                 "per_frame_seconds": per_frame,
                 "note": "per_frame_seconds = adapter + update + estimate (covariance excluded); update_seconds is "
-                        "GTSAM's update() alone", **self.timing}  # fmt: skip
+                        "GTSAM's update() alone; cpu_seconds: the same parts' CPU time in total (unlike the wall "
+                        "times, not inflated by other processes on a shared machine)",
+                "cpu_seconds": dict(self.cpu), **self.timing}  # fmt: skip
 
 
 def _groundtruth(stream):
@@ -119,23 +123,33 @@ def wants_covariance(settings, index, last):
     return settings.covariance and (index % settings.covariance_every == 0 or index == last)
 
 
+class _Laps:
+    """Wall and CPU seconds of consecutive pieces of a frame: ``lap()`` -> (wall, cpu) since the previous lap."""
+
+    def __init__(self):
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+
+    def lap(self):
+        wall, cpu = time.perf_counter(), time.process_time()
+        out = (wall - self.wall, cpu - self.cpu)
+        self.wall, self.cpu = wall, cpu
+        return out
+
+
 def _step(backend, factors, frame, recorder, want_covariance):
-    tic = time.perf_counter()
+    laps = _Laps()
     graph, values, stamps, remove = factors.build(frame)
-    t_adapter = time.perf_counter() - tic
-    tic = time.perf_counter()
+    t_adapter = laps.lap()
     backend.update(graph, values, stamps, remove)
-    t_update = time.perf_counter() - tic
-    tic = time.perf_counter()
+    t_update = laps.lap()
     keys = factors.nav_keys(frame.index)
     pose, velocity, bias = backend.pose(keys[0]), backend.velocity(keys[1]), backend.bias(keys[2])
     factors.refresh_poses((pose, velocity, bias))
-    t_estimate = time.perf_counter() - tic
+    t_estimate = laps.lap()
     covariance = None
-    tic = time.perf_counter()
     if want_covariance:
         covariance = covariance_to_slamlens(backend.joint_covariance(keys), pose.rotation().matrix())
-    t_cov = time.perf_counter() - tic
+    t_cov = laps.lap()
     recorder.add(frame.t_ns, pose, velocity, bias, covariance, (t_adapter, t_update, t_estimate, t_cov))
 
 
