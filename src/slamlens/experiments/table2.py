@@ -25,11 +25,12 @@ MAX_FINAL_POSITION_ERROR_M = 100.0  # P2: "error in position <= 100 m at the end
 LAST_SECONDS = 10.0  # P2 Table 2: NEES averaged over the last 10 s
 
 # The GTSAM peers query their 15x15 marginal at every PEER_COVARIANCE_EVERY-th frame and the last (2 Hz at the
-# torus' 10 Hz; the states stay every frame): the joint marginal cost Inc. FLS 69 s and Batch FLS 92 s of a 300 s
-# run at every frame. The last-10 s NEES (and RMSE, computed at the same epochs by slamlens.eval.monte_carlo) is
-# then the mean over 21 of its 101 frames, the same window sampled (on one 60 s Inc. FLS run the sampled mean
-# moved by 0.2 % in position and 5 % in orientation; over 100 runs the run average is smoother still); Figs. 2-4
-# draw those frames.
+# torus' 10 Hz; the states stay every frame). At every frame the joint marginal took 10.1 of Inc. FLS' 27.8 CPU
+# seconds on a 300 s torus, 15.2 of Batch FLS' 44.5 (process CPU time). The last-10 s NEES (and RMSE,
+# computed at the same epochs by slamlens.eval.monte_carlo) is then the mean over 21 of the window's 101 frames,
+# the same window sampled: on that single 300 s run it moved by 0.2 / 1.7 / 0.4 % (Inc. FLS, position /
+# orientation / pose) and 0.1 / 0.9 / 0.1 % (Batch FLS); the 100-run average is smoother still. Figs. 2-4 draw
+# those frames.
 PEER_COVARIANCE_EVERY = 5
 ESTIMATORS = [
     peer("Inc. FLS", "gtsam-inc-fls", covariance_every=PEER_COVARIANCE_EVERY),

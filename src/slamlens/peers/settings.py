@@ -49,8 +49,8 @@ class PeerSettings:
     covariance: bool = True  # per-frame 15x15 joint marginal of the newest state (costs a Bayes-tree query)
     # Query that marginal only at frames 0, k, 2k, ... and the last frame (k = covariance_every; 1 = every
     # frame). The states are estimated and written at every frame either way; NEES then uses the sampled frames
-    # (slamlens.eval.monte_carlo pairs states with covariance stamps). Measured on a 300 s torus: the marginal
-    # costs Inc. FLS 69 s and Batch FLS 92 s per run at k = 1.
+    # (slamlens.eval.monte_carlo pairs states with covariance stamps). Measured on a 300 s torus at k = 1: the
+    # marginal took 10.1 of Inc. FLS' 27.8 CPU seconds, 15.2 of Batch FLS' 44.5, 4.0 of iSAM2's 126.
     covariance_every: int = 1
 
     @classmethod
