@@ -4,7 +4,8 @@
 Per frame: the adapter builds factors and values (timed as ``adapter_seconds``), the back end's ``update()``
 runs (``update_seconds``), the newest state is read back (``estimate_seconds``) and, with
 ``settings.covariance``, its 15x15 joint marginal is queried and converted to slamlens' order and chart
-(``covariance_seconds``). The states written are the online ones: frame k's state as estimated right after
+(``covariance_seconds``) -- at every frame, or with ``covariance_every = k`` at frames 0, k, 2k, ... and the last
+one (covariance.npz then holds those stamps only). The states written are the online ones: frame k's state as estimated right after
 frame k's update (a filter's view, what NEES over time compares).
 
 Any exception inside a frame (GTSAM's IndeterminantLinearSystemException arrives as RuntimeError) or a
@@ -62,8 +63,10 @@ class _Recorder:
     """Collects the per-frame states, covariances and timings."""
 
     def __init__(self):
-        self.t_ns, self.rows, self.covariances = [], [], []
-        self.timing = {key: [] for key in TIMING_KEYS}
+        self.t_ns, self.rows = [], []
+        self.covariance_t_ns, self.covariances = [], []  # the frames that have one (all, or every k-th)
+        self.timing = {key: [] for key in TIMING_KEYS}  # wall seconds per frame
+        self.cpu = dict.fromkeys(TIMING_KEYS, 0.0)  # this process's CPU seconds, summed over frames
 
     def add(self, t_ns, pose, velocity, bias, covariance, seconds):
         q = lie.rot_to_quat(pose.rotation().matrix())
@@ -75,9 +78,11 @@ class _Recorder:
         self.t_ns.append(t_ns)
         self.rows.append(row)
         if covariance is not None:
+            self.covariance_t_ns.append(t_ns)
             self.covariances.append(covariance)
-        for key, value in zip(TIMING_KEYS, seconds):
-            self.timing[key].append(value)
+        for key, (wall, cpu) in zip(TIMING_KEYS, seconds):
+            self.timing[key].append(wall)
+            self.cpu[key] += cpu
 
     def states(self):
         if not self.rows:
@@ -87,16 +92,19 @@ class _Recorder:
                            v=rows[:, 7:10], b_g=rows[:, 10:13], b_a=rows[:, 13:16])  # fmt: skip
 
     def covariance(self):
-        if not self.covariances or len(self.covariances) != len(self.rows):
+        if not self.covariances:
             return None
-        return CovarianceSeries(np.asarray(self.t_ns, dtype=np.int64), np.asarray(self.covariances), chart=CHART)
+        return CovarianceSeries(np.asarray(self.covariance_t_ns, dtype=np.int64), np.asarray(self.covariances),
+                                chart=CHART)  # fmt: skip
 
     def timing_dict(self, name):
         per_frame = [a + u + e for a, u, e in zip(*(self.timing[k] for k in TIMING_KEYS[:3]))]
         return {"backend": name, "frames": len(per_frame), "total_seconds": float(sum(per_frame)),
                 "per_frame_seconds": per_frame,
                 "note": "per_frame_seconds = adapter + update + estimate (covariance excluded); update_seconds is "
-                        "GTSAM's update() alone", **self.timing}  # fmt: skip
+                        "GTSAM's update() alone; cpu_seconds: the same parts' CPU time in total (unlike the wall "
+                        "times, not inflated by other processes on a shared machine)",
+                "cpu_seconds": dict(self.cpu), **self.timing}  # fmt: skip
 
 
 def _groundtruth(stream):
@@ -109,23 +117,39 @@ def _groundtruth(stream):
     return trajectory
 
 
+def wants_covariance(settings, index, last):
+    """Whether frame ``index`` (of frames 0..``last``) gets its marginal: every ``covariance_every``-th frame from
+    frame 0, and the last frame, so a window ending at the stream's end ("last 10 s") ends at a sampled frame."""
+    return settings.covariance and (index % settings.covariance_every == 0 or index == last)
+
+
+class _Laps:
+    """Wall and CPU seconds of consecutive pieces of a frame: ``lap()`` -> (wall, cpu) since the previous lap."""
+
+    def __init__(self):
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+
+    def lap(self):
+        wall, cpu = time.perf_counter(), time.process_time()
+        out = (wall - self.wall, cpu - self.cpu)
+        self.wall, self.cpu = wall, cpu
+        return out
+
+
 def _step(backend, factors, frame, recorder, want_covariance):
-    tic = time.perf_counter()
+    laps = _Laps()
     graph, values, stamps, remove = factors.build(frame)
-    t_adapter = time.perf_counter() - tic
-    tic = time.perf_counter()
+    t_adapter = laps.lap()
     backend.update(graph, values, stamps, remove)
-    t_update = time.perf_counter() - tic
-    tic = time.perf_counter()
+    t_update = laps.lap()
     keys = factors.nav_keys(frame.index)
     pose, velocity, bias = backend.pose(keys[0]), backend.velocity(keys[1]), backend.bias(keys[2])
-    factors.refresh_poses()
-    t_estimate = time.perf_counter() - tic
+    factors.refresh_poses((pose, velocity, bias))
+    t_estimate = laps.lap()
     covariance = None
-    tic = time.perf_counter()
     if want_covariance:
         covariance = covariance_to_slamlens(backend.joint_covariance(keys), pose.rotation().matrix())
-    t_cov = time.perf_counter() - tic
+    t_cov = laps.lap()
     recorder.add(frame.t_ns, pose, velocity, bias, covariance, (t_adapter, t_update, t_estimate, t_cov))
 
 
@@ -149,9 +173,10 @@ def run_peer(name, stream_dir, out_dir, settings=None):
     factors = FrameFactors(gtsam, stream.calibration, peer_settings, prior, backend)
     recorder = _Recorder()
     failure = None
+    last = len(stream) - 1
     for frame in stream:
         try:
-            _step(backend, factors, frame, recorder, peer_settings.covariance)
+            _step(backend, factors, frame, recorder, wants_covariance(peer_settings, frame.index, last))
         except Exception as exc:  # noqa: BLE001 - any GTSAM/numeric error is this estimator's failure
             reason = " ".join(str(exc).split()) or type(exc).__name__
             failure = EstimatorFailure(frame.index, frame.t, f"{type(exc).__name__}: {reason}")
