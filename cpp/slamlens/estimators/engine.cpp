@@ -418,6 +418,7 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
   if (settings_.reanchor && settings_.landmark_model == LandmarkParameterization::InverseDepth) {
     reanchor_landmarks(leaving);
   }
+  if (settings_.drop_shared_observations) drop_shared_observations(leaving);
   std::vector<std::int64_t> landmarks;
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem) continue;
@@ -448,15 +449,17 @@ void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
   constexpr double kVanishingInformation = 1e-6;
   solve::MarginalizationOptions options;
   options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+  cost::ResidualId prior = -1;
   try {
-    solver_.marginalize(problem_, ids, options);
+    prior = solver_.marginalize(problem_, ids, options).prior;
   } catch (const solve::RankDeficientError& e) {
     for (cost::VariableId id : e.variables()) {
       if (id < kLandmarkBase) throw;
     }
     options.regularization = kVanishingInformation;
-    solver_.marginalize(problem_, ids, options);
+    prior = solver_.marginalize(problem_, ids, options).prior;
   }
+  if (prior >= 0) marginalization_priors_.push_back(prior);
 }
 
 void Engine::marginalize_landmarks(const std::vector<std::int64_t>& landmarks) {
@@ -588,6 +591,7 @@ FrameResult Engine::finish(FrameResult result, std::chrono::steady_clock::time_p
     throw EstimatorFailure(frame_, t_, std::string("covariance recovery failed: ") + e.what());
   }
   for (const auto& [landmark, track] : tracks_) result.landmarks_in_window += track.in_problem || track.smart >= 0;
+  result.landmarks_in_priors = landmarks_in_priors();
   result.states_in_window = static_cast<int>(window_.size());
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -56,6 +56,7 @@ struct FrameResult {
   int landmarks_used = 0;      // reprojection residuals of this frame kept after gating (Msckf: used tracks)
   int landmarks_rejected = 0;  // removed by chi-square gating
   int landmarks_in_window = 0;
+  int landmarks_in_priors = 0;  // landmark variables some linear prior touches (they leave the 3x3 Schur blocks)
   int states_in_window = 0;
   int iterations = 0;
   int reintegrations = 0;      // IMU intervals re-preintegrated in this frame (moved bias estimates)
@@ -154,6 +155,10 @@ class Engine {
   // Before `leaving` is marginalized: re-anchors the inverse-depth landmarks anchored in a leaving state and seen
   // by a staying one, where the landmark is in no other residual than its reprojections (engine_reanchor.cpp).
   void reanchor_landmarks(const std::set<std::int64_t>& leaving);
+  // Before `leaving` is marginalized, with settings.drop_shared_observations: removes the leaving states'
+  // reprojection residuals of the landmarks a staying state also observes (engine_drop_shared.cpp).
+  void drop_shared_observations(const std::set<std::int64_t>& leaving);
+  int landmarks_in_priors();  // landmark variables held by marginalization priors (engine_drop_shared.cpp)
   void marginalize_landmarks(const std::vector<std::int64_t>& landmarks);
   void marginalize_variables(const std::vector<cost::VariableId>& ids);
   void drop_visual_residuals(std::int64_t frame);
@@ -178,6 +183,7 @@ class Engine {
   int frames_without_landmarks_ = 0;
   std::map<std::int64_t, cost::ResidualId> imu_residuals_;  // end frame of the interval -> its IMU residual
   int reintegrations_ = 0;
+  std::vector<cost::ResidualId> marginalization_priors_;  // the priors marginalize_variables added (some gone since)
   std::vector<std::int64_t> smart_extended_;  // policy Smart: tracks whose residual took this frame's observation
 };
 

@@ -76,6 +76,9 @@ void EngineSettings::validate() const {
     // estimate would be projected on different bases.
     fail("landmarks=smart does not support first-estimate Jacobians (fej)");
   }
+  if (drop_shared_observations && landmarks != LandmarkPolicy::State) {
+    fail("drop_shared_observations goes with landmarks=state (msckf and smart keep no landmark variables)");
+  }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
   if (!(relative_cost_tolerance >= 0.0 && relative_cost_tolerance < 1.0)) {
     fail("relative_cost_tolerance must be in [0, 1)");

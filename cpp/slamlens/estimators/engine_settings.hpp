@@ -78,6 +78,13 @@ struct EngineSettings {
   // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
   // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.
   bool reanchor = false;
+  // Opt-in approximation (landmarks=state; changes the estimator): when states are marginalized, their
+  // reprojection residuals to landmarks that a staying state still observes are dropped instead of marginalized
+  // (the sparsification of VINS-Mono-style windows). The prior then stays over states, so the landmarks' 3x3
+  // Schur complement stays block-diagonal; off (the default), the prior is dense over every landmark a
+  // marginalized state saw, and with long tracks the reduced system holds 3 per such landmark (P1's exact
+  // SWF: ~450 of ~600 unknowns on a 150-landmark EuRoC replay). The dropped views' information is lost.
+  bool drop_shared_observations = false;
   bool stereo = true;
   cost::LossFunction loss;
   double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile

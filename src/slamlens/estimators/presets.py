@@ -35,6 +35,12 @@ class Settings:
     # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
     # window state observing it (an exact change of variables while it is in no prior), not marginalized with it
     reanchor: bool = False
+    # landmarks=state, opt-in approximation: a marginalized state's views of landmarks that a staying state still
+    # sees are dropped, not marginalized, so priors never hold landmarks (EngineSettings::drop_shared_observations).
+    # swf on a 150-landmark MH_01 replay (100 frames): CPU 29 -> 7.8 ms per frame, but ATE 0.0037 -> 0.14 m (at
+    # t0 + 60 s: 0.0044 -> 0.11 m). okvis and fls are unchanged there (no landmark reaches their priors). Off: P1's
+    # exact estimators.
+    drop_shared_observations: bool = False
     stereo: bool = True
     robust_loss: str = "none"  # none | huber | cauchy
     robust_scale: float = 1.0  # pixels

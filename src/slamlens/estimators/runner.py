@@ -39,6 +39,7 @@ def engine_settings(settings, calibration):
     s.set_imu_jacobians(settings.imu_jacobians)
     s.first_estimate_jacobians = settings.fej
     s.reanchor = settings.reanchor
+    s.drop_shared_observations = settings.drop_shared_observations
     s.stereo = settings.stereo and calibration.stereo
     s.set_robust_loss(settings.robust_loss, settings.robust_scale)
     s.gating_chi2 = settings.gating_chi2
