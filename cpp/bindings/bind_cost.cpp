@@ -240,13 +240,15 @@ void bind_cost(nb::module_& m) {
               x_star.push_back(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size())));
             }
             nb::dict d;
+            d["deferred"] = !prior->has_square_root();  // read before R below computes it
             d["ids"] = p.residual(id).variables;
             d["R"] = prior->sqrt_information();
             d["r0"] = prior->r0();
             d["x_star"] = x_star;
             return d;
           },
-          "id"_a, "{ids, R, r0, x_star} of a linear prior (or prior) residual")
+          "id"_a, "{deferred, ids, R, r0, x_star} of a linear prior (or prior) residual; R and r0 of a deferred prior "
+          "are computed here")
       .def(
           "evaluate",
           [](const Problem& p, cost::ResidualId id) {

@@ -72,11 +72,11 @@ void bind_solve(nb::module_& m) {
           "schur_landmarks"_a = true, "dense_limit"_a = 1000, "rank_tolerance"_a = 1e-12)
       .def(
           "gn_step",
-          [](Solver& s, cost::Problem& p, bool want_information, bool replace_with_prior) {
-            return s.gauss_newton_step(p, solve::StepOptions{want_information, replace_with_prior});
+          [](Solver& s, cost::Problem& p, bool want_information, bool replace_with_prior, bool evaluate_cost) {
+            return s.gauss_newton_step(p, solve::StepOptions{want_information, replace_with_prior, evaluate_cost});
           },
-          "problem"_a, "want_information"_a = false, "replace_with_prior"_a = false,
-          "One Gauss-Newton step (P1 Alg. 3)")
+          "problem"_a, "want_information"_a = false, "replace_with_prior"_a = false, "evaluate_cost"_a = true,
+          "One Gauss-Newton step (P1 Alg. 3); evaluate_cost=False: no costs (NaN), deferred priors stay deferred")
       .def(
           "lm_step",
           [](Solver& s, cost::Problem& p, bool want_information) {
@@ -106,11 +106,14 @@ void bind_solve(nb::module_& m) {
       .def(
           "marginalize",
           [](Solver& s, cost::Problem& p, const std::vector<cost::VariableId>& ids, bool fej, double regularization,
-             double prior_rank_tolerance) {
-            return s.marginalize(p, ids, solve::MarginalizationOptions{fej, regularization, prior_rank_tolerance});
+             double prior_rank_tolerance, bool defer_square_root) {
+            return s.marginalize(
+                p, ids, solve::MarginalizationOptions{fej, regularization, prior_rank_tolerance, defer_square_root});
           },
           "problem"_a, "ids"_a, "first_estimate_jacobians"_a = false, "regularization"_a = 0.0,
-          "prior_rank_tolerance"_a = 1e-12, "Marginalization step (P1 Alg. 4): remove `ids`, leave a linear prior")
+          "prior_rank_tolerance"_a = 1e-12, "defer_square_root"_a = false,
+          "Marginalization step (P1 Alg. 4): remove `ids`, leave a linear prior (defer_square_root: its R, r0 "
+          "computed when its value is first asked for)")
       .def("covariance", &Solver::covariance, "problem"_a, "ids"_a,
            "Joint covariance of `ids`, blocks of (J^T J)^{-1} at the current values")
       .def("step_covariance", &Solver::step_covariance, "problem"_a, "ids"_a,

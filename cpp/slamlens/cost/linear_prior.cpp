@@ -48,6 +48,45 @@ LinearPriorResidual::LinearPriorResidual(std::vector<VariableKind> kinds,
                                 " x " + std::to_string(cols) + " matrix");
   }
   delta_.resize(cols);
+  gradient_.noalias() = R_.transpose() * r0_;
+}
+
+std::unique_ptr<LinearPriorResidual> LinearPriorResidual::deferred(std::vector<VariableKind> kinds,
+                                                                   std::vector<std::vector<double>> linearization_point,
+                                                                   Eigen::MatrixXd information, Eigen::VectorXd gradient,
+                                                                   Eigen::VectorXd shift, SquareRoot square_root) {
+  const Eigen::Index n = information.rows();
+  // Validated through the eager constructor with a placeholder R (no rows): kinds, points and dimensions.
+  std::unique_ptr<LinearPriorResidual> prior(new LinearPriorResidual(
+      std::move(kinds), std::move(linearization_point), Eigen::MatrixXd(0, n), Eigen::VectorXd(0),
+      std::move(information)));
+  if (gradient.size() != n || shift.size() != n || !gradient.allFinite() || !shift.allFinite() || !square_root) {
+    throw std::invalid_argument("deferred linear prior: gradient and shift need " + std::to_string(n) +
+                                " finite entries, and a square root function");
+  }
+  prior->shift_ = std::move(shift);
+  // R^T r0 with r0 = r0' - R shift and R^T r0' = b: b - H shift.
+  prior->gradient_ = gradient - prior->information_ * prior->shift_;
+  prior->square_root_gradient_ = std::move(gradient);
+  prior->square_root_ = std::move(square_root);
+  return prior;
+}
+
+void LinearPriorResidual::materialize() const {
+  square_root_(information_, square_root_gradient_, R_, r0_);
+  if (R_.cols() != information_.cols() || r0_.size() != R_.rows() || !R_.allFinite() || !r0_.allFinite()) {
+    throw std::runtime_error("deferred linear prior: the square root of its information is not a finite " +
+                             std::to_string(information_.cols()) + "-column factor");
+  }
+  // Variable by variable, as the marginalization moves an eager prior's r0 to the first estimates.
+  for (std::size_t k = 0; k < kinds_.size() && R_.rows() > 0; ++k) {
+    const int d = tangent_dim(kinds_[k]);
+    if (!shift_.segment(offsets_[k], d).isZero(0.0)) {
+      r0_ -= R_.middleCols(offsets_[k], d) * shift_.segment(offsets_[k], d);
+    }
+  }
+  square_root_ = nullptr;
+  square_root_gradient_.resize(0);
 }
 
 void LinearPriorResidual::minus(const double* const* values, const manifold::ChartKind* charts, double* delta) const {
@@ -66,6 +105,7 @@ bool LinearPriorResidual::chart_jacobian(int k, const double* value, manifold::C
 
 bool LinearPriorResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                                    double* const* jacobians) const {
+  if (square_root_) materialize();
   minus(values, charts, delta_.data());
   Eigen::Map<Eigen::VectorXd> r(residual, R_.rows());
   r.noalias() = R_ * delta_;

@@ -10,6 +10,14 @@
 // terms need no Jacobian: J^T J = D^T (R^T R) D and J^T r = D^T R^T r with D = diag(D_k), so the block keeps the
 // information Lambda = R^T R, computed once, and the solver forms D_a^T Lambda_ac D_c block by block
 // (solve/prior_normal_equations.cpp) -- O(dim K^2) per linearization instead of O(rows x dim K^2).
+//
+// Deferred square root (LinearPriorResidual::deferred): a marginalization knows H' and b' (R^T R = H', R^T r0 = b');
+// R and r0 are only needed for the residual's value -- evaluate(), residual_dim(), sqrt_information(), r0() -- while
+// a Gauss-Newton step only needs J^T J = D^T H' D and J^T r = D^T (H' delta + b'). A one-step filter never asks for
+// the value, so the deferred prior skips the Cholesky of H' (for the exact swf's prior over ~450 landmark
+// coordinates, a third of its time); when the value is asked for, R and r0 are computed exactly as the eager
+// prior would have them.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -27,14 +35,37 @@ class LinearPriorResidual final : public ResidualBlock {
   LinearPriorResidual(std::vector<VariableKind> kinds, std::vector<std::vector<double>> linearization_point,
                       Eigen::MatrixXd R, Eigen::VectorXd r0, Eigen::MatrixXd information = {});
 
-  int residual_dim() const override { return static_cast<int>(R_.rows()); }
+  // Computes R (rank x n) and r0 with R^T R = H, R^T r0 = b. The deferred prior's information stays H (the eager
+  // one built by a marginalization takes R^T R only where H was indefinite beyond round-off and R dropped
+  // eigenvalues down to -1e-9 of the largest: the two then differ by those directions).
+  using SquareRoot = std::function<void(const Eigen::MatrixXd& H, const Eigen::VectorXd& b, Eigen::MatrixXd& R,
+                                        Eigen::VectorXd& r0)>;
+  // The prior ||R (x [-] x*) + r0||^2 given by H = R^T R (symmetric, both triangles), b = R^T (r0 + R shift) and
+  // the shift (dim K; the eager prior's r0 is the square root's r0 minus R shift), R and r0 computed by
+  // `square_root` when first needed (see the header comment).
+  static std::unique_ptr<LinearPriorResidual> deferred(std::vector<VariableKind> kinds,
+                                                       std::vector<std::vector<double>> linearization_point,
+                                                       Eigen::MatrixXd information, Eigen::VectorXd gradient,
+                                                       Eigen::VectorXd shift, SquareRoot square_root);
+
+  int residual_dim() const override { return static_cast<int>(sqrt_information().rows()); }
   int num_variables() const override { return static_cast<int>(kinds_.size()); }
   VariableKind variable_kind(int k) const override { return kinds_[k]; }
   bool evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                 double* const* jacobians) const override;
 
-  const Eigen::MatrixXd& sqrt_information() const { return R_; }
-  const Eigen::VectorXd& r0() const { return r0_; }
+  const Eigen::MatrixXd& sqrt_information() const {
+    if (square_root_) materialize();
+    return R_;
+  }
+  const Eigen::VectorXd& r0() const {
+    if (square_root_) materialize();
+    return r0_;
+  }
+  // Whether R and r0 exist (always, unless deferred and not yet asked for).
+  bool has_square_root() const { return !square_root_; }
+  // R^T r0, the gradient of ||r||^2 / 2 at x* (dim K).
+  const Eigen::VectorXd& gradient() const { return gradient_; }
   const std::vector<std::vector<double>>& linearization_point() const { return x_star_; }
   int column_offset(int k) const { return offsets_[k]; }
   // Lambda = R^T R (dim K x dim K, symmetric, both triangles stored).
@@ -48,10 +79,17 @@ class LinearPriorResidual final : public ResidualBlock {
  private:
   std::vector<VariableKind> kinds_;
   std::vector<std::vector<double>> x_star_;
-  Eigen::MatrixXd R_;
-  Eigen::VectorXd r0_;
+  mutable Eigen::MatrixXd R_;
+  mutable Eigen::VectorXd r0_;
   std::vector<int> offsets_;
   Eigen::MatrixXd information_;
+  Eigen::VectorXd gradient_;
+  // Deferred prior, until materialize() computes R_ and r0_.
+  LinearPriorResidual() = default;
+  void materialize() const;
+  mutable SquareRoot square_root_;
+  Eigen::VectorXd shift_;
+  mutable Eigen::VectorXd square_root_gradient_;  // b given to deferred() (R^T (r0 + R shift)), until used
   // Scratch for evaluate(): x [-] x* stacked, and one D_k (<= 9 x 9). evaluate() is const and the solver is
   // single-threaded per problem, so these are reused without allocation.
   mutable Eigen::VectorXd delta_;

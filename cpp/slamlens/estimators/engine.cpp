@@ -284,7 +284,10 @@ int Engine::update(FrameResult& result) {
       if (settings_.levenberg_marquardt) {
         solver_.levenberg_marquardt_step(problem_);
       } else {
-        solver_.gauss_newton_step(problem_);
+        // One step per update uses no cost: the priors' square roots stay deferred (marginalize_variables).
+        solve::StepOptions step;
+        step.evaluate_cost = false;
+        solver_.gauss_newton_step(problem_, step);
       }
       ++iterations;
     }
@@ -449,6 +452,10 @@ void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
   constexpr double kVanishingInformation = 1e-6;
   solve::MarginalizationOptions options;
   options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+  // The one-step filters never evaluate a cost (update()): their priors need H' and b' only, not the Cholesky
+  // of H' (a third of the exact swf's time, its prior being dense over ~450 landmark coordinates). Policies that
+  // iterate keep the eager prior, so their convergence tests see exactly the costs they always did.
+  options.defer_square_root = !settings_.until_converged && !settings_.levenberg_marquardt;
   cost::ResidualId prior = -1;
   try {
     prior = solver_.marginalize(problem_, ids, options).prior;

@@ -16,7 +16,7 @@ Eigen::MatrixXd Solver::information(const cost::Problem& problem, std::vector<co
   const Ordering& o = free_ordering(problem, /*schur=*/false);
   step_factor_valid_ = false;
   equations_.reset(problem, o, /*dense=*/true);
-  equations_.accumulate(problem, o, linearizer_);
+  equations_.accumulate(problem, o, linearizer_, nullptr, /*want_cost=*/false);
   if (ids) *ids = o.reduced;
   if (offsets) *offsets = o.reduced_offset;
   return equations_.reduced_H_full();
@@ -43,7 +43,7 @@ Eigen::MatrixXd Solver::covariance(const cost::Problem& problem, const std::vect
   const bool dense = o.reduced_size <= options_.dense_limit;
   step_factor_valid_ = false;
   equations_.reset(problem, o, dense);
-  equations_.accumulate(problem, o, linearizer_);
+  equations_.accumulate(problem, o, linearizer_, nullptr, /*want_cost=*/false);
   equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
   equations_.factorize(o, options_.rank_tolerance, "covariance recovery");
   return equations_.reduced_inverse_block(columns);

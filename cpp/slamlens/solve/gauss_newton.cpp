@@ -1,5 +1,6 @@
 // Solver::gauss_newton_step, levenberg_marquardt_step and solve (P1 Alg. 3, Thm 4.1, App. B4 eq. 14-15).
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <Eigen/Cholesky>
@@ -63,7 +64,10 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   const bool dense = full || o.reduced_size <= options_.dense_limit;
   step_factor_valid_ = false;
   equations_.reset(problem, o, dense);
-  result.cost_before = equations_.accumulate(problem, o, linearizer_, &active_);
+  // Levenberg-Marquardt accepts a step by its cost; a plain Gauss-Newton step needs it only when asked.
+  const bool want_cost = opts.evaluate_cost || lambda > 0.0;
+  result.cost_before = equations_.accumulate(problem, o, linearizer_, &active_, want_cost);
+  if (!want_cost) result.cost_before = std::numeric_limits<double>::quiet_NaN();
   if (o.total_size() == 0) {
     result.cost_after = result.cost_before;
     return result;
@@ -89,7 +93,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
     backup_.insert(backup_.end(), v.value.begin(), v.value.begin() + v.storage());
   }
   apply(problem, o, delta_);
-  result.cost_after = problem.cost(o.residuals);
+  result.cost_after = want_cost ? problem.cost(o.residuals) : std::numeric_limits<double>::quiet_NaN();
   if (lambda > 0.0 && !(result.cost_after < result.cost_before)) {
     restore(problem, o);  // LM: reject, back to x*
     step_factor_valid_ = false;

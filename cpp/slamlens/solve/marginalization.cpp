@@ -132,7 +132,7 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
 
   step_factor_valid_ = false;
   equations_.reset(problem, o, /*dense=*/true);
-  equations_.accumulate(problem, o, linearizer_, &active_);
+  equations_.accumulate(problem, o, linearizer_, &active_, /*want_cost=*/false);
   result.inactive_residuals = static_cast<int>(result.removed_residuals.size() - active_.size());
   if (opts.regularization > 0.0) equations_.add_identity(o, ids, opts.regularization);
   equations_.schur_eliminate_landmarks(o, options_.rank_tolerance);
@@ -155,18 +155,21 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   result.information = 0.5 * (result.information + result.information.transpose()).eval();
 
   bool square_root_exact = false;
-  if (dK > 0) {
+  const std::vector<cost::VariableId> owner_K(owner.begin(), owner.begin() + dK);
+  const double pivot_tolerance = options_.rank_tolerance, prior_rank_tolerance = opts.prior_rank_tolerance;
+  if (dK > 0 && !opts.defer_square_root) {
     square_root_exact = square_root(result.information, result.gradient, options_.rank_tolerance, opts.prior_rank_tolerance,
                 std::vector<cost::VariableId>(owner.begin(), owner.begin() + dK), result.sqrt_information,
                 result.r0);
   }
-  result.rank = static_cast<int>(result.sqrt_information.rows());
+  result.rank = opts.defer_square_root ? -1 : static_cast<int>(result.sqrt_information.rows());
 
   // Linearization point x_K*: the first estimate where one exists (the prior's Jacobian R then stays the one
   // every other residual uses for that variable), the current value otherwise; r0 moves with it to first order.
   std::vector<cost::VariableKind> kinds;
   std::vector<std::vector<double>> x_star;
   Eigen::VectorXd r0 = result.r0;
+  Eigen::VectorXd shift = Eigen::VectorXd::Zero(dK);  // deferred: x_K* [-] first estimate, where one exists
   for (std::size_t k = 0; k < result.blanket.size(); ++k) {
     const cost::Variable& v = problem.variable(result.blanket[k]);
     kinds.push_back(v.kind);
@@ -174,6 +177,7 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
       x_star.emplace_back(v.first_estimate.begin(), v.first_estimate.begin() + v.storage());
       double d[cost::kMaxTangentDim];
       cost::storage_minus(v.kind, v.chart, v.value.data(), v.first_estimate.data(), d);
+      shift.segment(result.blanket_offsets[k], v.tangent()) = Eigen::Map<const Eigen::VectorXd>(d, v.tangent());
       if (result.rank > 0) {
         r0 -= result.sqrt_information.middleCols(result.blanket_offsets[k], v.tangent()) *
               Eigen::Map<const Eigen::VectorXd>(d, v.tangent());
@@ -186,7 +190,19 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
 
   for (cost::ResidualId rid : result.removed_residuals) problem.remove_residual(rid);
   for (cost::VariableId id : ids) problem.remove_variable(id);
-  if (result.rank > 0) {
+  if (opts.defer_square_root) {
+    // Any nonzero information has rank >= 1 in every branch of square_root(); an all-zero one leaves no prior.
+    if (dK > 0 && !result.information.isZero(0.0)) {
+      result.prior = problem.add_residual(
+          cost::LinearPriorResidual::deferred(
+              std::move(kinds), std::move(x_star), result.information, result.gradient, std::move(shift),
+              [owner_K, pivot_tolerance, prior_rank_tolerance](const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
+                                                              Eigen::MatrixXd& R, Eigen::VectorXd& r) {
+                square_root(H, b, pivot_tolerance, prior_rank_tolerance, owner_K, R, r);
+              }),
+          result.blanket);
+    }
+  } else if (result.rank > 0) {
     // R^T R is H' (to round-off and the dropped pivots), so the prior need not multiply it out again.
     Eigen::MatrixXd information;
     if (square_root_exact) information = result.information;

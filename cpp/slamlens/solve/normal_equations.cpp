@@ -136,13 +136,13 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
 }
 
 double NormalEquations::accumulate(const cost::Problem& problem, const Ordering& o, cost::ResidualLinearizer& lin,
-                                   std::vector<cost::ResidualId>* active) {
+                                   std::vector<cost::ResidualId>* active, bool want_cost) {
   double cost = 0.0;
   if (active) active->clear();
   for (std::size_t i = 0; i < o.residuals.size(); ++i) {
     const cost::Residual& r = o.residual(problem, i);
     if (typeid(*r.block) == typeid(cost::LinearPriorResidual)) {
-      cost += add_prior(problem, r, static_cast<const cost::LinearPriorResidual&>(*r.block), o);
+      cost += add_prior(problem, r, static_cast<const cost::LinearPriorResidual&>(*r.block), o, want_cost);
       if (active) active->push_back(r.id);
       continue;
     }

@@ -28,13 +28,15 @@ class NormalEquations {
   // Adds one linearized residual (ordering must be the one given to reset()).
   void add(const cost::Residual& residual, const cost::ResidualLinearizer& lin, const Ordering& ordering);
   // Adds a linear prior's terms from its cached information, without forming its Jacobian (see
-  // prior_normal_equations.cpp); the same sums as linearizing it and calling add(). Returns its rho(||r||^2).
+  // prior_normal_equations.cpp); the same sums as linearizing it and calling add(). Returns its rho(||r||^2), or
+  // NaN when no cost is wanted and the prior's square root is deferred (it then stays so).
   double add_prior(const cost::Problem& problem, const cost::Residual& residual,
-                   const cost::LinearPriorResidual& prior, const Ordering& ordering);
+                   const cost::LinearPriorResidual& prior, const Ordering& ordering, bool want_cost = true);
   // Linearizes every residual of the ordering at the current values and adds it (linear priors through
-  // add_prior); returns the cost sum rho(||r||^2) there and the ids of the residuals that could be evaluated.
+  // add_prior); returns the cost sum rho(||r||^2) there (NaN without want_cost if a deferred prior is among them)
+  // and the ids of the residuals that could be evaluated.
   double accumulate(const cost::Problem& problem, const Ordering& ordering, cost::ResidualLinearizer& lin,
-                    std::vector<cost::ResidualId>* active = nullptr);
+                    std::vector<cost::ResidualId>* active = nullptr, bool want_cost = true);
   // Levenberg-Marquardt: H_ii += lambda * max(H_ii, min_diagonal) on every diagonal entry.
   void add_damping(double lambda, double min_diagonal = 1e-6);
   // Adds lambda to the diagonal of the given variables' blocks (explicit regularization).

@@ -7,6 +7,7 @@
 // ResidualLinearizer evaluates Jacobians (the first estimate if set, else the value) and skipped where it is the
 // identity (vector kinds, or at x_k*: always so with first-estimate Jacobians).
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -20,10 +21,12 @@ using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
 }  // namespace
 
 double NormalEquations::add_prior(const cost::Problem& problem, const cost::Residual& residual,
-                                  const cost::LinearPriorResidual& prior, const Ordering& o) {
+                                  const cost::LinearPriorResidual& prior, const Ordering& o, bool want_cost) {
   const std::size_t n = residual.variables.size();
   const Eigen::MatrixXd& Lambda = prior.information();
-  const Eigen::MatrixXd& R = prior.sqrt_information();
+  // A deferred prior asked for no cost keeps its square root deferred: J^T r = D^T (Lambda delta + R^T r0).
+  const bool information_form = !want_cost && !prior.has_square_root() &&
+                                residual.loss.kind == cost::LossFunction::Kind::Trivial;
   prior_values_.resize(n);
   prior_charts_.resize(n);
   prior_has_D_.resize(n);
@@ -39,9 +42,16 @@ double NormalEquations::add_prior(const cost::Problem& problem, const cost::Resi
   }
   prior_delta_.resize(Lambda.rows());
   prior.minus(prior_values_.data(), prior_charts_.data(), prior_delta_.data());
-  prior_r_.noalias() = R * prior_delta_;
-  prior_r_ += prior.r0();
-  double s = prior_r_.squaredNorm();
+  double s = 0.0;
+  if (information_form) {
+    prior_g_.noalias() = Lambda * prior_delta_;
+    prior_g_ += prior.gradient();
+    s = 0.0 * prior_g_.sum();  // propagates a NaN/inf into the test below
+  } else {
+    prior_r_.noalias() = prior.sqrt_information() * prior_delta_;
+    prior_r_ += prior.r0();
+    s = prior_r_.squaredNorm();
+  }
   double* const D0 = prior_D_.data();
   constexpr int kD = cost::kMaxTangentDim * cost::kMaxTangentDim;
   for (std::size_t k = 0; k < n; ++k) {
@@ -60,7 +70,7 @@ double NormalEquations::add_prior(const cost::Problem& problem, const cost::Resi
                              " has a non-finite value or Jacobian at the current values");
   }
   const double w = residual.loss.kind == cost::LossFunction::Kind::Trivial ? 1.0 : residual.loss.weight(s);
-  prior_g_.noalias() = R.transpose() * prior_r_;
+  if (!information_form) prior_g_.noalias() = prior.sqrt_information().transpose() * prior_r_;
   if (w != 1.0) prior_g_ *= w;
 
   auto dim = [&](std::size_t k) { return cost::tangent_dim(prior.variable_kind(static_cast<int>(k))); };
@@ -110,7 +120,7 @@ double NormalEquations::add_prior(const cost::Problem& problem, const cost::Resi
       }
     }
   }
-  return residual.loss.rho(s);
+  return information_form ? std::numeric_limits<double>::quiet_NaN() : residual.loss.rho(s);
 }
 
 }  // namespace slamlens::solve

@@ -36,6 +36,10 @@ struct StepOptions {
   // P1 Alg. 1 / Thm 4.1, eq. (15): after the step the linearized residuals are replaced by one linear prior
   // ||R (x [-] mu)||^2 with R^T R = J^T J and mu the new estimate (what an EKF update keeps).
   bool replace_with_prior = false;
+  // Evaluate the cost before and after the step (StepResult.cost_before / cost_after; NaN when false). Without it a
+  // deferred prior's square root is never needed (MarginalizationOptions::defer_square_root). Levenberg-Marquardt
+  // always evaluates it (its acceptance test).
+  bool evaluate_cost = true;
 };
 
 struct StepResult {
@@ -78,6 +82,11 @@ struct MarginalizationOptions {
   double regularization = 0.0;
   // Relative eigenvalue below which a direction of the blanket's information counts as uninformed.
   double prior_rank_tolerance = 1e-12;
+  // Leave the prior's square root R, r0 to be computed when its value is first asked for
+  // (cost::LinearPriorResidual::deferred): the result's sqrt_information and r0 stay empty and rank is -1, and an
+  // indefinite blanket information is reported then, not here. For callers that take Gauss-Newton steps without
+  // costs (StepOptions::evaluate_cost = false): the one-step filters.
+  bool defer_square_root = false;
 };
 
 struct MarginalizationResult {
