@@ -51,10 +51,9 @@ LinearPriorResidual::LinearPriorResidual(std::vector<VariableKind> kinds,
   gradient_.noalias() = R_.transpose() * r0_;
 }
 
-std::unique_ptr<LinearPriorResidual> LinearPriorResidual::deferred(std::vector<VariableKind> kinds,
-                                                                   std::vector<std::vector<double>> linearization_point,
-                                                                   Eigen::MatrixXd information, Eigen::VectorXd gradient,
-                                                                   Eigen::VectorXd shift, SquareRoot square_root) {
+std::unique_ptr<LinearPriorResidual> LinearPriorResidual::deferred(
+    std::vector<VariableKind> kinds, std::vector<std::vector<double>> linearization_point,
+    Eigen::MatrixXd information, Eigen::VectorXd gradient, Eigen::VectorXd shift, SquareRoot square_root) {
   const Eigen::Index n = information.rows();
   // Validated through the eager constructor with a placeholder R (no rows): kinds, points and dimensions.
   std::unique_ptr<LinearPriorResidual> prior(new LinearPriorResidual(

@@ -15,7 +15,7 @@
 // R and r0 are only needed for the residual's value -- evaluate(), residual_dim(), sqrt_information(), r0() -- while
 // a Gauss-Newton step only needs J^T J = D^T H' D and J^T r = D^T (H' delta + b'). A one-step filter never asks for
 // the value, so the deferred prior skips the Cholesky of H' (for the exact swf's prior over ~450 landmark
-// coordinates, a third of its time); when the value is asked for, R and r0 are computed exactly as the eager
+// coordinates, about a quarter of its time); when the value is asked for, R and r0 are computed exactly as the eager
 // prior would have them.
 #include <functional>
 #include <memory>
@@ -85,7 +85,6 @@ class LinearPriorResidual final : public ResidualBlock {
   Eigen::MatrixXd information_;
   Eigen::VectorXd gradient_;
   // Deferred prior, until materialize() computes R_ and r0_.
-  LinearPriorResidual() = default;
   void materialize() const;
   mutable SquareRoot square_root_;
   Eigen::VectorXd shift_;

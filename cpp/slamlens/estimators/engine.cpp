@@ -453,8 +453,8 @@ void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
   solve::MarginalizationOptions options;
   options.first_estimate_jacobians = settings_.first_estimate_jacobians;
   // The one-step filters never evaluate a cost (update()): their priors need H' and b' only, not the Cholesky
-  // of H' (a third of the exact swf's time, its prior being dense over ~450 landmark coordinates). Policies that
-  // iterate keep the eager prior, so their convergence tests see exactly the costs they always did.
+  // of H' (about a quarter of the exact swf's time, its prior being dense over ~450 landmark coordinates).
+  // Policies that iterate keep the eager prior, so their convergence tests see exactly the costs they always did.
   options.defer_square_root = !settings_.until_converged && !settings_.levenberg_marquardt;
   cost::ResidualId prior = -1;
   try {
