@@ -41,6 +41,7 @@ def engine_settings(settings, calibration):
     s.reanchor = settings.reanchor
     s.horizon_after_update = settings.horizon_after_update
     s.reanchor_in_prior = settings.reanchor_in_prior
+    s.drop_shared_observations = settings.drop_shared_observations
     s.stereo = settings.stereo and calibration.stereo
     s.set_robust_loss(settings.robust_loss, settings.robust_scale)
     s.gating_chi2 = settings.gating_chi2
