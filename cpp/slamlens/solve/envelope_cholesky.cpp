@@ -22,65 +22,149 @@ std::vector<int> envelope(const Eigen::SparseMatrix<double>& H) {
   return first;
 }
 
-// The first profile row of the panel [k0, k1).
-int panel_start(const std::vector<int>& first, int k0, int k1) {
-  return *std::min_element(first.begin() + k0, first.begin() + k1);
+// The panels: runs of at most kPanel consecutive columns whose profiles start within kSlack rows of the run's
+// first row, as f(k0, k1, s) with s the run's first profile row. A tall column (a long track's landmark, kept in
+// the reduced system after its observers) thus gets a narrow panel of its own instead of making its neighbours'
+// panel tall; the short columns after it start a new one.
+constexpr int kSlack = 48;
+
+template <typename F>
+void for_each_panel(const std::vector<int>& first, F&& f) {
+  const int n = static_cast<int>(first.size());
+  int k0 = 0, s = n > 0 ? first[0] : 0;
+  for (int j = 1; j <= n; ++j) {
+    if (j == n || j - k0 == kPanel || first[j] < s - kSlack || first[j] > s + kSlack) {
+      f(k0, j, s);
+      if (j < n) k0 = j, s = first[j];
+    } else {
+      s = std::min(s, first[j]);
+    }
+  }
 }
 
 }  // namespace
 
 double EnvelopeCholesky::flops(const Eigen::SparseMatrix<double>& H_upper) {
-  const std::vector<int> first = envelope(H_upper);
-  const int n = static_cast<int>(first.size());
   double f = 0.0;
-  for (int k0 = 0; k0 < n; k0 += kPanel) {
-    const int k1 = std::min(n, k0 + kPanel);
-    const double h = k0 - panel_start(first, k0, k1), w = k1 - k0;
+  for_each_panel(envelope(H_upper), [&](int k0, int k1, int s) {
+    const double h = k0 - s, w = k1 - k0;
     f += h * h * w + h * w * w + w * w * w / 3.0;
-  }
+  });
   return f;
 }
 
+double EnvelopeCholesky::entries(const Eigen::SparseMatrix<double>& H_upper) {
+  double e = 0.0;
+  for_each_panel(envelope(H_upper), [&](int k0, int k1, int s) { e += double(k1 - s) * double(k1 - k0); });
+  return e;
+}
+
 bool EnvelopeCholesky::compute(const Eigen::SparseMatrix<double>& H, double tolerance) {
-  const int n = static_cast<int>(H.cols());
-  first_ = envelope(H);
+  n_ = static_cast<int>(H.cols());
   failed_.clear();
-  U_.setZero(n, n);
-  for (int j = 0; j < n; ++j) {
-    for (int p = H.outerIndexPtr()[j]; p < H.outerIndexPtr()[j + 1]; ++p) U_(H.innerIndexPtr()[p], j) = H.valuePtr()[p];
+  panels_.clear();
+  panel_of_.resize(n_);
+  std::size_t size = 0;
+  for_each_panel(envelope(H), [&](int k0, int k1, int s) {
+    std::fill(panel_of_.begin() + k0, panel_of_.begin() + k1, static_cast<int>(panels_.size()));
+    panels_.push_back({k0, k1, s, size});
+    size += static_cast<std::size_t>(k1 - s) * static_cast<std::size_t>(k1 - k0);
+  });
+  values_.assign(size, 0.0);  // the envelope only
+  Eigen::VectorXd diagonal(n_);
+  for (int j = 0; j < n_; ++j) {
+    const Panel& p = panels_[panel_of_[j]];
+    double* column = values_.data() + p.offset + static_cast<std::size_t>(j - p.k0) * (p.k1 - p.start);
+    diagonal(j) = 0.0;
+    for (int q = H.outerIndexPtr()[j]; q < H.outerIndexPtr()[j + 1]; ++q) {
+      const int i = H.innerIndexPtr()[q];
+      column[i - p.start] = H.valuePtr()[q];
+      if (i == j) diagonal(j) = H.valuePtr()[q];
+    }
   }
-  const Eigen::VectorXd diagonal = U_.diagonal();
   // Left-looking blocked Cholesky inside the profile. For the panel P = [k0, k1) whose profile starts at row s,
   // H_{0:s,P} = 0, so forward substitution keeps U_{0:s,P} = 0 and
   //     U_{[s,k0),P} = U_{[s,k0),[s,k0)}^{-T} H_{[s,k0),P},   U_PP = chol(H_PP - U_{[s,k0),P}^T U_{[s,k0),P}).
-  // A long track makes its own panel tall, not the ones around it.
-  for (int k0 = 0; k0 < n; k0 += kPanel) {
-    const int k1 = std::min(n, k0 + kPanel), w = k1 - k0;
-    const int s = panel_start(first_, k0, k1), h = k0 - s;
-    if (h > 0) {
-      auto above = U_.block(s, k0, h, w);
-      U_.block(s, s, h, h).triangularView<Eigen::Upper>().transpose().solveInPlace(above);
-      U_.block(k0, k0, w, w).selfadjointView<Eigen::Upper>().rankUpdate(above.transpose(), -1.0);
+  // The forward substitution runs over the earlier panels Q that hold rows [s, k0), each contributing only the
+  // rows of its own envelope (U_{i,Q} = 0 above Q's first row). A long track makes its own panel tall, not the
+  // ones around it.
+  for (std::size_t pi = 0; pi < panels_.size(); ++pi) {
+    const Panel& p = panels_[pi];
+    Block A = panel(p);
+    const int w = p.k1 - p.k0, h = p.k0 - p.start;
+    for (std::size_t qi = static_cast<std::size_t>(panel_of_[p.start]); qi < pi; ++qi) {
+      const Panel& q = panels_[qi];
+      const Block Uq = panel(q);
+      const int r0 = std::max(p.start, q.k0), r1 = q.k1;  // rows of P solved against Q's diagonal block
+      const int lo = std::max(p.start, q.start);          // rows of x already known that Q's columns touch
+      auto x = A.middleRows(r0 - p.start, r1 - r0);
+      if (r0 > lo) {
+        x.noalias() -= Uq.block(lo - q.start, r0 - q.k0, r0 - lo, r1 - r0).transpose() *
+                       A.middleRows(lo - p.start, r0 - lo);
+      }
+      Uq.block(r0 - q.start, r0 - q.k0, r1 - r0, r1 - r0).triangularView<Eigen::Upper>().transpose().solveInPlace(x);
     }
-    Eigen::Ref<Eigen::MatrixXd> diagonal_block = U_.block(k0, k0, w, w);
-    const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(diagonal_block);  // in place
+    auto diagonal_block = A.bottomRows(w);
+    if (h > 0) diagonal_block.selfadjointView<Eigen::Upper>().rankUpdate(A.topRows(h).transpose(), -1.0);
+    Eigen::Ref<Eigen::MatrixXd> in_place = diagonal_block;
+    const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(in_place);
     if (llt.info() != Eigen::Success) {
-      for (int i = k0; i < n; ++i) failed_.push_back(i);  // not positive definite from here on
+      for (int i = p.k0; i < n_; ++i) failed_.push_back(i);  // not positive definite from here on
       return false;
     }
+    diagonal_block.triangularView<Eigen::StrictlyLower>().setZero();  // LLT on a Ref leaves it as it was
   }
-  U_.triangularView<Eigen::StrictlyLower>().setZero();  // LLT on a Ref leaves the other triangle as it was
-  for (int i = 0; i < n; ++i) {
-    const double pivot = U_(i, i) * U_(i, i);
+  for (int i = 0; i < n_; ++i) {
+    const Panel& p = panels_[panel_of_[i]];
+    const double u = panel(p)(i - p.start, i - p.k0);
+    const double pivot = u * u;
     if (!(std::isfinite(pivot) && pivot > tolerance * diagonal(i))) failed_.push_back(i);
   }
   return failed_.empty();
 }
 
+void EnvelopeCholesky::forward_substitute(Eigen::MatrixXd& x, std::size_t first_panel) const {
+  // Block row P of U^T y = b: U_PP^T y_P = b_P - U_{[s,k0),P}^T y_{[s,k0)}. x holds rows [top, n), top the first
+  // row of panel first_panel; the rows above it are zero.
+  const int top = first_panel < panels_.size() ? panels_[first_panel].k0 : n_;
+  for (std::size_t pi = first_panel; pi < panels_.size(); ++pi) {
+    const Panel& p = panels_[pi];
+    const ConstBlock A = panel(p);
+    const int w = p.k1 - p.k0, lo = std::max(p.start, top);
+    if (p.k0 > lo) {
+      x.middleRows(p.k0 - top, w).noalias() -=
+          A.middleRows(lo - p.start, p.k0 - lo).transpose() * x.middleRows(lo - top, p.k0 - lo);
+    }
+    A.bottomRows(w).triangularView<Eigen::Upper>().transpose().solveInPlace(x.middleRows(p.k0 - top, w));
+  }
+}
+
 Eigen::MatrixXd EnvelopeCholesky::solve(const Eigen::MatrixXd& b) const {
-  Eigen::MatrixXd x = U_.triangularView<Eigen::Upper>().transpose().solve(b);
-  U_.triangularView<Eigen::Upper>().solveInPlace(x);
+  Eigen::MatrixXd x = b;
+  forward_substitute(x, 0);
+  // U x = y, block row P from the last: x_P = U_PP^{-1} y_P, after which the rows of P's envelope above it
+  // lose U_{[s,k0),P} x_P.
+  for (std::size_t pi = panels_.size(); pi-- > 0;) {
+    const Panel& p = panels_[pi];
+    const ConstBlock A = panel(p);
+    const int w = p.k1 - p.k0, h = p.k0 - p.start;
+    A.bottomRows(w).triangularView<Eigen::Upper>().solveInPlace(x.middleRows(p.k0, w));
+    if (h > 0) x.middleRows(p.start, h).noalias() -= A.topRows(h) * x.middleRows(p.k0, w);
+  }
   return x;
+}
+
+Eigen::MatrixXd EnvelopeCholesky::inverse_block(const std::vector<int>& columns) const {
+  const Eigen::Index k = static_cast<Eigen::Index>(columns.size());
+  if (k == 0) return Eigen::MatrixXd(0, 0);
+  const int first = *std::min_element(columns.begin(), columns.end());
+  const std::size_t first_panel = static_cast<std::size_t>(panel_of_[first]);
+  const int top = panels_[first_panel].k0;
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n_ - top, k);  // rows [top, n) of U^{-T} E
+  for (Eigen::Index j = 0; j < k; ++j) Y(columns[j] - top, j) = 1.0;
+  forward_substitute(Y, first_panel);
+  const Eigen::MatrixXd Sigma = Y.transpose() * Y;
+  return 0.5 * (Sigma + Sigma.transpose());
 }
 
 }  // namespace slamlens::solve

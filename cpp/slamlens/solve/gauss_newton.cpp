@@ -15,8 +15,8 @@ const Ordering& Solver::free_ordering(const cost::Problem& problem, bool schur) 
   if (cached_problem_ != problem.instance_id() || cached_version_ != problem.structure_version() ||
       cached_schur_ != schur) {
     ordering_ = make_free_ordering(problem, schur);
-    // Above dense_limit (the envelope / sparse factorizations), landmarks that would fill the band stay in the
-    // reduced system, last (long_span_landmarks): the same solution, an arrowhead instead of a dense matrix.
+    // Above dense_limit (the envelope / sparse factorizations), landmarks that would widen the band stay in the
+    // reduced system, each after its last observer (long_span_landmarks): the same solution, a narrow envelope.
     if (schur && ordering_.reduced_size > options_.dense_limit) {
       const std::vector<cost::VariableId> kept = long_span_landmarks(problem, ordering_);
       if (!kept.empty()) ordering_ = make_free_ordering(problem, schur, kept);

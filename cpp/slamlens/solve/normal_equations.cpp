@@ -243,8 +243,8 @@ void NormalEquations::factorize(const Ordering& o, double rank_tolerance, const 
     checked_llt(H_, owner, rank_tolerance, context + " (dense Cholesky)", llt_);
   } else {
     reduced_H_sparse();
-    use_envelope_ = n_ <= kEnvelopeMaxUnknowns && EnvelopeCholesky::flops(H_sparse_) <= kEnvelopeMaxFlops &&
-                    envelope_.compute(H_sparse_, rank_tolerance);
+    use_envelope_ = EnvelopeCholesky::entries(H_sparse_) <= kEnvelopeMaxEntries &&
+                    EnvelopeCholesky::flops(H_sparse_) <= kEnvelopeMaxFlops && envelope_.compute(H_sparse_, rank_tolerance);
     // A failed pivot: the sparse LDLT names the undetermined variables (or, if its own test passes, solves).
     if (use_envelope_) return;
     const bool analyze = !same_pattern_as_analyzed();
@@ -253,12 +253,11 @@ void NormalEquations::factorize(const Ordering& o, double rank_tolerance, const 
 }
 
 Eigen::MatrixXd NormalEquations::reduced_inverse_block(const std::vector<int>& columns) const {
+  if (!dense_ && use_envelope_) return envelope_.inverse_block(columns);
   const Eigen::Index k = static_cast<Eigen::Index>(columns.size());
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n_, k);
   for (Eigen::Index j = 0; j < k; ++j) E(columns[j], j) = 1.0;
-  const Eigen::MatrixXd X = dense_          ? Eigen::MatrixXd(llt_.solve(E))
-                            : use_envelope_ ? envelope_.solve(E)
-                                            : Eigen::MatrixXd(ldlt_.solve(E));
+  const Eigen::MatrixXd X = dense_ ? Eigen::MatrixXd(llt_.solve(E)) : Eigen::MatrixXd(ldlt_.solve(E));
   Eigen::MatrixXd Sigma(k, k);
   for (Eigen::Index i = 0; i < k; ++i) Sigma.row(i) = X.row(columns[i]);
   return 0.5 * (Sigma + Sigma.transpose());

@@ -43,7 +43,7 @@ class NormalEquations {
   // Folds the landmarks into the reduced system; throws RankDeficientError naming an undetermined landmark.
   void schur_eliminate_landmarks(const Ordering& ordering, double rank_tolerance);
   // Factorizes the reduced system (after elimination): dense Cholesky; in sparse mode the envelope Cholesky when
-  // the envelope is narrow (<= kEnvelopeMaxUnknowns unknowns, <= kEnvelopeMaxFlops), else sparse LDLT reusing the
+  // the envelope is narrow (<= kEnvelopeMaxEntries stored, <= kEnvelopeMaxFlops), else sparse LDLT reusing the
   // symbolic analysis while the pattern is unchanged. Throws RankDeficientError with `context`.
   void factorize(const Ordering& ordering, double rank_tolerance, const std::string& context);
   // Solves the reduced system (after elimination) for d_r = -H_rr^{-1} b_r and back-substitutes the landmarks;
@@ -53,10 +53,11 @@ class NormalEquations {
   // (Lambda: the damping added), with b the gradient before the landmark elimination.
   double model_decrease(const Eigen::VectorXd& delta) const;
   // After factorize()/solve(): the block of H_rr^{-1} at the given scalar rows/columns of the reduced system
-  // (symmetrized), by solving for those unit columns only.
+  // (symmetrized), by solving for those unit columns only (the envelope: forward substitution from the first
+  // of them, EnvelopeCholesky::inverse_block).
   Eigen::MatrixXd reduced_inverse_block(const std::vector<int>& columns) const;
 
-  static constexpr int kEnvelopeMaxUnknowns = 8192;  // its n x n buffer: 512 MB
+  static constexpr double kEnvelopeMaxEntries = 6.7e7;  // its factor's envelope: 512 MB
   static constexpr double kEnvelopeMaxFlops = 2e10;
 
   bool dense() const { return dense_; }

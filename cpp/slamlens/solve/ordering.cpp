@@ -73,14 +73,67 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
   return o;
 }
 
+namespace {
+
+// Moves each kept landmark of `o` (reduced, ordered last by make_ordering) to just after the last other reduced
+// variable it shares a residual with, in the order of `kept` among landmarks placed after the same variable.
+// Placed there, its own 3 columns span its observers but the columns of those observers do not reach back to it
+// (it comes after them), so it adds 3 tall columns to the factor's envelope instead of widening every
+// observer's; one observed until the end (a revisited room) lands last, the arrowhead.
+void place_after_last_coupled(const cost::Problem& problem, Ordering& o, const std::vector<cost::VariableId>& kept) {
+  std::unordered_map<cost::VariableId, int> kept_index;
+  for (std::size_t i = 0; i < kept.size(); ++i) kept_index.emplace(kept[i], static_cast<int>(i));
+  std::vector<cost::VariableId> others;
+  others.reserve(o.reduced.size());
+  for (cost::VariableId id : o.reduced) {
+    if (!kept_index.count(id)) others.push_back(id);
+  }
+  // after[i]: the kept landmarks placed right after others[i]; the last entry: those coupled to none of them.
+  std::vector<std::vector<cost::VariableId>> after(others.size() + 1);
+  for (cost::VariableId lid : kept) {
+    const int s = o.find(lid);
+    if (s < 0 || s == Ordering::kNoColumn) continue;
+    int last = -1;
+    for (cost::ResidualId rid : problem.variable(lid).residuals) {
+      for (cost::VariableId other : problem.residual(rid).variables) {
+        const int t = o.find(other);
+        if (t < 0 || t == Ordering::kNoColumn || kept_index.count(other)) continue;
+        last = std::max(last, t);  // others keep their relative order, so reduced index order is theirs
+      }
+    }
+    // make_ordering put the kept ones after all others: a non-kept variable's reduced index is its index in others.
+    after[last < 0 ? others.size() : static_cast<std::size_t>(last)].push_back(lid);
+  }
+  std::vector<cost::VariableId> order;
+  order.reserve(o.reduced.size());
+  for (std::size_t i = 0; i < others.size(); ++i) {
+    order.push_back(others[i]);
+    order.insert(order.end(), after[i].begin(), after[i].end());
+  }
+  order.insert(order.end(), after[others.size()].begin(), after[others.size()].end());
+  o.reduced = std::move(order);
+  o.reduced_offset.clear();
+  o.reduced_dim.clear();
+  o.reduced_size = 0;
+  for (std::size_t i = 0; i < o.reduced.size(); ++i) {
+    const cost::VariableId vid = o.reduced[i];
+    o.slot[vid] = static_cast<int>(i);
+    o.reduced_offset.push_back(o.reduced_size);
+    o.reduced_dim.push_back(problem.variable(vid).tangent());
+    o.reduced_size += problem.variable(vid).tangent();
+  }
+}
+
+}  // namespace
+
 Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
                             const std::vector<cost::VariableId>& kept) {
   std::vector<cost::ResidualId> all;
   all.reserve(problem.num_residuals());
   for (const auto& [rid, r] : problem.residuals()) all.push_back(rid);
-  std::unordered_map<cost::VariableId, int> kept_rank;  // kept landmarks go last, in the order given
+  std::unordered_map<cost::VariableId, int> kept_rank;  // kept landmarks first go last, in the order given
   for (std::size_t i = 0; i < kept.size(); ++i) kept_rank.emplace(kept[i], static_cast<int>(i) + 1);
-  return make_ordering(
+  Ordering o = make_ordering(
       problem, std::move(all),
       [&](const cost::Variable& v) {
         if (v.fixed) return -1;
@@ -88,46 +141,102 @@ Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
         return it == kept_rank.end() ? 0 : it->second;
       },
       [&](const cost::Variable& v) { return schur_landmarks && !kept_rank.count(v.id); });
+  if (!kept.empty()) place_after_last_coupled(problem, o, kept);
+  return o;
 }
 
 std::vector<cost::VariableId> long_span_landmarks(const cost::Problem& problem, const Ordering& o) {
-  // (span in reduced unknowns, first coupled row, id) of every eliminated landmark.
-  struct Span {
+  const int nb = static_cast<int>(o.reduced.size());
+  // Each eliminated landmark: its observers (reduced indices), the first and last of them, its span in unknowns.
+  struct Track {
+    int first, last;
     double span;
-    int first;
     cost::VariableId id;
+    std::vector<int> observers;
   };
-  std::vector<Span> spans;
-  spans.reserve(o.landmarks.size());
+  std::vector<Track> tracks;
+  tracks.reserve(o.landmarks.size());
   for (cost::VariableId lid : o.landmarks) {
-    int first = o.reduced_size, last = 0;
+    Track t{nb, -1, 0.0, lid, {}};
     for (cost::ResidualId rid : problem.variable(lid).residuals) {
       for (cost::VariableId other : problem.residual(rid).variables) {
         const int s = o.find(other);
         if (s < 0 || s == Ordering::kNoColumn) continue;
-        first = std::min(first, o.reduced_offset[s]);
-        last = std::max(last, o.reduced_offset[s] + o.reduced_dim[s]);
+        t.observers.push_back(s);
+        t.first = std::min(t.first, s);
+        t.last = std::max(t.last, s);
       }
     }
-    spans.push_back({static_cast<double>(std::max(0, last - first)), first, lid});
+    if (t.last < 0) continue;
+    std::sort(t.observers.begin(), t.observers.end());
+    t.observers.erase(std::unique(t.observers.begin(), t.observers.end()), t.observers.end());
+    t.span = o.reduced_offset[t.last] + o.reduced_dim[t.last] - o.reduced_offset[t.first];
+    tracks.push_back(std::move(t));
   }
-  std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.span > b.span; });
-  const double n = o.reduced_size;
-  // The band left by the eliminated landmarks is at least that of the other residuals (IMU: two states);
-  // taking the landmarks' alone only favours eliminating.
+  std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) { return a.span > b.span; });
+  // The reach of each reduced variable's column through the residuals without an eliminated landmark (IMU,
+  // priors): the first reduced index it is coupled to.
+  std::vector<int> base_reach(nb);
+  for (int r = 0; r < nb; ++r) base_reach[r] = r;
+  std::vector<int> slots;
+  for (std::size_t i = 0; i < o.residuals.size(); ++i) {
+    slots.clear();
+    bool via_landmark = false;
+    for (cost::VariableId v : o.residual(problem, i).variables) {
+      const int s = o.find(v);
+      if (s == Ordering::kNoColumn) continue;
+      if (s < 0) via_landmark = true;
+      else slots.push_back(s);
+    }
+    if (via_landmark || slots.empty()) continue;
+    const int lo = *std::min_element(slots.begin(), slots.end());
+    for (int s : slots) base_reach[s] = std::min(base_reach[s], lo);
+  }
+  // Multiply-adds of the envelope factorization (its leading term, sum over columns of height^2) when the k
+  // widest tracks are kept, each placed after its last observer (place_after_last_coupled): eliminated ones reach
+  // every observer's column back to their first observer; each kept one inserts 3 rows after its last observer
+  // (lengthening the columns whose reach covers them) and has 3 columns reaching back to its first observer.
+  std::vector<int> reach(nb), inserted(nb + 1);
+  auto flops = [&](std::size_t k) {
+    reach = base_reach;
+    for (std::size_t i = k; i < tracks.size(); ++i) {
+      for (int s : tracks[i].observers) reach[s] = std::min(reach[s], tracks[i].first);
+    }
+    std::fill(inserted.begin(), inserted.end(), 0);
+    for (std::size_t i = 0; i < k; ++i) inserted[tracks[i].last + 1] += 3;
+    for (int r = 1; r <= nb; ++r) inserted[r] += inserted[r - 1];
+    auto row = [&](int r) { return static_cast<double>(o.reduced_offset[r] + inserted[r]); };
+    double f = 0.0;
+    for (int r = 0; r < nb; ++r) {
+      const double h = row(r) - row(reach[r]) + o.reduced_dim[r];
+      f += o.reduced_dim[r] * h * h;
+    }
+    for (std::size_t i = 0; i < k; ++i) {
+      const double h = row(tracks[i].last) + o.reduced_dim[tracks[i].last] + 3.0 - row(tracks[i].first);
+      f += 3.0 * h * h;
+    }
+    return f;
+  };
+  // Only tracks wider than a panel of the factorization (EnvelopeCholesky, 48 columns) are worth keeping: a
+  // narrower one leaves the band below a panel's width, where the panels' own cost dominates the model's.
+  constexpr double kMinSpan = 48.0;
+  std::size_t wide = 0;
+  while (wide < tracks.size() && tracks[wide].span > kMinSpan) ++wide;
+  // Candidates: keep none, all wide ones, and the 1, 2, 4, ... widest (then every 1/16 of them), cheapest wins.
+  std::vector<std::size_t> candidates{0, wide};
+  for (std::size_t k = 1; k < wide; k = k < 16 ? 2 * k : k + std::max<std::size_t>(1, wide / 16)) {
+    candidates.push_back(k);
+  }
   std::size_t best_k = 0;
   double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k <= spans.size(); ++k) {
-    const double b = k < spans.size() ? spans[k].span : 0.0;
-    const double n_k = n + 3.0 * static_cast<double>(k);
-    const double flops = n * b * b + 3.0 * static_cast<double>(k) * n_k * n_k;
-    if (flops < best) best = flops, best_k = k;
+  for (std::size_t k : candidates) {
+    const double f = flops(k);
+    if (f < best || (f == best && k < best_k)) best = f, best_k = k;
   }
-  // By first coupled row: the envelope's panels of kept columns then start as low as their landmarks allow.
-  std::stable_sort(spans.begin(), spans.begin() + best_k,
-                   [](const Span& a, const Span& b) { return a.first < b.first; });
+  // By last observer: landmarks placed after the same variable keep that order (place_after_last_coupled).
+  std::stable_sort(tracks.begin(), tracks.begin() + best_k, [](const Track& a, const Track& b) { return a.last < b.last; });
   std::vector<cost::VariableId> kept;
-  for (std::size_t k = 0; k < best_k; ++k) kept.push_back(spans[k].id);
+  for (std::size_t k = 0; k < best_k; ++k) kept.push_back(tracks[k].id);
   return kept;
 }
 

@@ -45,18 +45,21 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
                        const std::function<bool(const cost::Variable&)>& eliminate);
 
 // All residuals; free variables get columns, every free landmark may be eliminated if `schur_landmarks`, except
-// those in `kept`, which stay in the reduced system after every other variable, in the order of `kept`.
+// those in `kept`, which stay in the reduced system, each right after the last other reduced variable it shares a
+// residual with (after everything if none), in the order of `kept` where several follow the same variable.
 Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
                             const std::vector<cost::VariableId>& kept = {});
 
-// The eliminated landmarks of `o` worth keeping in its reduced system instead, ordered by the first
-// reduced row they couple (see make_free_ordering).
-// Eliminating a landmark couples every pair of variables that observe it: the landmarks of a room, revisited
-// all along a batch, fill the whole reduced system, whose Cholesky is then O(n^3). Kept and ordered last, a
-// landmark costs 3 full-height columns of the envelope (about 3 n^2 multiply-adds) and no longer widens the band
-// of the time-ordered variables it couples (about n b^2 with b the widest span, in unknowns, among the landmarks
-// still eliminated). The k landmarks of widest span are kept, k minimizing n b_k^2 + 3 k n^2: an arrowhead
-// matrix whose envelope factorization grows as n (b^2 + 3 k n), k bounded by the landmarks of the scene.
+// The eliminated landmarks of `o` worth keeping in its reduced system instead, ordered by their last observer
+// (see make_free_ordering, which places each right after it).
+// Eliminating a landmark couples every pair of variables that observe it: every observer's column of the
+// envelope factorization (envelope_cholesky.hpp) then reaches back to its first observer. A long track (a slow
+// pass in P2's torus: up to 36 frames where the median is 4) thus makes dozens of columns tall, and the
+// landmarks of a room revisited all along a batch fill the whole reduced system (O(n^3)). Kept and placed after
+// its last observer, a landmark costs its own 3 columns of its span's height and 3 rows in the columns that
+// reach over it; one seen until the end lands last (the arrowhead of a revisited room). The k widest tracks
+// (wider than a 48-column panel) are kept, k chosen among 0, 1, 2, 4, ... by the envelope's leading cost,
+// sum over columns of height^2, computed from the observers in O(observations) per candidate.
 std::vector<cost::VariableId> long_span_landmarks(const cost::Problem& problem, const Ordering& o);
 
 }  // namespace slamlens::solve

@@ -10,7 +10,8 @@
 // Landmarks (Point3, InverseDepth) are Schur-eliminated first; the reduced system is solved by dense Cholesky up
 // to `dense_limit` unknowns and above by the envelope (band) Cholesky when the system is block-banded, else by
 // sparse LDLT (Eigen SimplicialLDLT); see NormalEquations::factorize. Above `dense_limit` the landmarks whose
-// elimination would widen that band most stay in the reduced system, last (ordering.hpp long_span_landmarks). Linear priors enter the normal equations
+// elimination would widen that band most stay in the reduced system, each after its last observer (ordering.hpp
+// long_span_landmarks). Linear priors enter the normal equations
 // from their cached information R^T R (NormalEquations::add_prior).
 #include <string>
 #include <vector>
