@@ -284,7 +284,9 @@ int Engine::update(FrameResult& result) {
       if (settings_.levenberg_marquardt) {
         solver_.levenberg_marquardt_step(problem_);
       } else {
-        solver_.gauss_newton_step(problem_);
+        solve::StepOptions step;
+        step.evaluate_cost_after = false;  // no convergence test on a lone step
+        solver_.gauss_newton_step(problem_, step);
       }
       ++iterations;
     }

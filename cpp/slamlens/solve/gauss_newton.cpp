@@ -1,5 +1,6 @@
 // Solver::gauss_newton_step, levenberg_marquardt_step and solve (P1 Alg. 3, Thm 4.1, App. B4 eq. 14-15).
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <Eigen/Cholesky>
@@ -19,7 +20,7 @@ const Ordering& Solver::free_ordering(const cost::Problem& problem, bool schur) 
     // reduced system, each after its last observer (long_span_landmarks): the same solution, a narrow envelope.
     if (schur && ordering_.reduced_size > options_.dense_limit) {
       const std::vector<cost::VariableId> kept = long_span_landmarks(problem, ordering_);
-      if (!kept.empty()) ordering_ = make_free_ordering(problem, schur, kept);
+      keep_in_reduced(problem, ordering_, kept);
     }
     cached_problem_ = problem.instance_id();
     cached_version_ = problem.structure_version();
@@ -89,7 +90,8 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
     backup_.insert(backup_.end(), v.value.begin(), v.value.begin() + v.storage());
   }
   apply(problem, o, delta_);
-  result.cost_after = problem.cost(o.residuals);
+  result.cost_after = opts.evaluate_cost_after || lambda > 0.0 ? problem.cost(o.residuals)
+                                                               : std::numeric_limits<double>::quiet_NaN();
   if (lambda > 0.0 && !(result.cost_after < result.cost_before)) {
     restore(problem, o);  // LM: reject, back to x*
     step_factor_valid_ = false;

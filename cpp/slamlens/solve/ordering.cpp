@@ -73,44 +73,43 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
   return o;
 }
 
-namespace {
-
-// Moves each kept landmark of `o` (reduced, ordered last by make_ordering) to just after the last other reduced
-// variable it shares a residual with, in the order of `kept` among landmarks placed after the same variable.
-// Placed there, its own 3 columns span its observers but the columns of those observers do not reach back to it
-// (it comes after them), so it adds 3 tall columns to the factor's envelope instead of widening every
-// observer's; one observed until the end (a revisited room) lands last, the arrowhead.
-void place_after_last_coupled(const cost::Problem& problem, Ordering& o, const std::vector<cost::VariableId>& kept) {
-  std::unordered_map<cost::VariableId, int> kept_index;
-  for (std::size_t i = 0; i < kept.size(); ++i) kept_index.emplace(kept[i], static_cast<int>(i));
-  std::vector<cost::VariableId> others;
-  others.reserve(o.reduced.size());
-  for (cost::VariableId id : o.reduced) {
-    if (!kept_index.count(id)) others.push_back(id);
-  }
-  // after[i]: the kept landmarks placed right after others[i]; the last entry: those coupled to none of them.
-  std::vector<std::vector<cost::VariableId>> after(others.size() + 1);
+void keep_in_reduced(const cost::Problem& problem, Ordering& o, const std::vector<cost::VariableId>& kept) {
+  if (kept.empty()) return;
+  std::unordered_set<cost::VariableId> keep;
   for (cost::VariableId lid : kept) {
     const int s = o.find(lid);
-    if (s < 0 || s == Ordering::kNoColumn) continue;
+    if (s < 0 && s != Ordering::kNoColumn) keep.insert(lid);  // an eliminated landmark of o
+  }
+  std::vector<cost::VariableId> landmarks;
+  landmarks.reserve(o.landmarks.size());
+  for (cost::VariableId lid : o.landmarks) {
+    if (keep.count(lid)) continue;
+    o.slot[lid] = -static_cast<int>(landmarks.size()) - 1;
+    landmarks.push_back(lid);
+  }
+  o.landmarks = std::move(landmarks);
+  // after[i]: the kept landmarks placed right after reduced variable i; the last entry: those coupled to none.
+  // Placed there, a landmark's own 3 columns span its observers but the observers' columns do not reach back to
+  // it (it comes after them): 3 tall columns in the factor's envelope instead of a wider band for every observer.
+  const std::size_t nb = o.reduced.size();
+  std::vector<std::vector<cost::VariableId>> after(nb + 1);
+  for (cost::VariableId lid : kept) {
+    if (!keep.count(lid)) continue;
     int last = -1;
     for (cost::ResidualId rid : problem.variable(lid).residuals) {
       for (cost::VariableId other : problem.residual(rid).variables) {
         const int t = o.find(other);
-        if (t < 0 || t == Ordering::kNoColumn || kept_index.count(other)) continue;
-        last = std::max(last, t);  // others keep their relative order, so reduced index order is theirs
+        if (t >= 0 && t != Ordering::kNoColumn) last = std::max(last, t);
       }
     }
-    // make_ordering put the kept ones after all others: a non-kept variable's reduced index is its index in others.
-    after[last < 0 ? others.size() : static_cast<std::size_t>(last)].push_back(lid);
+    after[last < 0 ? nb : static_cast<std::size_t>(last)].push_back(lid);
   }
   std::vector<cost::VariableId> order;
-  order.reserve(o.reduced.size());
-  for (std::size_t i = 0; i < others.size(); ++i) {
-    order.push_back(others[i]);
+  order.reserve(nb + keep.size());
+  for (std::size_t i = 0; i <= nb; ++i) {
+    if (i < nb) order.push_back(o.reduced[i]);
     order.insert(order.end(), after[i].begin(), after[i].end());
   }
-  order.insert(order.end(), after[others.size()].begin(), after[others.size()].end());
   o.reduced = std::move(order);
   o.reduced_offset.clear();
   o.reduced_dim.clear();
@@ -124,24 +123,15 @@ void place_after_last_coupled(const cost::Problem& problem, Ordering& o, const s
   }
 }
 
-}  // namespace
-
 Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
                             const std::vector<cost::VariableId>& kept) {
   std::vector<cost::ResidualId> all;
   all.reserve(problem.num_residuals());
   for (const auto& [rid, r] : problem.residuals()) all.push_back(rid);
-  std::unordered_map<cost::VariableId, int> kept_rank;  // kept landmarks first go last, in the order given
-  for (std::size_t i = 0; i < kept.size(); ++i) kept_rank.emplace(kept[i], static_cast<int>(i) + 1);
   Ordering o = make_ordering(
-      problem, std::move(all),
-      [&](const cost::Variable& v) {
-        if (v.fixed) return -1;
-        const auto it = kept_rank.find(v.id);
-        return it == kept_rank.end() ? 0 : it->second;
-      },
-      [&](const cost::Variable& v) { return schur_landmarks && !kept_rank.count(v.id); });
-  if (!kept.empty()) place_after_last_coupled(problem, o, kept);
+      problem, std::move(all), [](const cost::Variable& v) { return v.fixed ? -1 : 0; },
+      [&](const cost::Variable&) { return schur_landmarks; });
+  keep_in_reduced(problem, o, kept);
   return o;
 }
 

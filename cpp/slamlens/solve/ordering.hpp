@@ -45,10 +45,14 @@ Ordering make_ordering(const cost::Problem& problem, std::vector<cost::ResidualI
                        const std::function<bool(const cost::Variable&)>& eliminate);
 
 // All residuals; free variables get columns, every free landmark may be eliminated if `schur_landmarks`, except
-// those in `kept`, which stay in the reduced system, each right after the last other reduced variable it shares a
-// residual with (after everything if none), in the order of `kept` where several follow the same variable.
+// those in `kept` (keep_in_reduced).
 Ordering make_free_ordering(const cost::Problem& problem, bool schur_landmarks,
                             const std::vector<cost::VariableId>& kept = {});
+
+// Moves the eliminated landmarks `kept` of `o` into its reduced system, each right after the last reduced
+// variable it shares a residual with (after everything if none), in the order of `kept` where several follow
+// the same variable. Ids in `kept` that are not eliminated landmarks of `o` are ignored.
+void keep_in_reduced(const cost::Problem& problem, Ordering& o, const std::vector<cost::VariableId>& kept);
 
 // The eliminated landmarks of `o` worth keeping in its reduced system instead, ordered by their last observer
 // (see make_free_ordering, which places each right after it).

@@ -37,11 +37,15 @@ struct StepOptions {
   // P1 Alg. 1 / Thm 4.1, eq. (15): after the step the linearized residuals are replaced by one linear prior
   // ||R (x [-] mu)||^2 with R^T R = J^T J and mu the new estimate (what an EKF update keeps).
   bool replace_with_prior = false;
+  // Evaluate the cost at the new estimate (StepResult::cost_after; NaN when not). A Levenberg-Marquardt step
+  // always does (it decides acceptance); a lone Gauss-Newton step whose caller does not test convergence need
+  // not: for a batch that is one more pass over every residual per step.
+  bool evaluate_cost_after = true;
 };
 
 struct StepResult {
   double cost_before = 0.0;  // at x*
-  double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM)
+  double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM); see StepOptions
   double step_norm = 0.0;    // ||d||
   double predicted_decrease = 0.0;  // what the linearized (damped) model predicted: -b^T d + d^T Lambda d
   bool accepted = true;      // LM only: false if the step was rejected and the values restored
