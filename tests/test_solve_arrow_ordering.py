@@ -48,3 +48,53 @@ def test_arrowhead_ordering_gives_the_gauss_newton_step_and_covariance_of_p1():
         for vid in ids:
             np.testing.assert_allclose(p.value(vid), reference.value(vid), atol=1e-9, rtol=0)
         assert result.predicted_decrease == pytest.approx(-(J.T @ C) @ delta, rel=1e-9)
+
+
+def torus_like_chain(seed, n_poses=60):
+    """P2's torus in miniature: 60 poses with priors; every pose starts a short track seen by it and the next
+    two (span 18 unknowns, eliminated), and every 6th pose a long track seen by the next 12 poses (72 unknowns,
+    wider than a 48-column panel), which ends mid-batch: no revisit, no track reaching the last pose."""
+    rng = np.random.default_rng(seed)
+    p = Problem()
+    add_random_poses_with_priors(p, rng, n_poses)
+    seen = {100 + j: range(j, min(j + 3, n_poses)) for j in range(n_poses)}
+    seen.update({1000 + j: range(j, j + 12) for j in range(0, n_poses - 18, 6)})
+    for lid, poses in seen.items():
+        f = rng.normal(size=3) * 3
+        p.add_variable(lid, "point3", f)
+        for i in poses:
+            p.add_residual("relative_position", [i, lid], z=rng.normal(size=3) + f, sqrt_information=2 * np.eye(3))
+    return p
+
+
+def test_long_tracks_kept_after_their_last_observer_give_the_step_and_covariance_of_p1():
+    # The banded path of a long batch (solve/ordering.cpp keep_in_reduced, the envelope factorization's own
+    # panels for tall columns, the newest state's covariance by forward substitution from its first row) must
+    # be P1 Thm 4.1's step and covariance, as the dense solve of J^T J without any elimination gives them.
+    for seed in range(2):
+        p = torus_like_chain(seed)
+        ids, offsets, J, C = linearize(p)
+        H = J.T @ J
+        delta = -np.linalg.solve(H, J.T @ C)
+        Sigma = np.linalg.inv(H)
+        last = 59
+        for asked in ([last], [23, last], [0, 31]):
+            cols = np.concatenate([block_columns(ids, offsets, p, v) for v in asked])
+            np.testing.assert_allclose(Solver(schur_landmarks=True, dense_limit=0).covariance(p, asked),
+                                       Sigma[np.ix_(cols, cols)], atol=1e-9, rtol=0)  # fmt: skip
+        reference = torus_like_chain(seed)
+        Solver(schur_landmarks=False).gn_step(reference)
+        solver = Solver(schur_landmarks=True, dense_limit=0)
+        result = solver.gn_step(p)
+        # Each long track kept right after its last observer (pose j + 11), the short ones eliminated.
+        long_tracks = [1000 + j for j in range(0, 42, 6)]
+        assert [v for v in result.ids if v < 100] == list(range(60))
+        assert [v for v in result.ids if v >= 100] == long_tracks
+        for lid in long_tracks:
+            assert result.ids.index(lid) == result.ids.index(lid - 1000 + 11) + 1
+        for vid in ids:
+            np.testing.assert_allclose(p.value(vid), reference.value(vid), atol=1e-9, rtol=0)
+        assert result.predicted_decrease == pytest.approx(-(J.T @ C) @ delta, rel=1e-9)
+        # The newest pose's covariance from this step's factorization (the engine's per-frame report).
+        cols = block_columns(ids, offsets, reference, last)
+        np.testing.assert_allclose(solver.step_covariance(p, [last]), Sigma[np.ix_(cols, cols)], atol=1e-9, rtol=0)
