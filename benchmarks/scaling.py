@@ -14,10 +14,12 @@ Three sweeps on built-in EuRoC-like stereo replays (20 Hz, 1 px noise; ``slamlen
 - length: ``batch`` (nothing marginalized, one GN step per frame) on one stream; the per-frame time at k states
   is taken over the frames just before k. The replay's room is revisited: its landmarks are seen by states far
   apart in time, and eliminating them fills the whole reduced system (O(n^3), n = 15 k). Above ``dense_limit``
-  the landmarks of widest span stay in the reduced system, ordered last (solve/ordering.hpp
-  long_span_landmarks): the time-ordered states keep a band b and each of the k_L kept landmarks adds 3
-  full-height envelope columns, O(n b^2 + k_L n^2) per frame, k_L bounded by the room's landmarks: expected
-  exponent between 1 and 2.
+  the landmarks of widest span stay in the reduced system, each placed after its last observer
+  (solve/ordering.hpp long_span_landmarks, keep_in_reduced; a room landmark seen until the newest frame lands
+  last): the time-ordered states keep a band b and each of the k_L kept landmarks adds 3 envelope columns as
+  tall as its span, full height for the room's, O(n b^2 + k_L n^2) per frame, k_L bounded by the room's
+  landmarks: expected exponent between 1 and 2. Without revisits (P2's torus: tracks end, a new id each) the
+  kept columns are short and a frame is O(n b^2): exponent 1.
 
 Time per frame is the engine's own (``backend_seconds`` of the run folder's timing.json, inside C++). Frames
 while the window is filling are left out of the landmark and window sweeps. The measured exponent is the

@@ -30,8 +30,9 @@ ESTIMATORS = [
     peer("iSAM2", "gtsam-isam2"),
     preset("RI-FLS", "ri-fls"),
     preset("FLS (slamlens)", "fls", note="slamlens' traditional-chart FLS"),
-    # Full batch smoothing costs grow with the square of the run length (measured: 12 s for a 10 s torus, 115 s
-    # for 30 s, so about 3 h for P2's 300 s): it runs on the first 5 streams only.
+    # Full batch smoothing re-solves the whole run every frame: O(n) per frame (banded, solve/ordering.hpp), so
+    # the run costs grow with the square of its length (measured single-threaded CPU time: 11.7 s for a 30 s
+    # torus, 1491 s = 25 min for P2's 300 s, on a loaded machine): it runs on the first 5 streams only.
     preset("Batch (slamlens)", "batch", note="slamlens' full batch smoother, on the first streams only",
            max_runs=5),
     preset("RI-FLS exact", "ri-fls", "imu_jacobians=exact", note="exact IMU Jacobians instead of eq. 25"),
