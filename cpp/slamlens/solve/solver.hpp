@@ -10,7 +10,8 @@
 // Landmarks (Point3, InverseDepth) are Schur-eliminated first; the reduced system is solved by dense Cholesky up
 // to `dense_limit` unknowns and above by the envelope (band) Cholesky when the system is block-banded, else by
 // sparse LDLT (Eigen SimplicialLDLT); see NormalEquations::factorize. Above `dense_limit` the landmarks whose
-// elimination would widen that band most stay in the reduced system, last (ordering.hpp long_span_landmarks). Linear priors enter the normal equations
+// elimination would widen that band most stay in the reduced system, each after its last observer (ordering.hpp
+// long_span_landmarks). Linear priors enter the normal equations
 // from their cached information R^T R (NormalEquations::add_prior).
 #include <string>
 #include <vector>
@@ -44,7 +45,7 @@ struct StepOptions {
 
 struct StepResult {
   double cost_before = 0.0;  // at x*
-  double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM)
+  double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM); see StepOptions
   double step_norm = 0.0;    // ||d||
   double predicted_decrease = 0.0;  // what the linearized (damped) model predicted: -b^T d + d^T Lambda d
   bool accepted = true;      // LM only: false if the step was rejected and the values restored
