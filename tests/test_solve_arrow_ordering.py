@@ -16,11 +16,16 @@ def room_chain(seed):
     """40 poses with priors; a local landmark per pose seen by it and the next two (span 3 poses = 18 unknowns)
     and 3 room landmarks seen by every pose (span 240 unknowns). long_span_landmarks' model, n = 240: eliminating
     all costs n 240^2 = 1.4e7, keeping the 3 room landmarks n 18^2 + 9 (n + 9)^2 = 6.4e5: they are kept."""
-    rng = np.random.default_rng(seed)
-    p = Problem()
-    add_random_poses_with_priors(p, rng, N_POSES)
     seen = {100 + j: range(j, min(j + 3, N_POSES)) for j in range(N_POSES)}
     seen.update({1000 + j: range(N_POSES) for j in range(3)})
+    return chain_with_landmarks(seed, N_POSES, seen)
+
+
+def chain_with_landmarks(seed, n_poses, seen):
+    """``n_poses`` random poses with priors and a point landmark per entry of ``seen`` (id -> observing poses)."""
+    rng = np.random.default_rng(seed)
+    p = Problem()
+    add_random_poses_with_priors(p, rng, n_poses)
     for lid, poses in seen.items():
         f = rng.normal(size=3) * 3
         p.add_variable(lid, "point3", f)
@@ -54,17 +59,9 @@ def torus_like_chain(seed, n_poses=60):
     """P2's torus in miniature: 60 poses with priors; every pose starts a short track seen by it and the next
     two (span 18 unknowns, eliminated), and every 6th pose a long track seen by the next 12 poses (72 unknowns,
     wider than a 48-column panel), which ends mid-batch: no revisit, no track reaching the last pose."""
-    rng = np.random.default_rng(seed)
-    p = Problem()
-    add_random_poses_with_priors(p, rng, n_poses)
     seen = {100 + j: range(j, min(j + 3, n_poses)) for j in range(n_poses)}
     seen.update({1000 + j: range(j, j + 12) for j in range(0, n_poses - 18, 6)})
-    for lid, poses in seen.items():
-        f = rng.normal(size=3) * 3
-        p.add_variable(lid, "point3", f)
-        for i in poses:
-            p.add_residual("relative_position", [i, lid], z=rng.normal(size=3) + f, sqrt_information=2 * np.eye(3))
-    return p
+    return chain_with_landmarks(seed, n_poses, seen)
 
 
 def test_long_tracks_kept_after_their_last_observer_give_the_step_and_covariance_of_p1():
