@@ -34,13 +34,17 @@ def chain_with_landmarks(seed, n_poses, seen):
     return p
 
 
+def dense_solution(p):
+    """P1 Thm 4.1 without any elimination: the linearization, its Gauss-Newton step and inv(J^T J)."""
+    ids, offsets, J, C = linearize(p)
+    H = J.T @ J
+    return ids, offsets, J, C, -np.linalg.solve(H, J.T @ C), np.linalg.inv(H)
+
+
 def test_arrowhead_ordering_gives_the_gauss_newton_step_and_covariance_of_p1():
     for seed in range(2):
         p = room_chain(seed)
-        ids, offsets, J, C = linearize(p)
-        H = J.T @ J
-        delta = -np.linalg.solve(H, J.T @ C)
-        Sigma = np.linalg.inv(H)
+        ids, offsets, J, C, delta, Sigma = dense_solution(p)
         poses = [0, 17, N_POSES - 1]
         cols = np.concatenate([block_columns(ids, offsets, p, v) for v in poses])
         solver = Solver(schur_landmarks=True, dense_limit=0)
@@ -70,10 +74,7 @@ def test_long_tracks_kept_after_their_last_observer_give_the_step_and_covariance
     # be P1 Thm 4.1's step and covariance, as the dense solve of J^T J without any elimination gives them.
     for seed in range(2):
         p = torus_like_chain(seed)
-        ids, offsets, J, C = linearize(p)
-        H = J.T @ J
-        delta = -np.linalg.solve(H, J.T @ C)
-        Sigma = np.linalg.inv(H)
+        ids, offsets, J, C, delta, Sigma = dense_solution(p)
         last = 59
         for asked in ([last], [23, last], [0, 31]):
             cols = np.concatenate([block_columns(ids, offsets, p, v) for v in asked])
