@@ -17,8 +17,14 @@ from slamlens.experiments.sequences import euroc_sequences, flight_window, selec
 from slamlens.experiments.streams import replay_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
 
+# GTSAM's smart factors enter after 5 frames here, not the peers' default 3: on these 20 Hz mono replays a 3-view
+# track spans 0.1 s of near-parallel rays, and such factors' Hessians made GTSAM's Cholesky stop with
+# IndeterminantLinearSystemException on 14 of 18 flights 1.5-15 s in (results/table3 at 95d9a00; also with a 2 s lag,
+# so not its marginalization). With 5 views, 3 of 4 of those streams ran through and the fourth (MH_02 seed 0)
+# reached 106 s instead of 1.75 s (MH_03 seed 2: ATE 0.071 m).
+PEER_MIN_TRACK_LENGTH = 5
 ESTIMATORS = [
-    peer("Inc. FLS", "gtsam-inc-fls", landmarks="smart"),
+    peer("Inc. FLS", "gtsam-inc-fls", landmarks="smart", min_track_length=PEER_MIN_TRACK_LENGTH),
     preset("RI-FLS", "ri-fls", "landmarks=smart"),
     preset("RI-FLS with exact Jacobians", "ri-fls", "imu_jacobians=exact", "landmarks=smart"),
     preset("FLS (slamlens)", "fls", "landmarks=smart"),
@@ -91,7 +97,8 @@ def reproduce(options):
         f"mean ATE RMS [m] over the successful runs after {ALIGN} alignment; '-' = no successful run",
         "replayed EuRoC trajectories (simulated mono observations, synthetic IMU); P2 ran on the real images",
         "every row uses smart factors, as in P2: GTSAM's IncrementalFixedLagSmoother with smart projection "
-        "factors (Inc. FLS), the engine's landmarks=smart for the slamlens rows",
+        f"factors (Inc. FLS; a landmark's factor enters after {PEER_MIN_TRACK_LENGTH} frames: shorter mono tracks "
+        "made GTSAM's Cholesky fail), the engine's landmarks=smart for the slamlens rows",
     ] + ([f"paper sequences without a ground truth in the shared data: {', '.join(missing)}"] if missing else [])
     table = with_published(ours, published, ["estimator"])
     title = f"P2 Table 3: mean ATE RMS [m] over {runs} runs on replayed EuRoC" + (" (QUICK)" if options.quick else "")
