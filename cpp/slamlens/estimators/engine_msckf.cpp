@@ -23,9 +23,7 @@ cost::VariableKind Engine::body_kind(std::int64_t frame) const { return problem_
 
 manifold::Pose Engine::body_pose(std::int64_t frame) const {
   const cost::Variable& v = problem_.variable(body_id(frame));
-  if (v.kind == cost::VariableKind::Pose) return cost::load_pose(v.value.data());
-  const manifold::NavState x = cost::load_nav_state(v.value.data());
-  return {x.R, x.p};
+  return cost::load_body_pose(v.kind, v.value.data());
 }
 
 void Engine::make_pose_clone(std::int64_t frame) {

@@ -16,12 +16,10 @@ namespace slamlens::estimators {
 namespace {
 
 manifold::Pose pose_of(cost::VariableKind kind, const double* s) {
-  if (kind == cost::VariableKind::NavState) {
-    const manifold::NavState x = cost::load_nav_state(s);
-    return {x.R, x.p};
+  if (kind != cost::VariableKind::NavState && kind != cost::VariableKind::Pose) {
+    throw std::invalid_argument("reanchor_inverse_depth: an anchor must be a NavState or Pose variable");
   }
-  if (kind == cost::VariableKind::Pose) return cost::load_pose(s);
-  throw std::invalid_argument("reanchor_inverse_depth: an anchor must be a NavState or Pose variable");
+  return cost::load_body_pose(kind, s);
 }
 
 // d l / d(dtheta, dp) in the global chart -> d l / d(tangent of the variable's chart) at its point s.

@@ -23,14 +23,6 @@ LandmarkModel parse_landmark_model(const std::string& name) {
 
 namespace {
 
-manifold::Pose load_body_pose(cost::VariableKind kind, const double* s) {
-  if (kind == cost::VariableKind::NavState) {
-    const manifold::NavState x = cost::load_nav_state(s);
-    return {x.R, x.p};
-  }
-  return cost::load_pose(s);
-}
-
 // Writes the 2 rows [row0, row0 + 2) of a pose variable's Jacobian, given it w.r.t. the global (dtheta, dp).
 void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, const double* storage, const Mat26& J_global,
                          double* out, int rows, int row0) {
@@ -90,7 +82,7 @@ cost::VariableKind ReprojectionResidual::variable_kind(int k) const {
 bool ReprojectionResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                                     double* const* jacobians) const {
   const bool has_body = model_ != LandmarkModel::InverseDepthAnchorBody;
-  const manifold::Pose body = has_body ? load_body_pose(body_kind_, values[0]) : manifold::Pose{};
+  const manifold::Pose body = has_body ? cost::load_body_pose(body_kind_, values[0]) : manifold::Pose{};
 
   // Homogeneous world point h = (w, rho) and its Jacobians w.r.t. the landmark and the anchor's global chart.
   Vec3 w;
@@ -107,7 +99,7 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
     rho = l[2];
     if (rho < 0.0) return false;
     const manifold::Pose anchor =
-        model_ == LandmarkModel::InverseDepth ? load_body_pose(anchor_kind_, values[1]) : manifold::Pose{};
+        model_ == LandmarkModel::InverseDepth ? cost::load_body_pose(anchor_kind_, values[1]) : manifold::Pose{};
     const Vec3 f(l[0], l[1], 1.0);
     const Vec3 u = anchor.R * (T_B_anchor_.R * f + rho * T_B_anchor_.p);
     w = u + rho * anchor.p;

@@ -9,18 +9,6 @@
 
 namespace slamlens::models {
 
-namespace {
-
-manifold::Pose body_pose(cost::VariableKind kind, const double* s) {
-  if (kind == cost::VariableKind::NavState) {
-    const manifold::NavState x = cost::load_nav_state(s);
-    return {x.R, x.p};
-  }
-  return cost::load_pose(s);
-}
-
-}  // namespace
-
 SmartReprojectionResidual::SmartReprojectionResidual(cost::VariableKind body_kind, std::vector<SmartView> views,
                                                      double sigma_px, const TriangulationGate& gate)
     : body_kind_(body_kind), views_(std::move(views)), gate_(gate) {
@@ -52,7 +40,7 @@ TriangulationResult SmartReprojectionResidual::triangulate_point(const double* c
                                                                  const TriangulationGate& gate) const {
   int i = 0;
   for (std::size_t k = 0; k < views_.size(); ++k) {
-    const manifold::Pose T_WB = body_pose(body_kind_, values[k]);
+    const manifold::Pose T_WB = cost::load_body_pose(body_kind_, values[k]);
     for (int c = 0; c < views_[k].num_cameras; ++c) {
       const CameraObservation& obs = views_[k].cameras[c];
       triangulation_views_[i++] = {&obs.camera, compose(T_WB, obs.T_BC), obs.uv};
