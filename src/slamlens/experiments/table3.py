@@ -22,6 +22,8 @@ from slamlens.experiments.tables import Table, read_published, with_published, w
 # IndeterminantLinearSystemException on 14 of 18 flights 1.5-15 s in (results/table3 at 95d9a00; also with a 2 s lag,
 # so not its marginalization). With 5 views, 3 of 4 of those streams ran through and the fourth (MH_02 seed 0)
 # reached 106 s instead of 1.75 s (MH_03 seed 2: ATE 0.071 m).
+# Full rerun with 5 (11f797e): 11/18. Kimera's relinearizeThreshold 0.01 (GTSAM: 0.1) fixed 1 of the 7 failures
+# and made another fail sooner: not used.
 PEER_MIN_TRACK_LENGTH = 5
 ESTIMATORS = [
     peer("Inc. FLS", "gtsam-inc-fls", landmarks="smart", min_track_length=PEER_MIN_TRACK_LENGTH),
