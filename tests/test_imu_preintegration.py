@@ -1,4 +1,5 @@
-"""Forster preintegration: GTSAM cross-check, bias Jacobians, reintegration, exactness on analytic motion."""
+"""Forster preintegration: GTSAM cross-check, bias Jacobians, noise propagation, reintegration, exactness on
+analytic motion, and the mid-step attitude scheme against Forster's step."""
 
 import gtsam
 import numpy as np
@@ -8,8 +9,8 @@ from euroc_head import mav0
 from imu_motion import ConstantRateMotion
 from numdiff import central_jacobian
 from slamlens.io.calibration import read_euroc_imu_yaml
-from slamlens.lie import so3_log
-from slamlens.models import ImuPreintegration, imu_noise, nav_state_storage, preintegrate, split_nav_state
+from slamlens.lie import so3_exp, so3_log
+from slamlens.models import GRAVITY, ImuPreintegration, imu_noise, nav_state_storage, preintegrate, split_nav_state
 
 
 def euroc_imu_yaml():
@@ -59,7 +60,7 @@ def test_matches_gtsam_manifold_preintegration(noise_source, variable_dt):
     gyro, accel = random_samples(rng, n)
     dt = rng.uniform(0.003, 0.007, n) if variable_dt else 0.005
     bg, ba = np.array([0.01, -0.02, 0.03]), np.array([0.1, 0.05, -0.1])
-    ours = preintegrate(dt, gyro, accel, bg, ba, sigma_g, sigma_a)
+    ours = preintegrate(dt, gyro, accel, bg, ba, sigma_g, sigma_a, scheme="euler")  # GTSAM's step
     theirs = gtsam_preintegration(np.broadcast_to(dt, (n,)), gyro, accel, bg, ba, sigma_g, sigma_a)
 
     assert ours.delta_t == pytest.approx(theirs.deltaTij(), rel=1e-12)
@@ -73,16 +74,76 @@ def test_matches_gtsam_manifold_preintegration(noise_source, variable_dt):
     np.testing.assert_allclose(ours.covariance, ours.covariance.T, atol=0)
 
 
-def test_bias_jacobians_match_reintegration():
+def test_midpoint_scheme_matches_gtsam_fed_the_mid_attitude_force():
+    """The default scheme is GTSAM's step fed each force rotated by half the step, Exp(w dt / 2) (a - b_a) + b_a
+    (how slamlens.peers feeds GTSAM): same deltas from an independent implementation."""
+    rng = np.random.default_rng(11)
+    gyro, accel = random_samples(rng, 40)
+    dt = rng.uniform(0.003, 0.007, 40)
+    bg, ba = np.array([0.01, -0.02, 0.03]), np.array([0.1, 0.05, -0.1])
+    ours = preintegrate(dt, gyro, accel, bg, ba, 1e-3, 1e-2)
+    assert ours.scheme == "midpoint"
+    rotated = np.array([so3_exp((w - bg) * 0.5 * h) @ (a - ba) + ba for w, a, h in zip(gyro, accel, dt)])
+    theirs = gtsam_preintegration(dt, gyro, rotated, bg, ba, 1e-3, 1e-2)
+    np.testing.assert_allclose(ours.delta_R, theirs.deltaRij().matrix(), atol=1e-12)
+    np.testing.assert_allclose(ours.delta_v, theirs.deltaVij(), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ours.delta_p, theirs.deltaPij(), rtol=1e-9, atol=1e-12)
+    euler = preintegrate(dt, gyro, accel, bg, ba, 1e-3, 1e-2, scheme="euler")
+    assert np.abs(euler.delta_v - ours.delta_v).max() > 1e-4  # the schemes differ by far more than round-off
+
+
+def test_midpoint_scheme_removes_the_first_order_velocity_error():
+    """Instantaneous readings of a rotating body (a real IMU), each step fed the mean of its two ends as the
+    engine does (estimators/imu_interval.cpp): Forster's step applies that mid-step force at the step's start
+    attitude, a velocity error of ~dt^2/2 |w x f| per step; the mid-step attitude leaves an O(dt^3) one."""
+    motion = ConstantRateMotion(omega=(0.3, -0.6, 0.9))
+    step, T = 0.01, 0.1  # P2's torus: 100 Hz IMU, 10 Hz camera
+    ts = np.arange(0.0, T + step / 2, step)
+    f = np.array([motion.R(t).T @ (motion.a - GRAVITY) for t in ts])
+    gyro, accel = np.tile(motion.omega, (len(ts) - 1, 1)), 0.5 * (f[:-1] + f[1:])
+    exact_v = motion.R0.T @ (motion.v(T) - motion.v(0.0) - GRAVITY * T)
+    error = {s: np.linalg.norm(preintegrate(step, gyro, accel, np.zeros(3), np.zeros(3), 1e-3, 1e-2,
+                                            scheme=s).delta_v - exact_v) for s in ("euler", "midpoint")}  # fmt: skip
+    assert error["euler"] > 1e-3  # 10 steps x 0.01^2 / 2 x |w x f| (|f| ~ 10 m/s^2)
+    assert error["midpoint"] < 0.01 * error["euler"]
+
+
+@pytest.mark.parametrize("scheme", ["midpoint", "euler"])
+def test_covariance_propagates_each_samples_noise_through_the_deltas(scheme):
+    """Sigma = sum_k J_k diag(sigma_g^2 / dt, sigma_a^2 / dt) J_k^T with J_k the derivative of
+    (dtheta, dv, dp) w.r.t. sample k's gyro and accel readings, by central differences (Forster eq. 62-63 are
+    exactly this first-order propagation)."""
+    rng = np.random.default_rng(4)
+    n, dt, sg, sa = 12, 0.01, 1.2e-3, 8e-3
+    gyro, accel = random_samples(rng, n)
+    bg, ba = np.array([0.02, 0.0, -0.01]), np.array([0.05, -0.05, 0.1])
+    base = preintegrate(dt, gyro, accel, bg, ba, sg, sa, scheme=scheme)
+
+    def deltas(k, reading):
+        g, a = gyro.copy(), accel.copy()
+        g[k], a[k] = reading[:3], reading[3:]
+        m = preintegrate(dt, g, a, bg, ba, sg, sa, scheme=scheme)
+        return np.concatenate([so3_log(base.delta_R.T @ m.delta_R), m.delta_v, m.delta_p])
+
+    Q = np.diag([sg**2 / dt] * 3 + [sa**2 / dt] * 3)
+    expected = np.zeros((9, 9))
+    for k in range(n):
+        J = central_jacobian(lambda r: deltas(k, r), np.concatenate([gyro[k], accel[k]]), eps=1e-6)
+        expected += J @ Q @ J.T
+    assert np.abs(base.covariance - expected).max() <= 1e-6 * np.abs(expected).max()
+
+
+@pytest.mark.parametrize("scheme", ["midpoint", "euler"])
+def test_bias_jacobians_match_reintegration(scheme):
     """The first-order bias Jacobians equal central differences of full re-integration."""
     rng = np.random.default_rng(3)
     gyro, accel = random_samples(rng, 30)
     bg, ba = np.array([0.02, 0.0, -0.01]), np.array([0.05, -0.05, 0.1])
-    base = preintegrate(0.005, gyro, accel, bg, ba, 1e-3, 1e-2)
+    base = preintegrate(0.005, gyro, accel, bg, ba, 1e-3, 1e-2, scheme=scheme)
 
     def deltas(b_g, b_a):
         """(dtheta relative to the base delta_R, delta_v, delta_p) of a re-integration with biases b_g, b_a."""
-        m = preintegrate(0.005, gyro, accel, b_g, b_a, 1e-3, 1e-2)
+        m = preintegrate(0.005, gyro, accel, b_g, b_a, 1e-3, 1e-2, scheme=scheme)
         return np.concatenate([so3_log(base.delta_R.T @ m.delta_R), m.delta_v, m.delta_p])
 
     d_bg = central_jacobian(lambda b: deltas(b, ba), bg, eps=1e-6)
@@ -110,11 +171,12 @@ def test_reintegration_replaces_first_order_correction():
     np.testing.assert_allclose(pim.covariance, exact.covariance, atol=1e-18)
 
 
-def test_exact_on_constant_rate_motion():
+@pytest.mark.parametrize("scheme, at", [("midpoint", "mid"), ("euler", "start")])
+def test_exact_on_constant_rate_motion(scheme, at):
     motion = ConstantRateMotion()
     bg, ba = np.array([0.01, 0.02, -0.01]), np.array([-0.1, 0.05, 0.2])
-    dt, gyro, accel = motion.samples(0.0, 0.5, 0.005, bg, ba)
-    pim = preintegrate(dt, gyro, accel, bg, ba, 1e-3, 1e-2)
+    dt, gyro, accel = motion.samples(0.0, 0.5, 0.005, bg, ba, at=at)
+    pim = preintegrate(dt, gyro, accel, bg, ba, 1e-3, 1e-2, scheme=scheme)
     R0 = motion.R(0.0)
     g = np.array([0.0, 0.0, -9.81])
     T = pim.delta_t
@@ -142,7 +204,7 @@ def test_real_euroc_samples_match_gtsam_and_predict():
     gyro, accel = data[:-1, 1:4], data[:-1, 4:7]
     bg, ba = np.array([-0.002, 0.021, 0.076]), np.array([-0.013, 0.103, 0.093])
     sg, sa = noise.gyroscope_noise_density, noise.accelerometer_noise_density
-    ours = preintegrate(dt, gyro, accel, bg, ba, sg, sa)
+    ours = preintegrate(dt, gyro, accel, bg, ba, sg, sa, scheme="euler")
     theirs = gtsam_preintegration(dt, gyro, accel, bg, ba, sg, sa)
     assert ours.delta_t == pytest.approx(1.0, abs=1e-3)
     np.testing.assert_allclose(ours.delta_R, theirs.deltaRij().matrix(), atol=1e-12)

@@ -94,6 +94,8 @@ void bind_estimators(nb::module_& m) {
       .def("set_chart", [](EngineSettings& s, const std::string& v) { s.chart = manifold::parse_chart_kind(v); })
       .def("set_imu_jacobians",
            [](EngineSettings& s, const std::string& v) { s.imu_jacobians = models::parse_imu_jacobian_mode(v); })
+      .def("set_imu_integration",
+           [](EngineSettings& s, const std::string& v) { s.imu_integration = models::parse_imu_integration(v); })
       .def("set_robust_loss",
            [](EngineSettings& s, const std::string& name, double scale) { s.loss = cost::make_loss(name, scale); })
       .def("set_imu_noise",

@@ -44,9 +44,20 @@ void bind_models_imu(nb::module_& m) {
 
   nb::class_<models::ImuPreintegration>(m, "ImuPreintegration",
                                         "Forster on-manifold preintegration with biases held at a linearization point")
-      .def(nb::init<const models::ImuNoise&, const Vec3&, const Vec3&, const Vec3&, std::size_t>(), "noise"_a,
-           "bias_gyro"_a, "bias_accel"_a, "gravity"_a = models::ImuPreintegration::default_gravity(),
-           "capacity"_a = 512)
+      .def(
+          "__init__",
+          [](models::ImuPreintegration* self, const models::ImuNoise& noise, const Vec3& bias_gyro,
+             const Vec3& bias_accel, const Vec3& gravity, std::size_t capacity, const std::string& scheme) {
+            new (self) models::ImuPreintegration(noise, bias_gyro, bias_accel, gravity, capacity,
+                                                 models::parse_imu_integration(scheme));
+          },
+          "noise"_a, "bias_gyro"_a, "bias_accel"_a, "gravity"_a = models::ImuPreintegration::default_gravity(),
+          "capacity"_a = 512, "scheme"_a = "midpoint",
+          "scheme: 'midpoint' (force at each step's mid attitude) or 'euler' (at its start, as Forster and GTSAM)")
+      .def_prop_ro("scheme",
+                   [](const models::ImuPreintegration& p) {
+                     return p.scheme() == models::ImuIntegration::euler ? "euler" : "midpoint";
+                   })
       .def("integrate", &models::ImuPreintegration::integrate, "dt"_a, "gyro"_a, "accel"_a)
       .def(
           "integrate_samples",

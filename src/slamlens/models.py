@@ -71,13 +71,14 @@ def imu_noise(calibration):
 
 
 def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, accel_noise_density,
-                 gyro_random_walk=0.0, accel_random_walk=0.0, gravity=GRAVITY):
+                 gyro_random_walk=0.0, accel_random_walk=0.0, gravity=GRAVITY, scheme="midpoint"):
     """Forster on-manifold preintegration of N raw samples.
 
     ``dt`` is a scalar (every sample held that long) or one step per sample; ``gyro`` and ``accel`` are N x 3.
     Returns an ``ImuPreintegration`` with ``delta_R`` (3x3), ``delta_v``, ``delta_p``, ``delta_t``, ``covariance``
     (9x9, order dtheta, dv, dp, in the frame of the first sample) and the bias Jacobians ``d_R_d_bg``,
-    ``d_v_d_bg``, ``d_v_d_ba``, ``d_p_d_bg``, ``d_p_d_ba``.
+    ``d_v_d_bg``, ``d_v_d_ba``, ``d_p_d_bg``, ``d_p_d_ba``. ``scheme``: ``"midpoint"`` applies each sample's force
+    at the step's mid attitude, ``"euler"`` at its start (Forster's and GTSAM's step; models/imu_preintegration.hpp).
     """
     gyro = np.atleast_2d(np.asarray(gyro, dtype=float))
     accel = np.atleast_2d(np.asarray(accel, dtype=float))
@@ -91,7 +92,7 @@ def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, acc
     noise = ImuNoise(float(gyro_noise_density), float(accel_noise_density), float(gyro_random_walk),
                      float(accel_random_walk))
     pim = ImuPreintegration(noise, np.asarray(bias_gyro, float), np.asarray(bias_accel, float),
-                            np.asarray(gravity, float), max(len(gyro), 1))
+                            np.asarray(gravity, float), max(len(gyro), 1), scheme)
     pim.integrate_samples(dt, gyro, accel)
     return pim
 

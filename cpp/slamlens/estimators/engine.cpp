@@ -111,7 +111,7 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   const manifold::NavState x_prev = nav_value(prev);
   const Vec6 b_prev = bias_value(prev);
   models::ImuPreintegration pim(settings_.imu_noise, b_prev.head<3>(), b_prev.tail<3>(), settings_.gravity,
-                                imu.size() + 2);
+                                imu.size() + 2, settings_.imu_integration);
   integrate_interval(pim, have_imu_ ? last_imu_ : imu.front(), imu, t_, t);
   if (!imu.empty()) {
     last_imu_ = imu.back();

@@ -78,6 +78,8 @@ struct EngineSettings {
   bool levenberg_marquardt = false;
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
   models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;
+  // Where each IMU step applies the specific force (models/imu_preintegration.hpp): mid-step attitude by default.
+  models::ImuIntegration imu_integration = models::ImuIntegration::midpoint_attitude;
   bool first_estimate_jacobians = false;
   // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
   // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.

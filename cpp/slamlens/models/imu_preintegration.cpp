@@ -7,9 +7,15 @@
 
 namespace slamlens::models {
 
+ImuIntegration parse_imu_integration(const std::string& name) {
+  if (name == "euler") return ImuIntegration::euler;
+  if (name == "midpoint") return ImuIntegration::midpoint_attitude;
+  throw std::invalid_argument("imu_integration: expected 'euler' or 'midpoint', got '" + name + "'");
+}
+
 ImuPreintegration::ImuPreintegration(const ImuNoise& noise, const Vec3& bias_gyro, const Vec3& bias_accel,
-                                     const Vec3& gravity, std::size_t capacity)
-    : noise_(noise), bias_gyro_(bias_gyro), bias_accel_(bias_accel), gravity_(gravity) {
+                                     const Vec3& gravity, std::size_t capacity, ImuIntegration scheme)
+    : noise_(noise), scheme_(scheme), bias_gyro_(bias_gyro), bias_accel_(bias_accel), gravity_(gravity) {
   noise_.validate();
   if (!bias_gyro.allFinite() || !bias_accel.allFinite() || !gravity.allFinite()) {
     throw std::invalid_argument("ImuPreintegration: biases and gravity must be finite");
@@ -42,13 +48,26 @@ void ImuPreintegration::integrate(double dt, const Vec3& gyro, const Vec3& accel
 
 // One step of Forster eq. (35) (deltas), (62)-(63) (covariance) and Appendix B (bias Jacobians); every update
 // uses the values at step k, so Delta p and Delta v are updated before Delta R.
+//
+// The specific force of the step is applied at the attitude Delta R_k M, with M = Exp(w dt / 2) for
+// ImuIntegration::midpoint_attitude (the mid-step attitude: the velocity error per step drops from
+// dt^2/2 |w x a| to O(dt^3)) and M = I for ImuIntegration::euler (Forster's and GTSAM's step). With the force
+// f = Delta R_k M a in frame i the step is Delta v += f dt, Delta p += Delta v_k dt + f dt^2 / 2; its
+// linearization (Forster's convention, measured = true Exp(dtheta)):
+//   df/d dtheta_k = -Delta R_k [M a]x = -[f]x Delta R_k,  df/d accel = Delta R_k M,
+//   df/d gyro = -C dt / 2 with C = Delta R_k M [a]x J_r(w dt / 2)  (M's dependence on the gyro reading; 0 for euler),
+// and the same with the opposite sign for the biases.
 void ImuPreintegration::propagate(const ImuSample& s) {
   const double dt = s.dt, dt2 = dt * dt;
   const Vec3 w = s.gyro - bias_gyro_;
   const Vec3 a = s.accel - bias_accel_;
   const Mat3 dR = so3::exp(w * dt);
   const Mat3 Jr = so3::right_jacobian(w * dt);
-  const Mat3 Ra = delta_R_ * so3::hat(a);  // Delta R_k [a]x
+  const bool midpoint = scheme_ == ImuIntegration::midpoint_attitude;
+  const Mat3 R_m = midpoint ? Mat3(delta_R_ * so3::exp(0.5 * w * dt)) : delta_R_;  // attitude of the force
+  const Vec3 f = R_m * a;                                                          // force in frame i
+  const Mat3 Ra = so3::hat(f) * delta_R_;  // Delta R_k [M a]x
+  const Mat3 C = midpoint ? Mat3(R_m * so3::hat(a) * so3::right_jacobian(0.5 * w * dt)) : Mat3::Zero();
 
   // Covariance: Sigma <- A Sigma A^T + B diag(sigma_g^2 / dt, sigma_a^2 / dt) B^T, order (dtheta, dv, dp).
   Mat9 A = Mat9::Identity();
@@ -58,23 +77,26 @@ void ImuPreintegration::propagate(const ImuSample& s) {
   A.block<3, 3>(6, 3) = Mat3::Identity() * dt;
   Eigen::Matrix<double, 9, 6> B = Eigen::Matrix<double, 9, 6>::Zero();
   B.block<3, 3>(0, 0) = Jr * dt;
-  B.block<3, 3>(3, 3) = delta_R_ * dt;
-  B.block<3, 3>(6, 3) = 0.5 * delta_R_ * dt2;
+  B.block<3, 3>(3, 0) = -0.5 * C * dt2;
+  B.block<3, 3>(6, 0) = -0.25 * C * dt2 * dt;
+  B.block<3, 3>(3, 3) = R_m * dt;
+  B.block<3, 3>(6, 3) = 0.5 * R_m * dt2;
   Vec6 q;
   q << Vec3::Constant(noise_.gyro_noise_density * noise_.gyro_noise_density / dt),
       Vec3::Constant(noise_.accel_noise_density * noise_.accel_noise_density / dt);
   covariance_ = A * covariance_ * A.transpose() + B * q.asDiagonal() * B.transpose();
 
-  // Bias Jacobians (Forster Appendix B).
-  d_p_d_ba_ += d_v_d_ba_ * dt - 0.5 * delta_R_ * dt2;
-  d_p_d_bg_ += d_v_d_bg_ * dt - 0.5 * Ra * d_R_d_bg_ * dt2;
-  d_v_d_ba_ -= delta_R_ * dt;
-  d_v_d_bg_ -= Ra * d_R_d_bg_ * dt;
+  // Bias Jacobians (Forster Appendix B, with the mid-step attitude's own gyro-bias term C).
+  const Mat3 df_dbg = -Ra * d_R_d_bg_ + 0.5 * C * dt;
+  d_p_d_ba_ += d_v_d_ba_ * dt - 0.5 * R_m * dt2;
+  d_p_d_bg_ += d_v_d_bg_ * dt + 0.5 * df_dbg * dt2;
+  d_v_d_ba_ -= R_m * dt;
+  d_v_d_bg_ += df_dbg * dt;
   d_R_d_bg_ = dR.transpose() * d_R_d_bg_ - Jr * dt;
 
   // Deltas.
-  delta_p_ += delta_v_ * dt + 0.5 * delta_R_ * a * dt2;
-  delta_v_ += delta_R_ * a * dt;
+  delta_p_ += delta_v_ * dt + 0.5 * f * dt2;
+  delta_v_ += f * dt;
   delta_R_ = so3::normalized(delta_R_ * dR);
   delta_t_ += dt;
 }

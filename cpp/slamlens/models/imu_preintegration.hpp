@@ -4,8 +4,12 @@
 // Between two keyframes i and j the raw samples (dt_k, gyro_k, accel_k) are folded, with the biases held at
 // their linearization point (bg_bar, ba_bar), into
 //     Delta R = prod_k Exp((gyro_k - bg_bar) dt_k)                                   (Forster eq. 35)
-//     Delta v = sum_k Delta R_k (accel_k - ba_bar) dt_k
-//     Delta p = sum_k Delta v_k dt_k + 1/2 Delta R_k (accel_k - ba_bar) dt_k^2
+//     Delta v = sum_k Delta R_k M_k (accel_k - ba_bar) dt_k
+//     Delta p = sum_k Delta v_k dt_k + 1/2 Delta R_k M_k (accel_k - ba_bar) dt_k^2
+// where M_k = I in Forster's (and GTSAM's) step (ImuIntegration::euler) and M_k = Exp((gyro_k - bg_bar) dt_k / 2)
+// with the mid-step attitude (ImuIntegration::midpoint_attitude, the default): Forster's step applies the force
+// at the attitude of the step's start, a velocity error of dt^2/2 |w x a| per step that does not average out
+// (on P2's 300 s torus, 10 steps of 0.01 s per frame: about the accelerometer noise of a frame, every frame).
 // with the 9x9 covariance of (dtheta, dv, dp) propagated sample by sample (Forster eq. 62-63, noise in the frame
 // of keyframe i; the rotation noise is Delta R_true = Delta R Exp(-dtheta)) from the continuous densities of
 // ImuNoise, and the first-order bias Jacobians of Forster Appendix B (eq. 69-70) so that a moved bias estimate
@@ -15,6 +19,7 @@
 // Samples are kept in a buffer reserved at construction (capacity), so integrate() allocates nothing until the
 // capacity is exceeded; all arithmetic is fixed-size Eigen.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "slamlens/lie/types.hpp"
@@ -22,6 +27,10 @@
 #include "slamlens/models/imu_noise.hpp"
 
 namespace slamlens::models {
+
+// Where each step applies the specific force: at the attitude of its start (Forster, GTSAM) or mid-step.
+enum class ImuIntegration { euler, midpoint_attitude };
+ImuIntegration parse_imu_integration(const std::string& name);  // "euler", "midpoint"
 
 struct ImuSample {
   double dt = 0.0;
@@ -34,7 +43,8 @@ class ImuPreintegration {
   static Vec3 default_gravity() { return Vec3(0.0, 0.0, -9.81); }
 
   ImuPreintegration(const ImuNoise& noise, const Vec3& bias_gyro, const Vec3& bias_accel,
-                    const Vec3& gravity = default_gravity(), std::size_t capacity = 512);
+                    const Vec3& gravity = default_gravity(), std::size_t capacity = 512,
+                    ImuIntegration scheme = ImuIntegration::midpoint_attitude);
 
   // One raw sample held for dt seconds (dt > 0).
   void integrate(double dt, const Vec3& gyro, const Vec3& accel);
@@ -65,6 +75,7 @@ class ImuPreintegration {
   const Vec3& bias_accel() const { return bias_accel_; }
   const Vec3& gravity() const { return gravity_; }
   const ImuNoise& noise() const { return noise_; }
+  ImuIntegration scheme() const { return scheme_; }
   std::size_t num_samples() const { return samples_.size(); }
 
   // First-order bias correction (Forster eq. 44) at the bias estimate (bg, ba).
@@ -81,6 +92,7 @@ class ImuPreintegration {
   void propagate(const ImuSample& s);
 
   ImuNoise noise_;
+  ImuIntegration scheme_;
   Vec3 bias_gyro_, bias_accel_, gravity_;
   std::vector<ImuSample> samples_;
 

@@ -33,6 +33,10 @@ class Settings:
     solver: str = "gn"  # gn | lm
     chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
+    # midpoint: each IMU step applies the force at its mid-step attitude; euler: at its start (Forster, GTSAM),
+    # a velocity error of dt^2/2 |w x a| per step that made every preset overconfident on P2's 300 s torus
+    # (fls, 5 runs: position NEES 11.9 -> 5.6, RMSE 0.88 -> 0.65 m; models/imu_preintegration.hpp)
+    imu_integration: str = "midpoint"
     fej: bool = False  # first-estimate Jacobians for the variables of marginalization priors
     # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
     # window state observing it (an exact change of variables while it is in no prior), not marginalized with it
@@ -75,6 +79,7 @@ CHOICES = {
     "solver": ("gn", "lm"),
     "chart": ("traditional_global", "traditional_local", "right_invariant"),
     "imu_jacobians": ("exact", "identity"),
+    "imu_integration": ("midpoint", "euler"),
     "robust_loss": ("none", "huber", "cauchy"),
 }
 

@@ -37,6 +37,7 @@ def engine_settings(settings, calibration):
     s.levenberg_marquardt = settings.solver == "lm"
     s.set_chart(settings.chart)
     s.set_imu_jacobians(settings.imu_jacobians)
+    s.set_imu_integration(settings.imu_integration)
     s.first_estimate_jacobians = settings.fej
     s.reanchor = settings.reanchor
     s.horizon_after_update = settings.horizon_after_update

@@ -10,6 +10,8 @@ error of about dt^2/2 |omega x a| per step (measured on the torus: 2.6e-3 m/s ov
 Each piece's accelerometer reading is therefore fed rotated by half the piece's rotation,
 ``Exp(omega_hat dt / 2) (a - b_a_hat) + b_a_hat`` with the linearization bias, i.e. the force expressed at the
 piece's mid attitude; that makes the velocity second order (measured: 1.2e-5 m/s over the same interval).
+It is the engine's default step too (``imu_integration=midpoint``, cpp/slamlens/models/imu_preintegration.hpp;
+tests/test_imu_preintegration.py checks that both give the same deltas).
 """
 
 import numpy as np
