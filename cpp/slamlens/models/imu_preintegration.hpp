@@ -9,7 +9,7 @@
 // where M_k = I in Forster's (and GTSAM's) step (ImuIntegration::euler) and M_k = Exp((gyro_k - bg_bar) dt_k / 2)
 // with the mid-step attitude (ImuIntegration::midpoint_attitude, the default): Forster's step applies the force
 // at the attitude of the step's start, a velocity error of dt^2/2 |w x a| per step that does not average out
-// (on P2's 300 s torus, 10 steps of 0.01 s per frame: about the accelerometer noise of a frame, every frame).
+// (on P2's 300 s torus, 10 steps of 0.01 s per frame: about the accelerometer noise of a frame, every frame),
 // with the 9x9 covariance of (dtheta, dv, dp) propagated sample by sample (Forster eq. 62-63, noise in the frame
 // of keyframe i; the rotation noise is Delta R_true = Delta R Exp(-dtheta)) from the continuous densities of
 // ImuNoise, and the first-order bias Jacobians of Forster Appendix B (eq. 69-70) so that a moved bias estimate
