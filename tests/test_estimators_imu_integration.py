@@ -6,21 +6,14 @@ is O(dt^3). On a noise-free replay the difference is the whole error budget."""
 
 import pytest
 
+from estimator_streams import run_ate
 from peer_streams import torus
 from slamlens.estimators.runner import run_stream
-from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.run_output import read_run_output
 
 
 @pytest.fixture(scope="module")
 def clean_torus(tmp_path_factory):
     return torus(tmp_path_factory.mktemp("imu_step") / "stream", seed=2, duration=20.0, noise=False, exact_prior=True)
-
-
-def _ate(run_dir):
-    out = read_run_output(run_dir)
-    assert out.info["status"] == "ok", out.info["message"]
-    return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none").translation_rmse_m
 
 
 # Measured (fls; ri-fls alike): translation RMSE 0.51 mm (midpoint) vs 44.6 mm (euler) over 20 s.
@@ -29,6 +22,6 @@ def test_mid_step_attitude_removes_most_of_the_noise_free_error(clean_torus, tmp
     for scheme in ("midpoint", "euler"):
         result = run_stream(clean_torus, tmp_path / scheme, "fls", [f"imu_integration={scheme}"], progress=False)
         assert result.failure == ""
-        errors[scheme] = _ate(tmp_path / scheme)
+        errors[scheme] = run_ate(tmp_path / scheme)[0].translation_rmse_m
     assert errors["euler"] > 0.01, errors
     assert errors["midpoint"] < min(0.05 * errors["euler"], 0.005), errors

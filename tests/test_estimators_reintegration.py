@@ -4,10 +4,8 @@
 import numpy as np
 import pytest
 
-from estimator_streams import decimated, replace_prior, replay_stream
+from estimator_streams import decimated, replace_prior, replay_stream, run_ate
 from slamlens.estimators.runner import run_stream
-from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.run_output import read_run_output
 from slamlens.io.initial_state import read_initial_state
 from slamlens.io.stream import Stream
 
@@ -20,9 +18,7 @@ def clean(tmp_path_factory):
 
 
 def _ate(run_dir):
-    out = read_run_output(run_dir)
-    assert out.info["status"] == "ok", out.info["message"]
-    return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none").translation_rmse_m
+    return run_ate(run_dir)[0].translation_rmse_m
 
 
 @pytest.mark.parametrize("preset", ["swf", "fls", "batch"])
