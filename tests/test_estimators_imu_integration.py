@@ -25,3 +25,11 @@ def test_mid_step_attitude_removes_most_of_the_noise_free_error(clean_torus, tmp
         errors[scheme] = run_ate(tmp_path / scheme)[0].translation_rmse_m
     assert errors["euler"] > 0.01, errors
     assert errors["midpoint"] < min(0.05 * errors["euler"], 0.005), errors
+
+
+# Forster's body-frame IMU error (imu_error=body, models/imu_residual.hpp) is the same model in other coordinates:
+# on the noise-free replay it must reach the world-frame error's accuracy, with FEJ too (measured 0.51 mm).
+def test_body_frame_imu_error_in_the_engine(clean_torus, tmp_path):
+    result = run_stream(clean_torus, tmp_path / "body", "fls", ["imu_error=body", "fej=true"], progress=False)
+    assert result.failure == ""
+    assert run_ate(tmp_path / "body")[0].translation_rmse_m < 0.005

@@ -1,5 +1,6 @@
 """IMU residual block: Jacobians vs central differences for every convention x chart combination, zero on
-noise-free motion in both conventions, and P2 eq. 24's state-independent right-invariant transition."""
+noise-free motion in every convention, P2 eq. 24's state-independent right-invariant transition, and Forster's
+body-frame error: its formula, its weight and its invariance under the unobservable directions."""
 
 import itertools
 
@@ -7,10 +8,10 @@ import numpy as np
 import pytest
 
 from imu_motion import ConstantRateMotion
-from slamlens.lie import so3_exp, so3_hat
+from slamlens.lie import so3_exp, so3_hat, so3_log
 from slamlens.models import ImuResidual, nav_state_storage, preintegrate
 
-CONVENTIONS = ["traditional", "right_invariant"]
+CONVENTIONS = ["traditional", "right_invariant", "body"]
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
 BIAS = "traditional_global"  # biases are additive whatever the name
 
@@ -125,3 +126,47 @@ def test_weight_is_inverse_covariance(window):
     G[0:3, 0:3], G[3:6, 3:6], G[6:9, 6:9] = R_pred, R_i, R_i
     np.testing.assert_allclose(L.T @ L @ (G @ pim.covariance @ G.T), np.eye(9), atol=1e-8)
     np.testing.assert_allclose(block.sqrt_information_bias**-2, np.diag(pim.bias_random_walk_covariance), rtol=1e-12)
+
+
+def test_body_error_is_forsters_residual(window):
+    """Forster et al. 2017 eq. 45 written out from the corrected deltas, weighted by the preintegration's own
+    covariance (no state-dependent frame change, unlike the world-frame errors' frozen weight)."""
+    pim, (x_i, b_i, x_j, b_j) = window
+    R = lambda x: x[:9].reshape(3, 3, order="F")  # noqa: E731  (storage R column-major, v, p)
+    v, p = (lambda x: x[9:12]), (lambda x: x[12:15])
+    bg, ba = b_i[:3], b_i[3:]
+    T, g = pim.delta_t, pim.gravity
+    e = np.concatenate([
+        so3_log(pim.corrected_delta_R(bg).T @ R(x_i).T @ R(x_j)),
+        R(x_i).T @ (v(x_j) - v(x_i) - g * T) - pim.corrected_delta_v(bg, ba),
+        R(x_i).T @ (p(x_j) - p(x_i) - v(x_i) * T - g * T * T / 2) - pim.corrected_delta_p(bg, ba),
+    ])
+    block = ImuResidual(pim, "body", "exact", x_i)
+    L = block.sqrt_information_nav
+    np.testing.assert_allclose(L.T @ L @ pim.covariance, np.eye(9), atol=1e-8)
+    r, _ = block.evaluate([x_i, b_i, x_j, b_j], ["traditional_global", BIAS, "traditional_global", BIAS])
+    np.testing.assert_allclose(r[:9], L @ e, rtol=1e-9, atol=1e-9 * np.abs(L @ e).max())
+
+
+def change_of_world_frame(x, R_yaw, shift):
+    """The state seen from a world frame turned about gravity by R_yaw and shifted (P2 eq. 28)."""
+    return nav_state_storage(R_yaw @ x[:9].reshape(3, 3, order="F"), R_yaw @ x[9:12], R_yaw @ x[12:15] + shift)
+
+
+@pytest.mark.parametrize("convention,invariant", [("body", True), ("traditional", False), ("right_invariant", False)])
+def test_only_the_body_error_is_invariant_under_a_change_of_world_frame(window, convention, invariant):
+    """Away from zero (the fixture's residual is large) the world-frame errors only rotate with the world frame,
+    and their frozen weight does not, so the cost changes; the body error does not move at all. That is why
+    J N = 0 holds for it at any point (tests/test_vio_nullspace.py), where first-estimate Jacobians evaluate."""
+    pim, (x_i, b_i, x_j, b_j) = window
+    R_yaw, shift = so3_exp([0.0, 0.0, 0.7]), np.array([3.0, -1.0, 2.0])
+    block = ImuResidual(pim, convention, "exact", x_i)
+    charts = ["traditional_global", BIAS, "traditional_global", BIAS]
+    r, _ = block.evaluate([x_i, b_i, x_j, b_j], charts)
+    moved = [change_of_world_frame(x_i, R_yaw, shift), b_i, change_of_world_frame(x_j, R_yaw, shift), b_j]
+    r_moved, _ = block.evaluate(moved, charts)
+    gap = np.abs(np.linalg.norm(r_moved) - np.linalg.norm(r)) / np.linalg.norm(r)
+    if invariant:
+        np.testing.assert_allclose(r_moved, r, rtol=1e-9, atol=1e-9 * np.abs(r).max())
+    else:
+        assert gap > 1e-3  # the cost itself changes

@@ -14,6 +14,11 @@ biases and anchored landmarks (eq. 31).
    right-invariant error and P2 eq. 25's identity Jacobians (Supp. D, eq. 55); the translations stay
    unobservable in both. With the exact right-invariant Jacobians it stays zero only while the relinearized
    residuals are zero.
+3. First-estimate Jacobians (the prior's variables keep their s1 values for every Jacobian): they cure the
+   traditional chart only with an IMU error that is invariant under the unobservable directions at any point
+   (Forster's body-frame error, "body"); the world-frame errors are only equivariant, so at the mixed (s1, s2)
+   points FEJ evaluates, where the IMU residual is not zero, they leak far more than without FEJ. That is what
+   fls with fej=true showed on P2's torus (orientation NEES 71 over 10 runs, and 7.1 with imu_error=body).
 """
 
 import numpy as np
@@ -31,7 +36,7 @@ def directional_information(H, N):
     return np.einsum("ij,ik,kj->j", N, H, N)
 
 
-def marginalize_and_relinearize(name, noise):
+def marginalize_and_relinearize(name, noise, fej=False):
     win = Window(*SETUPS[name])
     state0 = {0, 1}  # nav_0, bias_0
     touching = [(b, idx) for b, idx in win.blocks if state0 & set(idx)]
@@ -46,7 +51,11 @@ def marginalize_and_relinearize(name, noise):
     before = directional_information(H_prior, N_s1)
     # s2: the remaining estimates move, the other residuals are relinearized there; the prior keeps its s1
     # Jacobian (P2 eq. 18) and meets the nullspace evaluated at the latest estimates (P2 Supp. A).
+    s1 = list(win.values)
     win.move_estimates(np.random.default_rng(5), keep=state0, noise=noise)
+    if fej:  # the prior's variables are evaluated at s1 by every residual (and so is their N)
+        for i in {i for _, idx in touching for i in idx} - state0:
+            win.values[i] = s1[i]
     J_o = win.jacobian(others)[:, k]
     H_total = H_prior + J_o.T @ J_o
     return before, directional_information(H_total, win.nullspace()[k])
@@ -74,8 +83,19 @@ ZERO_INFO = 1e-4
 NOISE_LEVELS = [0.0, 1e-2]
 
 
+@pytest.mark.parametrize("name,invariant", [("body_exact", True), ("traditional_exact", False),
+                                            ("right_invariant_exact", False)])
+def test_body_error_keeps_the_nullspace_away_from_the_truth(name, invariant):
+    """J N = 0 wherever the body error is evaluated; the world-frame errors' J N grows with their residual."""
+    win = Window(*SETUPS[name])
+    win.move_estimates(np.random.default_rng(3), keep=set(), noise=1e-2)
+    J = win.jacobian(win.blocks)
+    gap = np.abs(J @ unit_columns(win.nullspace())).max() / np.abs(J).max()
+    assert gap < 1e-12 if invariant else gap > 1e-5  # measured 4e-18 vs 5e-4 (traditional), 1e-3 (ri)
+
+
 @pytest.mark.parametrize("noise", NOISE_LEVELS)
-@pytest.mark.parametrize("name", ["traditional_exact", "traditional_identity"])
+@pytest.mark.parametrize("name", ["traditional_exact", "traditional_identity", "body_exact"])
 def test_traditional_error_gains_spurious_yaw_information(name, noise):
     before, after = marginalize_and_relinearize(name, noise)
     assert np.abs(before).max() < ZERO_INFO  # the prior itself respects N at s1
@@ -98,3 +118,20 @@ def test_right_invariant_exact_jacobians():
     assert np.abs(drift_only).max() < ZERO_INFO
     _, with_residuals = marginalize_and_relinearize("right_invariant_exact", 1e-2)
     assert with_residuals[0] > 10.0  # measured 1.4e4 rad^-2, and ~60-95 m^-2 on the translations
+
+
+@pytest.mark.parametrize("noise", NOISE_LEVELS)
+@pytest.mark.parametrize("name", ["body_exact", "right_invariant_identity"])
+def test_first_estimate_jacobians_keep_yaw_unobservable_with_an_invariant_error(name, noise):
+    _, after = marginalize_and_relinearize(name, noise, fej=True)
+    assert np.abs(after).max() < ZERO_INFO
+
+
+@pytest.mark.parametrize("noise", NOISE_LEVELS)
+@pytest.mark.parametrize("name", ["traditional_exact", "right_invariant_exact"])
+def test_first_estimate_jacobians_leak_with_a_world_frame_error(name, noise):
+    """At FEJ's mixed points the IMU residual between the prior's state (s1) and the next (s2) is not zero;
+    measured 3e7 rad^-2 on yaw, against 230 (drift only) to 1.3e4 without FEJ."""
+    _, without = marginalize_and_relinearize(name, noise)
+    _, with_fej = marginalize_and_relinearize(name, noise, fej=True)
+    assert with_fej[0] > 10.0 * max(without[0], 10.0)

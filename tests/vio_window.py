@@ -21,6 +21,7 @@ SETUPS = {  # name: (IMU convention, NavState chart, IMU Jacobians)
     "traditional_identity": ("traditional", "traditional_global", "identity"),
     "right_invariant_identity": ("right_invariant", "right_invariant", "identity"),
     "right_invariant_exact": ("right_invariant", "right_invariant", "exact"),
+    "body_exact": ("body", "traditional_global", "exact"),  # Forster's error, invariant (models/imu_residual.hpp)
 }
 
 

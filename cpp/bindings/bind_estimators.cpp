@@ -4,6 +4,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "bindings.hpp"
 #include "slamlens/estimators/engine.hpp"
@@ -94,6 +95,13 @@ void bind_estimators(nb::module_& m) {
       .def("set_chart", [](EngineSettings& s, const std::string& v) { s.chart = manifold::parse_chart_kind(v); })
       .def("set_imu_jacobians",
            [](EngineSettings& s, const std::string& v) { s.imu_jacobians = models::parse_imu_jacobian_mode(v); })
+      .def("set_imu_error",
+           [](EngineSettings& s, const std::string& v) {
+             if (v != "world" && v != "body") {
+               throw std::invalid_argument("unknown imu_error '" + v + "': expected 'world' or 'body'");
+             }
+             s.imu_error_in_body = v == "body";
+           })
       .def("set_imu_integration",
            [](EngineSettings& s, const std::string& v) { s.imu_integration = models::parse_imu_integration(v); })
       .def("set_robust_loss",

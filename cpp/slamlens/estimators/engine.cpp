@@ -17,9 +17,10 @@ namespace slamlens::estimators {
 
 namespace {
 
-models::ImuErrorConvention convention_of(manifold::ChartKind chart) {
-  return chart == manifold::ChartKind::RightInvariant ? models::ImuErrorConvention::RightInvariant
-                                                      : models::ImuErrorConvention::Traditional;
+models::ImuErrorConvention convention_of(const EngineSettings& settings) {
+  if (settings.imu_error_in_body) return models::ImuErrorConvention::Body;
+  return settings.chart == manifold::ChartKind::RightInvariant ? models::ImuErrorConvention::RightInvariant
+                                                               : models::ImuErrorConvention::Traditional;
 }
 
 bool is_prior(const cost::Problem& problem, cost::ResidualId id) {
@@ -126,7 +127,7 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   problem_.add_variable(bias_id(frame_), cost::VariableKind::Bias, manifold::ChartKind::TraditionalGlobal,
                         b_prev.data());
   imu_residuals_[frame_] =
-      problem_.add_residual(std::make_unique<models::ImuResidual>(pim, convention_of(settings_.chart),
+      problem_.add_residual(std::make_unique<models::ImuResidual>(pim, convention_of(settings_),
                                                                   settings_.imu_jacobians, x_prev),
                             {nav_id(prev), bias_id(prev), nav_id(frame_), bias_id(frame_)});
   window_.push_back({frame_, t, false});

@@ -78,6 +78,10 @@ struct EngineSettings {
   bool levenberg_marquardt = false;
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
   models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;
+  // The IMU residual's error (models/imu_residual.hpp): false = the world-frame error of the chart's family
+  // (traditional for the traditional charts, right-invariant for the RI chart; P2), true = Forster's body-frame
+  // error, invariant under the unobservable directions (what first-estimate Jacobians need).
+  bool imu_error_in_body = false;
   // Where each IMU step applies the specific force (models/imu_preintegration.hpp): mid-step attitude by default.
   models::ImuIntegration imu_integration = models::ImuIntegration::midpoint_attitude;
   bool first_estimate_jacobians = false;

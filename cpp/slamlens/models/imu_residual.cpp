@@ -14,7 +14,9 @@ using Mat96 = Eigen::Matrix<double, 9, 6>;
 ImuErrorConvention parse_imu_error_convention(const std::string& name) {
   if (name == "traditional") return ImuErrorConvention::Traditional;
   if (name == "right_invariant") return ImuErrorConvention::RightInvariant;
-  throw std::invalid_argument("unknown IMU error convention '" + name + "': expected 'traditional' or 'right_invariant'");
+  if (name == "body") return ImuErrorConvention::Body;
+  throw std::invalid_argument("unknown IMU error convention '" + name +
+                              "': expected 'traditional', 'right_invariant' or 'body'");
 }
 
 ImuJacobianMode parse_imu_jacobian_mode(const std::string& name) {
@@ -69,13 +71,16 @@ manifold::ChartKind ImuResidual::error_chart() const {
 void ImuResidual::reweight(const manifold::NavState& reference_x_i) {
   reference_x_i_ = reference_x_i;
   const auto& pim = preintegration_;
-  const manifold::NavState pred = pim.predict(reference_x_i, pim.bias_gyro(), pim.bias_accel());
-  Mat9 G = Mat9::Zero();
-  G.block<3, 3>(0, 0) = pred.R;
-  G.block<3, 3>(3, 3) = reference_x_i.R;
-  G.block<3, 3>(6, 6) = reference_x_i.R;
-  G = nav_global_to_chart(error_chart(), pred) * G;
-  const Mat9 sigma = G * pim.covariance() * G.transpose();
+  Mat9 sigma = pim.covariance();
+  if (convention_ != ImuErrorConvention::Body) {
+    const manifold::NavState pred = pim.predict(reference_x_i, pim.bias_gyro(), pim.bias_accel());
+    Mat9 G = Mat9::Zero();
+    G.block<3, 3>(0, 0) = pred.R;
+    G.block<3, 3>(3, 3) = reference_x_i.R;
+    G.block<3, 3>(6, 6) = reference_x_i.R;
+    G = nav_global_to_chart(error_chart(), pred) * G;
+    sigma = G * pim.covariance() * G.transpose();
+  }
   const Eigen::LLT<Mat9> llt(sigma);
   if (llt.info() != Eigen::Success) {
     throw std::invalid_argument("ImuResidual: preintegration covariance is not positive definite (zero noise?)");
@@ -98,19 +103,35 @@ bool ImuResidual::reintegrate_if_far(const double* bias, double gyro_threshold, 
 bool ImuResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                            double* const* jacobians) const {
   const auto& pim = preintegration_;
-  const manifold::NavState x_i = cost::load_nav_state(values[0]);
-  const manifold::NavState x_j = cost::load_nav_state(values[2]);
   const Eigen::Map<const Vec6> b_i(values[1]);
   const Eigen::Map<const Vec6> b_j(values[3]);
-  const Vec3 bg = b_i.head<3>(), ba = b_i.tail<3>();
+  Eigen::Map<Vec15> r(residual);
+  r.tail<6>() = sqrt_info_bias_.cwiseProduct(b_j - b_i);
+  if (jacobians != nullptr) {  // the bias random-walk rows, the same in every convention
+    for (int k : {0, 2}) {
+      if (jacobians[k] != nullptr) Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[k]).bottomRows<6>().setZero();
+    }
+    if (jacobians[1] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 15, 6>>(jacobians[1]).bottomRows<6>() = -Mat6(sqrt_info_bias_.asDiagonal());
+    }
+    if (jacobians[3] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 15, 6>> J(jacobians[3]);
+      J.topRows<9>().setZero();
+      J.bottomRows<6>() = Mat6(sqrt_info_bias_.asDiagonal());
+    }
+  }
+  if (convention_ == ImuErrorConvention::Body) {
+    evaluate_body(values, charts, residual, jacobians);
+    return true;
+  }
 
+  const manifold::NavState x_i = cost::load_nav_state(values[0]);
+  const manifold::NavState x_j = cost::load_nav_state(values[2]);
+  const Vec3 bg = b_i.head<3>(), ba = b_i.tail<3>();
   const manifold::NavState pred = pim.predict(x_i, bg, ba);
   const manifold::ChartKind ec = error_chart();
   const Vec9 eta = manifold::NavStateChart{ec}.minus(x_j, pred);
-
-  Eigen::Map<Vec15> r(residual);
   r.head<9>() = sqrt_info_nav_ * eta;
-  r.tail<6>() = sqrt_info_bias_.cwiseProduct(b_j - b_i);
   if (jacobians == nullptr) return true;
 
   // A_j and A_{j|i} of P2 eq. 12 in the convention's coordinates.
@@ -128,28 +149,78 @@ bool ImuResidual::evaluate(const double* const* values, const manifold::ChartKin
   const double dt = pim.delta_t();
 
   if (jacobians[0] != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 15, 9>> J(jacobians[0]);
-    J.topRows<9>() = W_pred *
-                     prediction_jacobian_state(x_i, pim.corrected_delta_v(bg, ba), pim.corrected_delta_p(bg, ba), dt) *
-                     nav_chart_to_global(charts[0], x_i);
-    J.bottomRows<6>().setZero();
+    Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[0]).topRows<9>() =
+        W_pred * prediction_jacobian_state(x_i, pim.corrected_delta_v(bg, ba), pim.corrected_delta_p(bg, ba), dt) *
+        nav_chart_to_global(charts[0], x_i);
   }
   if (jacobians[1] != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 15, 6>> J(jacobians[1]);
-    J.topRows<9>() = W_pred * prediction_jacobian_bias(pim, x_i, pred, bg);
-    J.bottomRows<6>() = -Mat6(sqrt_info_bias_.asDiagonal());
+    Eigen::Map<Eigen::Matrix<double, 15, 6>>(jacobians[1]).topRows<9>() =
+        W_pred * prediction_jacobian_bias(pim, x_i, pred, bg);
   }
   if (jacobians[2] != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 15, 9>> J(jacobians[2]);
-    J.topRows<9>() = sqrt_info_nav_ * A_j * nav_global_to_chart(ec, x_j) * nav_chart_to_global(charts[2], x_j);
-    J.bottomRows<6>().setZero();
-  }
-  if (jacobians[3] != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 15, 6>> J(jacobians[3]);
-    J.topRows<9>().setZero();
-    J.bottomRows<6>() = Mat6(sqrt_info_bias_.asDiagonal());
+    Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[2]).topRows<9>() =
+        sqrt_info_nav_ * A_j * nav_global_to_chart(ec, x_j) * nav_chart_to_global(charts[2], x_j);
   }
   return true;
+}
+
+// Forster's error e = (Log(R_{j|i}^T R_j), R_i^T (v_j - v_{j|i}), R_i^T (p_j - p_{j|i})), where
+// v_j - v_{j|i} = v_j - v_i - g dt - R_i Dv(b) and p_j - p_{j|i} = p_j - p_i - v_i dt - g dt^2 / 2 - R_i Dp(b).
+// Derivatives w.r.t. the global-chart perturbations R -> Exp(t) R, v + dv, p + dp (then into each variable's
+// chart): with M = R_{j|i}^T R_j = Exp(e_R), Exp(t) on R_i or R_j multiplies M by Exp(-+R_j^T t) on the right,
+// and R_i^T Exp(-t) w = R_i^T (w + [w]x t); the gyro bias moves R_{j|i} by Exp(J_r(phi) J_bg db) on the right
+// (Forster eq. 44), i.e. M by Exp(-J_r(phi) J_bg db) on the left.
+void ImuResidual::evaluate_body(const double* const* values, const manifold::ChartKind* charts, double* residual,
+                                double* const* jacobians) const {
+  const auto& pim = preintegration_;
+  const manifold::NavState x_i = cost::load_nav_state(values[0]);
+  const manifold::NavState x_j = cost::load_nav_state(values[2]);
+  const Eigen::Map<const Vec6> b_i(values[1]);
+  const Vec3 bg = b_i.head<3>(), ba = b_i.tail<3>();
+  const manifold::NavState pred = pim.predict(x_i, bg, ba);
+  const Mat3 Rt_i = x_i.R.transpose();
+  Vec9 e;
+  e.head<3>() = so3::log(pred.R.transpose() * x_j.R);
+  e.segment<3>(3) = Rt_i * (x_j.v - pred.v);
+  e.tail<3>() = Rt_i * (x_j.p - pred.p);
+  Eigen::Map<Vec15>(residual).head<9>() = sqrt_info_nav_ * e;
+  if (jacobians == nullptr) return;
+
+  const bool exact = jacobian_mode_ == ImuJacobianMode::Exact;
+  const Mat3 Jr_inv = exact ? so3::right_jacobian_inv(e.head<3>()) : Mat3::Identity();
+  const Mat3 Jl_inv = exact ? so3::left_jacobian_inv(e.head<3>()) : Mat3::Identity();
+  const double dt = pim.delta_t();
+  if (jacobians[0] != nullptr) {
+    const Vec3 w = x_j.v - x_i.v - pim.gravity() * dt;
+    const Vec3 u = x_j.p - x_i.p - x_i.v * dt - 0.5 * pim.gravity() * dt * dt;
+    Mat9 D = Mat9::Zero();
+    D.block<3, 3>(0, 0) = -Jr_inv * x_j.R.transpose();
+    D.block<3, 3>(3, 0) = Rt_i * so3::hat(w);
+    D.block<3, 3>(3, 3) = -Rt_i;
+    D.block<3, 3>(6, 0) = Rt_i * so3::hat(u);
+    D.block<3, 3>(6, 3) = -Rt_i * dt;
+    D.block<3, 3>(6, 6) = -Rt_i;
+    Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[0]).topRows<9>() =
+        sqrt_info_nav_ * D * nav_chart_to_global(charts[0], x_i);
+  }
+  if (jacobians[1] != nullptr) {
+    const Vec3 phi = pim.d_R_d_bg() * (bg - pim.bias_gyro());
+    Mat96 B = Mat96::Zero();
+    B.block<3, 3>(0, 0) = -Jl_inv * so3::right_jacobian(phi) * pim.d_R_d_bg();
+    B.block<3, 3>(3, 0) = -pim.d_v_d_bg();
+    B.block<3, 3>(3, 3) = -pim.d_v_d_ba();
+    B.block<3, 3>(6, 0) = -pim.d_p_d_bg();
+    B.block<3, 3>(6, 3) = -pim.d_p_d_ba();
+    Eigen::Map<Eigen::Matrix<double, 15, 6>>(jacobians[1]).topRows<9>() = sqrt_info_nav_ * B;
+  }
+  if (jacobians[2] != nullptr) {
+    Mat9 D = Mat9::Zero();
+    D.block<3, 3>(0, 0) = Jr_inv * x_j.R.transpose();
+    D.block<3, 3>(3, 3) = Rt_i;
+    D.block<3, 3>(6, 6) = Rt_i;
+    Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[2]).topRows<9>() =
+        sqrt_info_nav_ * D * nav_chart_to_global(charts[2], x_j);
+  }
 }
 
 }  // namespace slamlens::models

@@ -5,6 +5,8 @@
 // correction) and eta is the error of the chosen convention (P2 eq. 12 / 52):
 //     Traditional:     eta = (Log(R_j R_{j|i}^T), v_j - v_{j|i}, p_j - p_{j|i})        (P2 eq. 35)
 //     RightInvariant:  eta = log(X_j X_{j|i}^{-1}) on SE_2(3)                          (P2 eq. 50)
+//     Body:            eta = (Log(R_{j|i}^T R_j), R_i^T (v_j - v_{j|i}), R_i^T (p_j - p_{j|i}))
+//                      Forster et al. 2017 eq. 45, the error of GTSAM's ImuFactor/CombinedImuFactor
 // The last 6 rows are the bias random walk (its own weight, uncorrelated with the first 9).
 //
 // Jacobians follow P2 eq. 12: d r / d x_j = A_j, d r / d x_i = A_{j|i} Phi(t_j, t_i) with Phi the derivative of
@@ -13,22 +15,27 @@
 // IdentityApproximation uses A_j = I, A_{j|i} = -I (P2 eq. 25, what RI-FLS uses). Both are then converted to
 // the chart each NavState variable actually uses (charts[0], charts[2]); biases are additive.
 //
-// Both errors are world-frame errors: under a change of world frame (yaw about gravity, translation, P2 eq. 28)
-// they are equivariant, not invariant, so with the exact Jacobians J N = O(residual); with the identity
-// approximation and the right-invariant chart J N = 0 at any point (tests/test_vio_nullspace.py measures both).
+// Traditional and RightInvariant are world-frame errors: under a change of world frame (yaw about gravity,
+// translation, P2 eq. 28) they are equivariant, not invariant, so with the exact Jacobians J N = O(residual);
+// with the identity approximation and the right-invariant chart J N = 0 at any point. The Body error is invariant
+// (both states' rotations enter as R_i^T, R_{j|i}^T R_j), so J N = 0 at any point with either Jacobian mode: what
+// first-estimate Jacobians need, as they evaluate residuals where they are not zero (tests/test_vio_nullspace.py
+// measures all three).
 //
 // Weight: Sigma = A Sigma_pred A^T with A ~ -I (P2 eq. 12), where Sigma_pred is the preintegration covariance
-// mapped into the convention's error of x_{j|i}. That mapping depends on the state, so the weight is frozen at a
-// reference estimate of x_i given at construction (refresh with reweight()); evaluate() treats it as constant.
+// mapped into the convention's error of x_{j|i}. For the world-frame errors that mapping depends on the state, so
+// the weight is frozen at a reference estimate of x_i given at construction (refresh with reweight()); evaluate()
+// treats it as constant. The Body error is the preintegration's own coordinates: its weight is Sigma_pim^{-1}.
 #include "slamlens/cost/residual_block.hpp"
 #include "slamlens/models/imu_preintegration.hpp"
 
 namespace slamlens::models {
 
-enum class ImuErrorConvention { Traditional, RightInvariant };
+enum class ImuErrorConvention { Traditional, RightInvariant, Body };
 enum class ImuJacobianMode { Exact, IdentityApproximation };
 
-ImuErrorConvention parse_imu_error_convention(const std::string& name);  // "traditional", "right_invariant"
+// "traditional", "right_invariant", "body"
+ImuErrorConvention parse_imu_error_convention(const std::string& name);
 ImuJacobianMode parse_imu_jacobian_mode(const std::string& name);        // "exact", "identity"
 
 class ImuResidual final : public cost::ResidualBlock {
@@ -62,6 +69,9 @@ class ImuResidual final : public cost::ResidualBlock {
 
  private:
   manifold::ChartKind error_chart() const;
+  // The Body convention's rows and Jacobians (evaluate() without the bias rows).
+  void evaluate_body(const double* const* values, const manifold::ChartKind* charts, double* residual,
+                     double* const* jacobians) const;
 
   models::ImuPreintegration preintegration_;
   ImuErrorConvention convention_;

@@ -33,6 +33,11 @@ class Settings:
     solver: str = "gn"  # gn | lm
     chart: str = "traditional_global"  # traditional_global | traditional_local | right_invariant
     imu_jacobians: str = "exact"  # exact | identity (P2 eq. 25, used by RI-FLS)
+    # world: the IMU error of the chart's family (P2 eqs. 35/50), a world-frame error weighted at a frozen estimate,
+    # so J N = O(residual); body: Forster's body-frame error (GTSAM's factor up to the frame of its v, p rows),
+    # J N = 0 at any point. FEJ evaluates residuals away from zero, so only body (or ri + identity) keeps the
+    # nullspace under fej=true (models/imu_residual.hpp, tests/test_vio_nullspace.py)
+    imu_error: str = "world"
     # midpoint: each IMU step applies the force at its mid-step attitude; euler: at its start (Forster, GTSAM),
     # a velocity error of dt^2/2 |w x a| per step that made every preset overconfident on P2's 300 s torus
     # (fls, 5 runs: position NEES 11.9 -> 5.6, RMSE 0.88 -> 0.65 m; models/imu_preintegration.hpp)
@@ -79,6 +84,7 @@ CHOICES = {
     "solver": ("gn", "lm"),
     "chart": ("traditional_global", "traditional_local", "right_invariant"),
     "imu_jacobians": ("exact", "identity"),
+    "imu_error": ("world", "body"),
     "imu_integration": ("midpoint", "euler"),
     "robust_loss": ("none", "huber", "cauchy"),
 }
