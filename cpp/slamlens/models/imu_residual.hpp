@@ -6,7 +6,8 @@
 //     Traditional:     eta = (Log(R_j R_{j|i}^T), v_j - v_{j|i}, p_j - p_{j|i})        (P2 eq. 35)
 //     RightInvariant:  eta = log(X_j X_{j|i}^{-1}) on SE_2(3)                          (P2 eq. 50)
 //     Body:            eta = (Log(R_{j|i}^T R_j), R_i^T (v_j - v_{j|i}), R_i^T (p_j - p_{j|i}))
-//                      Forster et al. 2017 eq. 45, the error of GTSAM's ImuFactor/CombinedImuFactor
+//                      Forster et al. 2017 eq. 45; GTSAM's ImuFactor states the v, p rows in R_{j|i}
+//                      instead of R_i (NavState::localCoordinates), equally invariant
 // The last 6 rows are the bias random walk (its own weight, uncorrelated with the first 9).
 //
 // Jacobians follow P2 eq. 12: d r / d x_j = A_j, d r / d x_i = A_{j|i} Phi(t_j, t_i) with Phi the derivative of
