@@ -71,6 +71,42 @@ def test_interrupted_and_crashed_runs_resume(tmp_path):
     check_results(resumed, specs)
 
 
+def test_a_rejected_cached_run_runs_again(tmp_path):
+    specs = make_specs(3)
+    first = run_all(specs, ate_job, tmp_path, backend="serial", progress=False)
+    stale = first[1].run_dir
+    again = run_all(specs, ate_job, tmp_path, backend="serial", progress=False,
+                    is_current=lambda spec, run_dir: run_dir != stale)  # fmt: skip
+    assert [r.status for r in again] == ["cached", "done", "cached"]
+    check_results(again, specs)
+
+
+def test_preset_runs_are_current_only_with_todays_settings(tmp_path):
+    """run_is_current compares the settings a run recorded in run.json with what its preset resolves to now."""
+    from dataclasses import asdict, replace
+
+    from slamlens.estimators.presets import resolve
+    from slamlens.experiments.estimators import peer, preset, run_is_current
+
+    spec = preset("FLS", "fls", "fej=true").spec("sim/torus", 0)
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+
+    def record(settings, drop=()):
+        recorded = {k: v for k, v in asdict(settings).items() if k not in drop}
+        (run_dir / "run.json").write_text(json.dumps({"settings": recorded}))
+        return run_is_current(spec, run_dir)
+
+    assert not run_is_current(spec, run_dir)  # no run.json: nothing says what it ran
+    now = resolve("fls", ["fej=true"])
+    assert record(now)
+    assert not record(replace(now, fej=False))  # e.g. the preset's default changed since
+    assert not record(replace(now, horizon_s=2.0))
+    assert record(now, drop=["imu_error"])  # a setting added later did its default before it existed...
+    assert not record(now, drop=["imu_integration"])  # ...unless it changed behaviour: those runs were euler
+    assert run_is_current(peer("iSAM2", "gtsam-isam2").spec("sim/torus", 0), run_dir)  # peers: not compared
+
+
 def test_spec_identity():
     a = RunSpec("ekf", "data/V1_01_easy", seed=3, settings={"n": 5})
     assert a.key() == RunSpec("ekf", "data/V1_01_easy", seed=3, settings={"n": 5}).key()

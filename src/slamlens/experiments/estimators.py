@@ -5,7 +5,9 @@ preset with ``key=value`` overrides, a GTSAM peer (``gtsam-*``) with peer settin
 estimator the engine does not implement yet: listed in the table as such, never faked).
 """
 
-from dataclasses import dataclass, field
+import json
+from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 from slamlens.experiments.run_spec import RunSpec
 
@@ -59,3 +61,29 @@ def run_estimator(spec, run_dir):
     result = run_stream(spec.input, run_dir, spec.estimator, settings.get("overrides", ()), progress=False,
                         seed=spec.seed)  # fmt: skip
     return {"status": "failed" if result.failure else "ok", "message": result.failure, "frames": result.frames}
+
+
+# What a run recorded before a setting existed did, where that differs from the setting's default: runs made
+# before the mid-step IMU attitude (97568ab) stepped Forster's way. A setting missing here did its default.
+BEFORE_THE_SETTING = {"imu_integration": "euler"}
+
+
+def run_is_current(spec, run_dir):
+    """Whether a finished preset run was made with the settings its spec resolves to today (run.json records
+    them): a preset's defaults can change, and a cache keyed by the spec alone would keep the old runs. Engine
+    code is not compared: after an engine change, reproduce into a new folder. Peer runs are always current."""
+    if spec.estimator.startswith(PEER_PREFIX):
+        return True
+    from slamlens.estimators.presets import Settings, resolve
+
+    try:
+        recorded = json.loads((Path(run_dir) / "run.json").read_text())["settings"]
+        now = resolve(spec.estimator, spec.settings.get("overrides", ()))
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+    defaults = Settings()
+    for f in fields(Settings):
+        before = BEFORE_THE_SETTING.get(f.name, getattr(defaults, f.name))
+        if recorded.get(f.name, before) != getattr(now, f.name):
+            return False
+    return True

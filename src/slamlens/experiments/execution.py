@@ -7,7 +7,7 @@ having no ``done`` marker, it is tried again by the next invocation.
 import sys
 from pathlib import Path
 
-from slamlens.experiments.estimators import run_estimator
+from slamlens.experiments.estimators import run_estimator, run_is_current
 from slamlens.experiments.runner import failed, run_all
 from slamlens.experiments.streams import make_stream
 
@@ -38,10 +38,10 @@ class Session:
             self.client.close()
             self.cluster.close()
 
-    def _run(self, specs, run_fn, folder):
+    def _run(self, specs, run_fn, folder, is_current=None):
         o = self.options
         records = run_all(specs, run_fn, Path(o.out) / folder, backend=o.backend, jobs=o.jobs, client=self.client,
-                          scheduler=o.scheduler, progress=o.progress)  # fmt: skip
+                          scheduler=o.scheduler, progress=o.progress, is_current=is_current)  # fmt: skip
         for record in failed(records):
             print(f"run crashed (counted as failed; see {record.run_dir / 'error.txt'}): "
                   f"{record.error.strip().splitlines()[-1]}", file=sys.stderr)  # fmt: skip
@@ -58,7 +58,7 @@ class Session:
 
     def runs(self, specs):
         """Run (or find cached) every estimator spec; returns the RunRecords, in spec order."""
-        return self._run(specs, run_estimator, RUNS_DIR)
+        return self._run(specs, run_estimator, RUNS_DIR, is_current=run_is_current)
 
 
 def run_ok(record):

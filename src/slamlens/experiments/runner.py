@@ -4,7 +4,8 @@
 ``slamlens.eval.write_run_output``); whatever it returns (JSON-serializable) is kept in the ``done`` marker.
 The marker is written last, atomically, holding the spec's key: a folder with a matching ``done`` is a
 finished run and is not run again, so an interrupted reproduction resumes where it stopped. A folder without
-it (an interrupted or crashed run) is emptied and run again.
+it (an interrupted or crashed run) is emptied and run again, and so is a finished one that ``is_current``
+(optional) rejects: the spec names an estimator, and what that name resolves to can change with the code.
 
 Backends: ``"serial"`` (in this process), ``"processes"`` (a ``concurrent.futures`` pool over the local cores,
 spawned workers) or ``"dask"`` (``dask.distributed``: pass ``client=`` an existing ``Client``, or ``scheduler=``
@@ -85,8 +86,11 @@ def _execute_packed(args):
     return execute(*args)
 
 
-def run_all(specs, run_fn, out_dir, backend="processes", jobs=None, client=None, scheduler=None, progress=True):
-    """Execute every spec not finished yet under ``out_dir``; returns one RunRecord per spec, in spec order."""
+def run_all(specs, run_fn, out_dir, backend="processes", jobs=None, client=None, scheduler=None, progress=True,
+            is_current=None):
+    """Execute every spec not finished yet under ``out_dir``; returns one RunRecord per spec, in spec order.
+
+    ``is_current(spec, run_dir)``: whether a finished run still stands for its spec (else it is run again)."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend '{backend}': expected one of {', '.join(BACKENDS)}")
     specs = list(specs)
@@ -95,16 +99,21 @@ def run_all(specs, run_fn, out_dir, backend="processes", jobs=None, client=None,
         raise ValueError("two run specs are identical; give them different seeds or settings")
     out_dir = Path(out_dir)
     records = [None] * len(specs)
-    pending = []
+    pending, stale = [], 0
     for k, spec in enumerate(specs):
         run_dir = out_dir / spec.folder()
         marker = read_done(run_dir, spec)
-        if marker is not None:
+        current = marker is not None and (is_current is None or is_current(spec, run_dir))
+        stale += marker is not None and not current
+        if current:
             records[k] = RunRecord(spec, run_dir, "cached", marker.get("result"), marker.get("seconds", 0.0))
         else:
             pending.append((k, (spec, run_fn, run_dir)))
     bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="runs", unit="run", disable=not progress)
     with bar:
+        if stale:
+            bar.write(f"{stale} finished run(s) under {out_dir} were made with other settings than their "
+                      "estimator has now: running them again")
         for k, record in _dispatch(pending, backend, jobs, client, scheduler):
             records[k] = record
             bar.update(1)
