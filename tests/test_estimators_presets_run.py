@@ -67,7 +67,7 @@ def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
 # RMSE 2.7 cm (msckf), 3.2-3.9 cm (swf, okvis, fls, ri-fls), 2.9 cm (batch). The window-of-one filters (ekf, iekf)
 # are refused on mono streams (tests/test_estimators_mono_window_of_one.py; P1 runs its EKF on stereo EuRoC).
 # fls and ri-fls re-anchor landmarks by default (tests/test_engine_reanchor.py).
-@pytest.mark.parametrize("preset", ["msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"])
+@pytest.mark.parametrize("preset", ["msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "fej-fls", "batch"])
 def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
     result = run_stream(mono_torus, tmp_path / preset, preset, progress=False)
     assert result.failure == ""

@@ -63,7 +63,7 @@ def test_table2_quick_and_resume(tmp_path, data_dir):
         assert all(finite(row[header.index(c)]) for c in ("position", "orientation", "pose", "rmse position [m]"))
     assert by_label["iSAM2"][header.index("pose (paper)")] == "9.3"
     markers = done_markers(tmp_path)
-    assert len(markers) == 2 + 2 * 8  # two streams, eight estimators on each
+    assert len(markers) == 2 + 2 * len(table2.ESTIMATORS)  # two streams, every estimator on each
     table2.reproduce(options)  # resumes: every stream and run cached, nothing written again
     assert done_markers(tmp_path) == markers
 

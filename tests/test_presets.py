@@ -8,10 +8,11 @@ from slamlens.cli.main import main
 from slamlens.estimators.presets import PRESETS, resolve
 
 P1_P2_ESTIMATORS = {"ekf", "iekf", "msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"}
+OURS = {"fej-fls"}  # compared beside the papers' estimators
 
 
 def test_every_named_estimator_is_a_preset():
-    assert set(PRESETS) == P1_P2_ESTIMATORS
+    assert set(PRESETS) == P1_P2_ESTIMATORS | OURS
 
 
 def test_ekf_is_a_window_of_one_and_iekf_differs_only_in_iterations():
@@ -25,6 +26,13 @@ def test_ri_fls_differs_from_fls_only_in_chart_and_imu_jacobians():
     fls, ri = resolve("fls"), resolve("ri-fls")
     differing = {k for k in fls.__dataclass_fields__ if getattr(fls, k) != getattr(ri, k)}
     assert differing == {"chart", "imu_jacobians"}
+
+
+def test_fej_fls_differs_from_fls_only_in_fej_and_the_imu_error():
+    fls, fej = resolve("fls"), resolve("fej-fls")
+    differing = {k for k in fls.__dataclass_fields__ if getattr(fls, k) != getattr(fej, k)}
+    assert differing == {"fej", "imu_error"}
+    assert (fej.fej, fej.imu_error) == (True, "body")
 
 
 def test_overrides_are_typed_and_validated():

@@ -124,6 +124,14 @@ PRESETS = {
                        landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
                        solver="lm", chart="right_invariant", imu_jacobians="identity",
                        **SMOOTHER_CONVERGENCE),  # fmt: skip
+    # The classic cure of the traditional chart's spurious yaw information, beside P2's right-invariant one:
+    # first-estimate Jacobians, with Forster's body-frame IMU error (the world-frame one is only equivariant, and
+    # FEJ evaluates it where it is not zero: fls fej=true alone had orientation NEES 71). On table2's 10 streams
+    # (300 s torus, last 10 s): NEES 3.65 / 4.51 / 7.71, inside the 95 % band, position RMSE 0.569 m; fls 4.71 /
+    # 7.86 / 11.20, 0.602 m; ri-fls 3.65 / 6.12 / 9.90, 0.483 m.
+    "fej-fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
+                        landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
+                        solver="lm", imu_error="body", fej=True, **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }
@@ -138,6 +146,8 @@ DESCRIPTIONS = {
     "fls": "fixed-lag smoother: 1 s horizon, LM until converged, traditional chart, anchored landmarks",
     "ri-fls": "right-invariant FLS (P2): right-invariant chart, identity-approximated IMU Jacobians (eq. 25), "
               "anchored landmarks (eq. 42); --set landmarks=smart for P2's RI-FLS smart",
+    "fej-fls": "FLS with first-estimate Jacobians: traditional chart, Forster's body-frame IMU error, FEJ on the "
+               "variables of marginalization priors (not in P1/P2's tables)",
     "batch": "batch: nothing marginalized; one GN step per frame, then GN until converged on the whole run",
 }
 

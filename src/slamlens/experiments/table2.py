@@ -5,7 +5,7 @@ estimator runs on every stream. Only successful runs count (status ok and final 
 and the table shows how many. NEES (P2 eq. 26) and RMSE (eq. 27) are averaged over the last 10 s.
 
 - Table 2: GTSAM's Inc. FLS, Batch FLS and iSAM2 (the paper's three peers), slamlens' RI-FLS, and beside them
-  slamlens' own FLS and batch and the RI-FLS variants.
+  slamlens' own FLS, FEJ-FLS (first-estimate Jacobians, not in P2) and batch and the RI-FLS variants.
 - Fig. 2: pose NEES history of the four estimators of P2 Table 2 (and ours). Fig. 3: RMSE per axis of
   position, orientation, gyro and accelerometer bias. Fig. 4: pose NEES of the RI-FLS variants.
 """
@@ -38,6 +38,8 @@ ESTIMATORS = [
     peer("iSAM2", "gtsam-isam2", covariance_every=PEER_COVARIANCE_EVERY),
     preset("RI-FLS", "ri-fls"),
     preset("FLS (slamlens)", "fls", note="slamlens' traditional-chart FLS"),
+    preset("FEJ-FLS (slamlens)", "fej-fls", note="traditional chart with first-estimate Jacobians and Forster's "
+           "body-frame IMU error; not in P2"),
     # Full batch smoothing re-solves the whole run every frame: O(n) per frame (banded, solve/ordering.hpp), so
     # the run costs grow with the square of its length (measured single-threaded CPU time: 11.7 s for a 30 s
     # torus, 1491 s = 25 min for P2's 300 s, on a loaded machine): it runs on the first 5 streams only.
@@ -46,7 +48,7 @@ ESTIMATORS = [
     preset("RI-FLS exact", "ri-fls", "imu_jacobians=exact", note="exact IMU Jacobians instead of eq. 25"),
     preset("RI-FLS smart", "ri-fls", "landmarks=smart", note="smart residuals: landmarks eliminated in every update"),
 ]
-FIG2 = ("Inc. FLS", "Batch FLS", "iSAM2", "RI-FLS", "FLS (slamlens)", "Batch (slamlens)")
+FIG2 = ("Inc. FLS", "Batch FLS", "iSAM2", "RI-FLS", "FLS (slamlens)", "FEJ-FLS (slamlens)", "Batch (slamlens)")
 FIG4 = ("RI-FLS", "RI-FLS exact", "RI-FLS smart")
 
 FULL = {"runs": 100, "duration": 300.0, "landmarks": 40}
