@@ -77,7 +77,7 @@ def columns(ids, offsets, vid, dim):
     return slice(o, o + dim)
 
 
-def two_poses_and_a_point(first_estimate_jacobians):
+def two_poses_and_a_point(first_estimate_jacobians, fixed_prior_jacobian=False):
     p = Problem()
     R0 = np.asarray(lie.so3_exp([0.3, -0.2, 0.5]))
     p.add_variable(0, "pose", pose_storage(R0, [0.1, 0.2, 0.3]), chart="traditional_local")
@@ -86,7 +86,8 @@ def two_poses_and_a_point(first_estimate_jacobians):
     p.add_prior(0, p.value(0), np.eye(6) * 10)
     p.add_residual("relative_position", [0, 2], z=[2.0, 1.0, 1.5], sqrt_information=np.eye(3))
     p.add_residual("relative_position", [1, 2], z=[2.0, 1.0, 2.0], sqrt_information=np.eye(3))
-    m = Solver().marginalize(p, [2], first_estimate_jacobians=first_estimate_jacobians)
+    m = Solver().marginalize(p, [2], first_estimate_jacobians=first_estimate_jacobians,
+                             fixed_prior_jacobian=fixed_prior_jacobian)
     assert m.blanket == [0, 1]
     x_star = {0: p.value(0).copy(), 1: p.value(1).copy()}
     # Move both poses well away from the linearization point.
@@ -109,6 +110,25 @@ def test_first_estimate_jacobians_keep_a_linear_priors_jacobian_fixed():
     ids2, offsets2, J2, _ = linearize(p2)
     R2 = p2.linear_prior(m2.prior)["R"]
     assert np.abs(J2[residual_rows(p2, m2.prior), columns(ids2, offsets2, 0, 6)] - R2[:, :6]).max() > 1e-2
+
+
+def test_a_fixed_prior_jacobian_is_R_away_from_the_linearization_point():
+    """P2 eq. 18's linear factor: the prior's Jacobian stays R while its value is still R (x [-] x*) + r0, in the
+    dense linearization and in the solver's normal equations (which form D^T Lambda D without a Jacobian); the
+    other residuals are still linearized at the current values."""
+    p, m, _ = two_poses_and_a_point(first_estimate_jacobians=False, fixed_prior_jacobian=True)
+    ids, offsets, J, C = linearize(p)
+    R = p.linear_prior(m.prior)["R"]
+    rows = residual_rows(p, m.prior)
+    np.testing.assert_allclose(J[rows, columns(ids, offsets, 0, 6)], R[:, :6], atol=1e-15)
+    np.testing.assert_allclose(J[rows, columns(ids, offsets, 1, 6)], R[:, 6:], atol=1e-15)
+    exact, _, _ = two_poses_and_a_point(first_estimate_jacobians=False)
+    np.testing.assert_allclose(C, linearize(exact)[3], atol=1e-12)  # the same value as the exact prior's
+    assert np.abs(J - linearize(exact)[2]).max() > 1e-2  # but not the same Jacobian
+    info_ids, _, H = Solver().information(p)
+    assert info_ids == ids
+    np.testing.assert_allclose(H, J.T @ J, atol=1e-9 * np.abs(H).max())
+    assert p.first_estimate(0) is None and p.first_estimate(1) is None  # not FEJ: the others' Jacobians move
 
 
 def test_first_estimate_jacobians_apply_to_every_residual_of_the_blanket():

@@ -18,12 +18,16 @@ biases and anchored landmarks (eq. 31).
    traditional chart only with an IMU error that is invariant under the unobservable directions at any point
    (Forster's body-frame error, "body"); the world-frame errors are only equivariant, so at the mixed (s1, s2)
    points FEJ evaluates, where the IMU residual is not zero, they leak far more than without FEJ. That is what
-   fls with fej=true showed on P2's torus (orientation NEES 71 over 10 runs, and 7.1 with imu_error=body).
+   fls with fej=true showed on P2's torus (orientation NEES 71 over 10 runs, 4.5 with imu_error=body).
+4. The prior's own Jacobian: P2 eq. 18 keeps it at its s1 value R (what the tests above do); the exact
+   derivative R D(x [-] x*) at s2 leaks yaw even in the right-invariant chart.
 """
 
 import numpy as np
 import pytest
 
+from slamlens.manifold import NavStateChart
+from slamlens.models import split_nav_state
 from vio_window import SETUPS, Window
 
 def unit_columns(N):
@@ -36,7 +40,22 @@ def directional_information(H, N):
     return np.einsum("ij,ik,kj->j", N, H, N)
 
 
-def marginalize_and_relinearize(name, noise, fej=False):
+def chart_jacobian(chart, x, x_star, eps=1e-6):
+    """D = d(x [+] d [-] x*)/dd at d = 0 for one NavState (central differences), the exact prior's D_k."""
+    nav = NavStateChart(chart)
+    D = np.zeros((9, 9))
+    for c in range(9):
+        d = np.zeros(9)
+        d[c] = eps
+        up = nav.minus(*nav.plus(*split_nav_state(x), d), *split_nav_state(x_star))
+        down = nav.minus(*nav.plus(*split_nav_state(x), -d), *split_nav_state(x_star))
+        D[:, c] = (up - down) / (2 * eps)
+    return D
+
+
+def marginalize_and_relinearize(name, noise, fej=False, prior_jacobian="fixed"):
+    """Yaw/translation information after marginalizing state 0 at s1 and relinearizing the rest at s2. The prior
+    keeps its s1 Jacobian ("fixed", P2 eq. 18) or takes the exact derivative R D(x [-] x*) at s2 ("exact")."""
     win = Window(*SETUPS[name])
     state0 = {0, 1}  # nav_0, bias_0
     touching = [(b, idx) for b, idx in win.blocks if state0 & set(idx)]
@@ -57,6 +76,13 @@ def marginalize_and_relinearize(name, noise, fej=False):
         for i in {i for _, idx in touching for i in idx} - state0:
             win.values[i] = s1[i]
     J_o = win.jacobian(others)[:, k]
+    if prior_jacobian == "exact":
+        D = np.eye(len(k))
+        for i, kind in enumerate(win.kinds):
+            if kind == "nav" and i not in state0:
+                at = slice(win.offsets()[i] - k[0], win.offsets()[i + 1] - k[0])
+                D[at, at] = chart_jacobian(win.chart, win.values[i], s1[i])
+        H_prior = D.T @ H_prior @ D
     H_total = H_prior + J_o.T @ J_o
     return before, directional_information(H_total, win.nullspace()[k])
 
@@ -135,3 +161,17 @@ def test_first_estimate_jacobians_leak_with_a_world_frame_error(name, noise):
     _, without = marginalize_and_relinearize(name, noise)
     _, with_fej = marginalize_and_relinearize(name, noise, fej=True)
     assert with_fej[0] > 10.0 * max(without[0], 10.0)
+
+
+def test_an_exact_prior_jacobian_leaks_yaw_in_the_right_invariant_chart():
+    """With the right-invariant chart N is constant and R N = 0, but the prior's exact derivative R D(x [-] x*)
+    meets it as R D N != 0 once the estimates moved off the unobservable directions (noise). The fixed Jacobian R
+    (P2 eq. 18, prior_jacobian=fixed) or first estimates (D = I at x*) keep the yaw unobservable. Measured 0.11
+    rad^-2 after this one marginalization; ri-fls on table2's 10 streams: orientation NEES 6.12 with the exact
+    prior Jacobian, 4.29 with the fixed one."""
+    _, exact = marginalize_and_relinearize("right_invariant_identity", 1e-2, prior_jacobian="exact")
+    assert exact[0] > 100 * ZERO_INFO and np.abs(exact[1:]).max() < ZERO_INFO
+    _, fixed = marginalize_and_relinearize("right_invariant_identity", 1e-2, prior_jacobian="fixed")
+    _, first_estimates = marginalize_and_relinearize("right_invariant_identity", 1e-2, fej=True,
+                                                     prior_jacobian="exact")  # fmt: skip
+    assert np.abs(fixed).max() < ZERO_INFO and np.abs(first_estimates).max() < ZERO_INFO

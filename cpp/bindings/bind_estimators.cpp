@@ -102,6 +102,13 @@ void bind_estimators(nb::module_& m) {
              }
              s.imu_error_in_body = v == "body";
            })
+      .def("set_prior_jacobian",
+           [](EngineSettings& s, const std::string& v) {
+             if (v != "exact" && v != "fixed") {
+               throw std::invalid_argument("unknown prior_jacobian '" + v + "': expected 'exact' or 'fixed'");
+             }
+             s.fixed_prior_jacobian = v == "fixed";
+           })
       .def("set_imu_integration",
            [](EngineSettings& s, const std::string& v) { s.imu_integration = models::parse_imu_integration(v); })
       .def("set_robust_loss",

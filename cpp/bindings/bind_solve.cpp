@@ -106,14 +106,15 @@ void bind_solve(nb::module_& m) {
       .def(
           "marginalize",
           [](Solver& s, cost::Problem& p, const std::vector<cost::VariableId>& ids, bool fej, double regularization,
-             double prior_rank_tolerance, bool defer_square_root) {
-            return s.marginalize(
-                p, ids, solve::MarginalizationOptions{fej, regularization, prior_rank_tolerance, defer_square_root});
+             double prior_rank_tolerance, bool defer_square_root, bool fixed_prior_jacobian) {
+            return s.marginalize(p, ids,
+                                 solve::MarginalizationOptions{fej, regularization, prior_rank_tolerance,
+                                                               defer_square_root, fixed_prior_jacobian});
           },
           "problem"_a, "ids"_a, "first_estimate_jacobians"_a = false, "regularization"_a = 0.0,
-          "prior_rank_tolerance"_a = 1e-12, "defer_square_root"_a = false,
+          "prior_rank_tolerance"_a = 1e-12, "defer_square_root"_a = false, "fixed_prior_jacobian"_a = false,
           "Marginalization step (P1 Alg. 4): remove `ids`, leave a linear prior (defer_square_root: its R, r0 "
-          "computed when its value is first asked for)")
+          "computed when its value is first asked for; fixed_prior_jacobian: its Jacobian stays R)")
       .def("covariance", &Solver::covariance, "problem"_a, "ids"_a,
            "Joint covariance of `ids`, blocks of (J^T J)^{-1} at the current values")
       .def("step_covariance", &Solver::step_covariance, "problem"_a, "ids"_a,

@@ -97,7 +97,7 @@ void LinearPriorResidual::minus(const double* const* values, const manifold::Cha
 bool LinearPriorResidual::chart_jacobian(int k, const double* value, manifold::ChartKind chart, double* D) const {
   const VariableKind kind = kinds_[k];
   const bool vector_kind = kind != VariableKind::NavState && kind != VariableKind::Pose;
-  if (vector_kind || std::equal(value, value + storage_dim(kind), x_star_[k].data())) return false;
+  if (fixed_jacobian_ || vector_kind || std::equal(value, value + storage_dim(kind), x_star_[k].data())) return false;
   storage_minus_jacobian(kind, chart, value, x_star_[k].data(), D);
   return true;
 }
@@ -114,8 +114,11 @@ bool LinearPriorResidual::evaluate(const double* const* values, const manifold::
     if (jacobians[k] == nullptr) continue;
     const int d = tangent_dim(kinds_[k]);
     Eigen::Map<Eigen::MatrixXd> J(jacobians[k], R_.rows(), d);
-    storage_minus_jacobian(kinds_[k], charts[k], values[k], x_star_[k].data(), D_);
-    J.noalias() = R_.middleCols(offsets_[k], d) * Eigen::Map<const Eigen::MatrixXd>(D_, d, d);
+    if (chart_jacobian(static_cast<int>(k), values[k], charts[k], D_)) {
+      J.noalias() = R_.middleCols(offsets_[k], d) * Eigen::Map<const Eigen::MatrixXd>(D_, d, d);
+    } else {
+      J = R_.middleCols(offsets_[k], d);
+    }
   }
   return true;
 }

@@ -5,6 +5,10 @@
 // the block's variables. With one variable and r0 = 0 it is the nonlinear prior S (x [-] mean) of every kind
 // (make_prior), so both share this one block. Jacobian of variable k: R_k D_k, with D_k = d(x_k [-] x_k*)
 // (storage_minus_jacobian), the identity at x_k = x_k* -- which is what first-estimate Jacobians evaluate.
+// With a fixed Jacobian (set_fixed_jacobian) it is R_k everywhere: the prior is a linear factor on the tangent space
+// at x_K*, as P2 eq. 18 states it and GTSAM's LinearContainerFactor keeps it. That matters for consistency: R N = 0
+// at x_K* (a marginalization respects the unobservable directions N), and where the chart makes N constant (the
+// right-invariant one, P2 eq. 51) R keeps N unobservable at any later estimate, while R D_k(x_k) does not.
 //
 // A marginalization prior can be large and dense (its blanket holds landmarks: R ~ 450 x 450). Its normal-equation
 // terms need no Jacobian: J^T J = D^T (R^T R) D and J^T r = D^T R^T r with D = diag(D_k), so the block keeps the
@@ -75,6 +79,9 @@ class LinearPriorResidual final : public ResidualBlock {
   // D_k = d(x_k [-] x_k*)/dx_k at x_k (tangent_dim x tangent_dim, column-major); returns false, leaving `D`
   // unwritten, when D_k is the identity (vector kinds, or x_k == x_k*), so that callers can skip the product.
   bool chart_jacobian(int k, const double* value, manifold::ChartKind chart, double* D) const;
+  // The Jacobian of variable k is R_k at any value (D_k taken as the identity); the residual's value is unchanged.
+  void set_fixed_jacobian(bool fixed) { fixed_jacobian_ = fixed; }
+  bool fixed_jacobian() const { return fixed_jacobian_; }
 
  private:
   std::vector<VariableKind> kinds_;
@@ -82,6 +89,7 @@ class LinearPriorResidual final : public ResidualBlock {
   mutable Eigen::MatrixXd R_;
   mutable Eigen::VectorXd r0_;
   std::vector<int> offsets_;
+  bool fixed_jacobian_ = false;
   Eigen::MatrixXd information_;
   Eigen::VectorXd gradient_;
   // Deferred prior, until materialize() computes R_ and r0_.

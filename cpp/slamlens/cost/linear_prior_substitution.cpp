@@ -100,8 +100,10 @@ std::unique_ptr<LinearPriorResidual> substitute_in_prior(const LinearPriorResidu
   }
   L = 0.5 * (L + L.transpose()).eval();
   if (new_variables != nullptr) *new_variables = ids;
-  return std::make_unique<LinearPriorResidual>(std::move(kinds), std::move(x_star), std::move(R), prior.r0(),
-                                               std::move(L));
+  auto replaced = std::make_unique<LinearPriorResidual>(std::move(kinds), std::move(x_star), std::move(R), prior.r0(),
+                                                        std::move(L));
+  replaced->set_fixed_jacobian(prior.fixed_jacobian());
+  return replaced;
 }
 
 ResidualId substitute_in_prior(Problem& problem, ResidualId prior, const std::vector<PriorVariable>& added,

@@ -135,8 +135,10 @@ std::unique_ptr<LinearPriorResidual> split_linear_prior(const LinearPriorResidua
   for (int c = 0; c < dim; ++c) {
     for (int r = 0; r < dim; ++r) info(r, c) = prior.information()(perm(r), perm(c));
   }
-  return std::make_unique<LinearPriorResidual>(std::move(kinds), std::move(x_star), std::move(R), prior.r0(),
-                                               std::move(info));
+  auto split = std::make_unique<LinearPriorResidual>(std::move(kinds), std::move(x_star), std::move(R), prior.r0(),
+                                                     std::move(info));
+  split->set_fixed_jacobian(prior.fixed_jacobian());
+  return split;
 }
 
 std::vector<ResidualId> split_nav_state(Problem& problem, VariableId nav, VariableId pose, VariableId velocity) {

@@ -89,10 +89,11 @@ FrameResult Engine::initialize(double t, const manifold::NavState& x0, const Vec
   const Eigen::MatrixXd S = llt.matrixL().solve(Mat15::Identity());
   std::vector<std::vector<double>> x_star{std::vector<double>(storage, storage + 15),
                                           std::vector<double>(bias0.data(), bias0.data() + 6)};
-  problem_.add_residual(std::make_unique<cost::LinearPriorResidual>(
-                            std::vector<cost::VariableKind>{cost::VariableKind::NavState, cost::VariableKind::Bias},
-                            x_star, S, Eigen::VectorXd::Zero(15)),
-                        {nav_id(0), bias_id(0)});
+  auto prior = std::make_unique<cost::LinearPriorResidual>(
+      std::vector<cost::VariableKind>{cost::VariableKind::NavState, cost::VariableKind::Bias}, x_star, S,
+      Eigen::VectorXd::Zero(15));
+  prior->set_fixed_jacobian(settings_.fixed_prior_jacobian);
+  problem_.add_residual(std::move(prior), {nav_id(0), bias_id(0)});
   window_.push_back({0, t, true});
   if (!imu.empty()) {
     last_imu_ = imu.back();
@@ -458,6 +459,7 @@ void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
   constexpr double kVanishingInformation = 1e-6;
   solve::MarginalizationOptions options;
   options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+  options.fixed_prior_jacobian = settings_.fixed_prior_jacobian;
   // The one-step filters never evaluate a cost (update()): their priors need H' and b' only, not the Cholesky
   // of H' (about a quarter of the exact swf's time, its prior being dense over ~450 landmark coordinates).
   // Policies that iterate keep the eager prior, so their convergence tests see exactly the costs they always did.

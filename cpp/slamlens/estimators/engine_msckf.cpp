@@ -31,6 +31,7 @@ void Engine::make_pose_clone(std::int64_t frame) {
   cost::split_nav_state(problem_, nav_id(frame), pose_id(frame), velocity_id(frame));
   solve::MarginalizationOptions options;
   options.first_estimate_jacobians = settings_.first_estimate_jacobians;
+  options.fixed_prior_jacobian = settings_.fixed_prior_jacobian;
   solver_.marginalize(problem_, {velocity_id(frame), bias_id(frame)}, options);
 }
 

@@ -85,6 +85,9 @@ struct EngineSettings {
   // Where each IMU step applies the specific force (models/imu_preintegration.hpp): mid-step attitude by default.
   models::ImuIntegration imu_integration = models::ImuIntegration::midpoint_attitude;
   bool first_estimate_jacobians = false;
+  // Priors (the initial one and every marginalization's) keep the Jacobian R at any value instead of R D(x [-] x*)
+  // (cost/linear_prior.hpp): P2 eq. 18, and what keeps the right-invariant chart's constant nullspace unobservable.
+  bool fixed_prior_jacobian = false;
   // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
   // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.
   bool reanchor = false;

@@ -193,23 +193,23 @@ MarginalizationResult Solver::marginalize(cost::Problem& problem, const std::vec
   if (opts.defer_square_root) {
     // Any nonzero information has rank >= 1 in every branch of square_root(); an all-zero one leaves no prior.
     if (dK > 0 && !result.information.isZero(0.0)) {
-      result.prior = problem.add_residual(
-          cost::LinearPriorResidual::deferred(
-              std::move(kinds), std::move(x_star), result.information, result.gradient, std::move(shift),
-              [owner_K, pivot_tolerance, prior_rank_tolerance](const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
-                                                              Eigen::MatrixXd& R, Eigen::VectorXd& r) {
-                square_root(H, b, pivot_tolerance, prior_rank_tolerance, owner_K, R, r);
-              }),
-          result.blanket);
+      auto prior = cost::LinearPriorResidual::deferred(
+          std::move(kinds), std::move(x_star), result.information, result.gradient, std::move(shift),
+          [owner_K, pivot_tolerance, prior_rank_tolerance](const Eigen::MatrixXd& H, const Eigen::VectorXd& b,
+                                                          Eigen::MatrixXd& R, Eigen::VectorXd& r) {
+            square_root(H, b, pivot_tolerance, prior_rank_tolerance, owner_K, R, r);
+          });
+      prior->set_fixed_jacobian(opts.fixed_prior_jacobian);
+      result.prior = problem.add_residual(std::move(prior), result.blanket);
     }
   } else if (result.rank > 0) {
     // R^T R is H' (to round-off and the dropped pivots), so the prior need not multiply it out again.
     Eigen::MatrixXd information;
     if (square_root_exact) information = result.information;
-    result.prior = problem.add_residual(
-        std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(x_star), result.sqrt_information, r0,
-                                                    std::move(information)),
-        result.blanket);
+    auto prior = std::make_unique<cost::LinearPriorResidual>(std::move(kinds), std::move(x_star),
+                                                             result.sqrt_information, r0, std::move(information));
+    prior->set_fixed_jacobian(opts.fixed_prior_jacobian);
+    result.prior = problem.add_residual(std::move(prior), result.blanket);
   }
   return result;
 }

@@ -88,6 +88,8 @@ struct MarginalizationOptions {
   // indefinite blanket information is reported then, not here. For callers that take Gauss-Newton steps without
   // costs (StepOptions::evaluate_cost = false): the one-step filters.
   bool defer_square_root = false;
+  // The prior's Jacobian stays R at any value (cost::LinearPriorResidual::set_fixed_jacobian; P2 eq. 18).
+  bool fixed_prior_jacobian = false;
 };
 
 struct MarginalizationResult {

@@ -43,6 +43,11 @@ class Settings:
     # (fls, 5 runs: position NEES 11.9 -> 5.6, RMSE 0.88 -> 0.65 m; models/imu_preintegration.hpp)
     imu_integration: str = "midpoint"
     fej: bool = False  # first-estimate Jacobians for the variables of marginalization priors
+    # exact: a prior r = R (x [-] x*) + r0 has the Jacobian R D(x), D = d(x [-] x*)/dx, the exact derivative;
+    # fixed: R at any x, the linear factor of P2 eq. 18 (GTSAM's LinearContainerFactor). Only fixed keeps the
+    # right-invariant chart's constant nullspace out of R (cost/linear_prior.hpp): ri-fls on table2's 10 streams,
+    # NEES 3.65 / 6.12 / 9.90 -> 3.17 / 4.29 / 7.58 (inside the band), position RMSE 0.483 -> 0.451 m.
+    prior_jacobian: str = "exact"
     # inverse_depth: a landmark still observed when its anchor state leaves is re-anchored in the oldest staying
     # window state observing it (an exact change of variables while it is in no prior), not marginalized with it
     reanchor: bool = False
@@ -85,6 +90,7 @@ CHOICES = {
     "chart": ("traditional_global", "traditional_local", "right_invariant"),
     "imu_jacobians": ("exact", "identity"),
     "imu_error": ("world", "body"),
+    "prior_jacobian": ("exact", "fixed"),
     "imu_integration": ("midpoint", "euler"),
     "robust_loss": ("none", "huber", "cauchy"),
 }
@@ -117,21 +123,26 @@ PRESETS = {
     # NEES 2.95/2.62/5.61 (benchmarks/fls_accuracy.py). Re-anchoring landmarks already in a prior
     # (reanchor_in_prior) keeps them as long as GTSAM keeps its points, but measured no better (0.066 m) at NEES
     # 4.4/3.5/7.5 and 2.5x the time: off.
+    # Their priors are P2 eq. 18's linear factors (prior_jacobian=fixed, as GTSAM's LinearContainerFactor): on
+    # table2's 10 streams (300 s torus, NEES over the last 10 s) ri-fls 3.65 / 6.12 / 9.90 -> 3.17 / 4.29 / 7.58,
+    # inside the 95 % band, position RMSE 0.483 -> 0.451 m (GTSAM Inc. FLS 3.78 / 5.19 / 8.64, 0.496 m); fls
+    # 4.71 / 7.86 / 11.20 -> 4.52 / 7.23 / 10.56, 0.602 -> 0.591 m.
     "fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
                     landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
-                    solver="lm", **SMOOTHER_CONVERGENCE),  # fmt: skip
+                    solver="lm", prior_jacobian="fixed", **SMOOTHER_CONVERGENCE),  # fmt: skip
     "ri-fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
                        landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
-                       solver="lm", chart="right_invariant", imu_jacobians="identity",
+                       solver="lm", chart="right_invariant", imu_jacobians="identity", prior_jacobian="fixed",
                        **SMOOTHER_CONVERGENCE),  # fmt: skip
     # The classic cure of the traditional chart's spurious yaw information, beside P2's right-invariant one:
     # first-estimate Jacobians, with Forster's body-frame IMU error (the world-frame one is only equivariant, and
     # FEJ evaluates it where it is not zero: fls fej=true alone had orientation NEES 71). On table2's 10 streams
-    # (300 s torus, last 10 s): NEES 3.65 / 4.51 / 7.71, inside the 95 % band, position RMSE 0.569 m; fls 4.71 /
-    # 7.86 / 11.20, 0.602 m; ri-fls 3.65 / 6.12 / 9.90, 0.483 m.
+    # (300 s torus, last 10 s, with the exact prior Jacobian, which FEJ makes R at the first estimates anyway):
+    # NEES 3.65 / 4.51 / 7.71, inside the 95 % band, position RMSE 0.569 m.
     "fej-fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
                         landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
-                        solver="lm", imu_error="body", fej=True, **SMOOTHER_CONVERGENCE),  # fmt: skip
+                        solver="lm", imu_error="body", fej=True, prior_jacobian="fixed",
+                        **SMOOTHER_CONVERGENCE),  # fmt: skip
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
     "batch": Settings(window=0, landmarks="state", marginalize="none", gauss_newton="one", batch=True),
 }

@@ -39,6 +39,7 @@ def engine_settings(settings, calibration):
     s.set_imu_jacobians(settings.imu_jacobians)
     s.set_imu_integration(settings.imu_integration)
     s.set_imu_error(settings.imu_error)
+    s.set_prior_jacobian(settings.prior_jacobian)
     s.first_estimate_jacobians = settings.fej
     s.reanchor = settings.reanchor
     s.horizon_after_update = settings.horizon_after_update
