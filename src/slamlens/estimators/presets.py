@@ -137,8 +137,8 @@ PRESETS = {
     # The classic cure of the traditional chart's spurious yaw information, beside P2's right-invariant one:
     # first-estimate Jacobians, with Forster's body-frame IMU error (the world-frame one is only equivariant, and
     # FEJ evaluates it where it is not zero: fls fej=true alone had orientation NEES 71). On table2's 10 streams
-    # (300 s torus, last 10 s, with the exact prior Jacobian, which FEJ makes R at the first estimates anyway):
-    # NEES 3.65 / 4.51 / 7.71, inside the 95 % band, position RMSE 0.569 m.
+    # (300 s torus, last 10 s): NEES 3.65 / 4.51 / 7.71, inside the 95 % band, position RMSE 0.569 m, the same to
+    # 4 digits with either prior_jacobian (FEJ evaluates a prior at its x*, where D = I).
     "fej-fls": Settings(horizon_s=1.0, horizon_after_update=True, window=0, landmarks="state",
                         landmark_model="inverse_depth", reanchor=True, marginalize="oldest", gauss_newton="converged",
                         solver="lm", imu_error="body", fej=True, prior_jacobian="fixed",
