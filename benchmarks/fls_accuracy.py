@@ -55,6 +55,8 @@ VARIANTS = {
     "ri-fls reanchor=false": ("ri-fls", ["reanchor=false"]),
     "ri-fls reanchor_in_prior": ("ri-fls", ["reanchor_in_prior=true"]),
     "ri-fls world_point fej": ("ri-fls", ["landmark_model=world_point", "fej=true"]),
+    "ri-fls prior_jacobian=exact": ("ri-fls", ["prior_jacobian=exact"]),
+    "fej-fls": ("fej-fls", []),
 }
 
 
