@@ -46,6 +46,15 @@ std::vector<estimators::FrameObservation> observations(const IdVector& ids, cons
   return out;
 }
 
+// A setting with two values: false for `off`, true for `on`; anything else is an error naming the setting.
+bool two_way(const char* setting, const std::string& value, const char* off, const char* on) {
+  if (value != off && value != on) {
+    throw std::invalid_argument(std::string("unknown ") + setting + " '" + value + "': expected '" + off + "' or '" +
+                                on + "'");
+  }
+  return value == on;
+}
+
 }  // namespace
 
 void bind_estimators(nb::module_& m) {
@@ -96,18 +105,10 @@ void bind_estimators(nb::module_& m) {
       .def("set_imu_jacobians",
            [](EngineSettings& s, const std::string& v) { s.imu_jacobians = models::parse_imu_jacobian_mode(v); })
       .def("set_imu_error",
-           [](EngineSettings& s, const std::string& v) {
-             if (v != "world" && v != "body") {
-               throw std::invalid_argument("unknown imu_error '" + v + "': expected 'world' or 'body'");
-             }
-             s.imu_error_in_body = v == "body";
-           })
+           [](EngineSettings& s, const std::string& v) { s.imu_error_in_body = two_way("imu_error", v, "world", "body"); })
       .def("set_prior_jacobian",
            [](EngineSettings& s, const std::string& v) {
-             if (v != "exact" && v != "fixed") {
-               throw std::invalid_argument("unknown prior_jacobian '" + v + "': expected 'exact' or 'fixed'");
-             }
-             s.fixed_prior_jacobian = v == "fixed";
+             s.fixed_prior_jacobian = two_way("prior_jacobian", v, "exact", "fixed");
            })
       .def("set_imu_integration",
            [](EngineSettings& s, const std::string& v) { s.imu_integration = models::parse_imu_integration(v); })
