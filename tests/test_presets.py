@@ -5,7 +5,7 @@ import json
 import pytest
 
 from slamlens.cli.main import main
-from slamlens.estimators.presets import PRESETS, resolve
+from slamlens.estimators.presets import PRESETS, caveats, resolve
 
 P1_P2_ESTIMATORS = {"ekf", "iekf", "msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"}
 OURS = {"fej-fls"}  # compared beside the papers' estimators
@@ -33,6 +33,12 @@ def test_fej_fls_differs_from_fls_only_in_fej_and_the_imu_error():
     differing = {k for k in fls.__dataclass_fields__ if getattr(fls, k) != getattr(fej, k)}
     assert differing == {"fej", "imu_error"}
     assert (fej.fej, fej.imu_error) == (True, "body")
+
+
+def test_fej_with_a_non_invariant_imu_error_is_flagged():
+    assert caveats(resolve("fls", ["fej=true"])) and caveats(resolve("ri-fls", ["fej=true", "imu_jacobians=exact"]))
+    assert not caveats(resolve("fej-fls")) and not caveats(resolve("ri-fls", ["fej=true"]))
+    assert not caveats(resolve("fls")) and not caveats(resolve("fls", ["fej=true", "imu_error=body"]))
 
 
 def test_overrides_are_typed_and_validated():

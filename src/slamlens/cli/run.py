@@ -56,8 +56,11 @@ def run(args):
         result = run_peer(args.estimator, stream, args.out, parse_overrides(PeerSettings, args.overrides))
         failure = "" if result.ok else result.message
     elif args.estimator in PRESETS:
+        from slamlens.estimators.presets import caveats, resolve
         from slamlens.estimators.runner import run_stream
 
+        for note in caveats(resolve(args.estimator, args.overrides)):
+            print(f"slamlens run: note: {note}", file=sys.stderr)
         result = run_stream(stream, args.out, args.estimator, args.overrides, progress=not args.no_progress,
                             max_frames=args.max_frames, seed=args.seed)  # fmt: skip
         failure = result.failure

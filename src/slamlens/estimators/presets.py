@@ -170,5 +170,18 @@ def resolve(preset, overrides=()):
     return replace(PRESETS[preset], **parse_overrides(Settings, overrides, CHOICES))
 
 
+def caveats(settings):
+    """Known-inconsistent combinations a run may still want (to compare them), as sentences to print."""
+    notes = []
+    invariant_imu = settings.imu_error == "body" or (
+        settings.chart == "right_invariant" and settings.imu_jacobians == "identity")
+    if settings.fej and not invariant_imu:
+        notes.append("fej=true with a world-frame IMU error whose J N is not zero away from zero residual: FEJ "
+                     "evaluates it there and gains yaw information (fls fej=true: orientation NEES 71 on P2's torus); "
+                     "use imu_error=body (the fej-fls preset) or the right-invariant chart with imu_jacobians=identity "
+                     "(README, Consistency)")
+    return notes
+
+
 def as_dict(settings):
     return asdict(settings)
