@@ -98,13 +98,19 @@ def two_poses_and_a_point(first_estimate_jacobians, fixed_prior_jacobian=False):
     return p, m, x_star
 
 
-def test_first_estimate_jacobians_keep_a_linear_priors_jacobian_fixed():
-    p, m, _ = two_poses_and_a_point(first_estimate_jacobians=True)
-    ids, offsets, J, _ = linearize(p)
+def linearize_with_the_prior_jacobian_R(p, m):
+    """The dense linearization, after checking that the prior's rows are R for both poses although they moved."""
+    ids, offsets, J, C = linearize(p)
     R = p.linear_prior(m.prior)["R"]
     rows = residual_rows(p, m.prior)
     np.testing.assert_allclose(J[rows, columns(ids, offsets, 0, 6)], R[:, :6], atol=1e-15)
     np.testing.assert_allclose(J[rows, columns(ids, offsets, 1, 6)], R[:, 6:], atol=1e-15)
+    return ids, offsets, J, C
+
+
+def test_first_estimate_jacobians_keep_a_linear_priors_jacobian_fixed():
+    p, m, _ = two_poses_and_a_point(first_estimate_jacobians=True)
+    linearize_with_the_prior_jacobian_R(p, m)
     # Without FEJ the prior's Jacobian is R D(x, x*), which moved with the poses.
     p2, m2, _ = two_poses_and_a_point(first_estimate_jacobians=False)
     ids2, offsets2, J2, _ = linearize(p2)
@@ -117,11 +123,7 @@ def test_a_fixed_prior_jacobian_is_R_away_from_the_linearization_point():
     dense linearization and in the solver's normal equations (which form D^T Lambda D without a Jacobian); the
     other residuals are still linearized at the current values."""
     p, m, _ = two_poses_and_a_point(first_estimate_jacobians=False, fixed_prior_jacobian=True)
-    ids, offsets, J, C = linearize(p)
-    R = p.linear_prior(m.prior)["R"]
-    rows = residual_rows(p, m.prior)
-    np.testing.assert_allclose(J[rows, columns(ids, offsets, 0, 6)], R[:, :6], atol=1e-15)
-    np.testing.assert_allclose(J[rows, columns(ids, offsets, 1, 6)], R[:, 6:], atol=1e-15)
+    ids, _, J, C = linearize_with_the_prior_jacobian_R(p, m)
     exact, _, _ = two_poses_and_a_point(first_estimate_jacobians=False)
     np.testing.assert_allclose(C, linearize(exact)[3], atol=1e-12)  # the same value as the exact prior's
     assert np.abs(J - linearize(exact)[2]).max() > 1e-2  # but not the same Jacobian
