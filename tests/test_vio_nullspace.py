@@ -26,8 +26,10 @@ biases and anchored landmarks (eq. 31).
 import numpy as np
 import pytest
 
+from slamlens.cost import Problem
 from slamlens.manifold import NavStateChart
 from slamlens.models import split_nav_state
+from slamlens.solve import Solver
 from vio_window import SETUPS, Window
 
 def unit_columns(N):
@@ -175,3 +177,32 @@ def test_an_exact_prior_jacobian_leaks_yaw_in_the_right_invariant_chart():
     _, first_estimates = marginalize_and_relinearize("right_invariant_identity", 1e-2, fej=True,
                                                      prior_jacobian="exact")  # fmt: skip
     assert np.abs(fixed).max() < ZERO_INFO and np.abs(first_estimates).max() < ZERO_INFO
+
+
+def information_after_the_solvers_marginalization(name, fixed_prior_jacobian):
+    """The same experiment through the C++ problem and solver: marginalize state 0 at s1
+    (Solver.marginalize), move the estimates to s2, and read N^T H N off the solver's own normal equations
+    (Solver.information, which forms the prior's D^T Lambda D itself)."""
+    win = Window(*SETUPS[name])
+    kinds = {"nav": "nav_state", "bias": "bias", "landmark": "inverse_depth"}
+    p = Problem()
+    for i, (kind, value) in enumerate(zip(win.kinds, win.values)):
+        p.add_variable(i, kinds[kind], value, win.chart if kind == "nav" else "traditional_global")
+    for block, idx in win.blocks:
+        block.add_to(p, idx)
+    Solver().marginalize(p, [0, 1], fixed_prior_jacobian=fixed_prior_jacobian)
+    win.move_estimates(np.random.default_rng(5), keep={0, 1}, noise=1e-2)
+    for i in range(2, len(win.values)):
+        p.set_value(i, win.values[i])
+    ids, offsets, H = Solver().information(p)
+    assert ids == list(range(2, len(win.values)))
+    return directional_information(H, win.nullspace()[win.offsets()[2]:])
+
+
+def test_the_solvers_fixed_prior_jacobian_keeps_yaw_unobservable():
+    """The C++ marginalization with prior_jacobian=fixed keeps the right-invariant nullspace, with the exact prior
+    Jacobian it does not (numbers as in the numpy experiment above: 0 vs ~0.1 rad^-2)."""
+    fixed = information_after_the_solvers_marginalization("right_invariant_identity", True)
+    exact = information_after_the_solvers_marginalization("right_invariant_identity", False)
+    assert np.abs(fixed).max() < ZERO_INFO
+    assert exact[0] > 100 * ZERO_INFO
