@@ -455,11 +455,16 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
 // retaken with a vanishing Tikhonov term (information 1e-6 on every marginalized direction: a 1 km prior on a
 // point, far below any measurement), which changes the blanket's prior only by terms of that order. Any other
 // undetermined variable is still reported.
-void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
-  constexpr double kVanishingInformation = 1e-6;
+solve::MarginalizationOptions Engine::marginalization_options() const {
   solve::MarginalizationOptions options;
   options.first_estimate_jacobians = settings_.first_estimate_jacobians;
   options.fixed_prior_jacobian = settings_.fixed_prior_jacobian;
+  return options;
+}
+
+void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
+  constexpr double kVanishingInformation = 1e-6;
+  solve::MarginalizationOptions options = marginalization_options();
   // The one-step filters never evaluate a cost (update()): their priors need H' and b' only, not the Cholesky
   // of H' (about a quarter of the exact swf's time, its prior being dense over ~450 landmark coordinates).
   // Policies that iterate keep the eager prior, so their convergence tests see exactly the costs they always did.

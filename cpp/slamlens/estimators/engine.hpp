@@ -161,6 +161,8 @@ class Engine {
   int landmarks_in_priors();  // landmark variables held by marginalization priors (engine_drop_shared.cpp)
   void marginalize_landmarks(const std::vector<std::int64_t>& landmarks);
   void marginalize_variables(const std::vector<cost::VariableId>& ids);
+  // What every marginalization of this engine takes from the settings (FEJ, the prior's Jacobian).
+  solve::MarginalizationOptions marginalization_options() const;
   void drop_visual_residuals(std::int64_t frame);
   void remove_weak_landmarks();
   void forget_frames(const std::vector<std::int64_t>& frames);

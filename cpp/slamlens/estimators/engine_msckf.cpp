@@ -29,10 +29,7 @@ manifold::Pose Engine::body_pose(std::int64_t frame) const {
 void Engine::make_pose_clone(std::int64_t frame) {
   if (frame < 0 || !problem_.has_variable(nav_id(frame))) return;
   cost::split_nav_state(problem_, nav_id(frame), pose_id(frame), velocity_id(frame));
-  solve::MarginalizationOptions options;
-  options.first_estimate_jacobians = settings_.first_estimate_jacobians;
-  options.fixed_prior_jacobian = settings_.fixed_prior_jacobian;
-  solver_.marginalize(problem_, {velocity_id(frame), bias_id(frame)}, options);
+  solver_.marginalize(problem_, {velocity_id(frame), bias_id(frame)}, marginalization_options());
 }
 
 }  // namespace slamlens::estimators
