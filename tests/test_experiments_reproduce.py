@@ -12,6 +12,7 @@ from slamlens.experiments import table1, table2, table3
 from slamlens.experiments.execution import RUNS_DIR, STREAMS_DIR
 from slamlens.experiments.options import Options
 from slamlens.experiments.runner import DONE_FILE
+from slamlens.version import git_commit
 
 # Tiny sizes: a few seconds of stream and a few landmarks per frame, so the whole file takes ~30 s on one core.
 TINY = {"quick": True, "jobs": 1, "backend": "serial", "progress": False, "duration": 2.0, "landmarks": 20}
@@ -44,6 +45,8 @@ def test_table1_quick(tmp_path, data_dir):
         assert row[3] == "1/1" and all(finite(row[k]) for k in (4, 5, 6, 7)), row
     md = (tmp_path / "table1.md").read_text()
     assert "QUICK" in md and "seeds: 0" in md
+    made_here = f"git {git_commit()}" if git_commit() else "an unrecorded commit"
+    assert f"runs made at {made_here} ({len(rows)})" in md  # every run was made now, by this code
     _, layout = read_csv(tmp_path / "table1_layout.csv")
     assert [r[0] for r in layout] == ["V1_01 (synthetic IMU)", "V1_01 (real IMU)"] and "(paper 0.09 m" in layout[0][1]
 

@@ -9,6 +9,7 @@ from slamlens.eval import RunInfo, absolute_trajectory_error, write_run_output
 from slamlens.eval.inputs import load_reference, load_trajectory
 from slamlens.experiments.run_spec import RunSpec, seeded_specs
 from slamlens.experiments.runner import DONE_FILE, ERROR_FILE, failed, run_all
+from slamlens.version import git_commit
 
 
 def ate_job(spec, run_dir):
@@ -79,6 +80,24 @@ def test_a_rejected_cached_run_runs_again(tmp_path):
                     is_current=lambda spec, run_dir: run_dir != stale)  # fmt: skip
     assert [r.status for r in again] == ["cached", "done", "cached"]
     check_results(again, specs)
+
+
+def test_runs_record_the_commit_that_made_them(tmp_path):
+    """A table built from cached runs can say which code made each: the done marker and run.json record it."""
+    specs = make_specs(3)
+    first = run_all(specs, ate_job, tmp_path, backend="processes", jobs=2, progress=False)
+    assert [r.commit for r in first] == [git_commit()] * 3  # the workers run from the same checkout
+    assert json.loads((first[0].run_dir / "run.json").read_text())["slamlens_git"] == git_commit()
+    # An older run: another commit in its marker, and one from before commits were recorded.
+    for record, commit in zip(first[:2], ["0ld0ne1", None]):
+        marker = json.loads((record.run_dir / DONE_FILE).read_text())
+        marker.pop("git")
+        if commit:
+            marker["git"] = commit
+        (record.run_dir / DONE_FILE).write_text(json.dumps(marker))
+    again = run_all(specs, ate_job, tmp_path, backend="serial", progress=False)
+    assert [r.status for r in again] == ["cached"] * 3
+    assert [r.commit for r in again] == ["0ld0ne1", None, git_commit()]
 
 
 def test_preset_runs_are_current_only_with_todays_settings(tmp_path):

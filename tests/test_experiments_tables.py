@@ -49,6 +49,14 @@ def test_write_table_records_command_version_and_seeds(tmp_path, published_dir):
     assert rows[1:] == [["V1_01", "EKF", "0.93", "1.1"]]
 
 
+def test_table_names_the_commits_of_its_cached_runs(tmp_path):
+    made_by = provenance(seeds=[0, 1, 2], command="slamlens reproduce table2 --out r",
+                         run_commits=["bafae49", "a76ea49", "a76ea49", None])  # fmt: skip
+    md, csv_path = write_table(tmp_path, "table2", "P2 Table 2", Table(["estimator"], [["RI-FLS"]]), made_by)
+    expected = "runs made at git a76ea49 (2), git bafae49 (1), an unrecorded commit (1)"
+    assert expected in md.read_text() and f"# {expected}" in csv_path.read_text().splitlines()
+
+
 def test_reads_the_shared_published_tables():
     if shared_data_dir(required=False) is None:
         pytest.skip("shared data not available")

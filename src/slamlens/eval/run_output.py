@@ -13,7 +13,8 @@ complete):
 - ``groundtruth_states.csv`` or ``groundtruth.txt``: optional ground truth (full states, or TUM poses only);
 - ``run.json``              ``format``, ``estimator``, ``settings``, ``input``, ``seed``, ``t0_ns`` (stream start),
                             ``covariance_chart``, ``groundtruth`` (file name or null), ``status`` ("ok" or
-                            "failed"), ``message``, ``slamlens_version``.
+                            "failed"), ``message``, ``slamlens_version``, ``slamlens_git`` (the commit, or null
+                            when not run from a git checkout).
 """
 
 import json
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slamlens import __version__
+from slamlens.version import __version__, git_commit
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
 from slamlens.io.states import NavStates, read_states_csv, write_states_csv
@@ -101,6 +102,7 @@ class RunInfo:
             "status": self.status,
             "message": self.message,
             "slamlens_version": __version__,
+            "slamlens_git": git_commit(),
         }
 
 

@@ -3,8 +3,9 @@
 from slamlens.experiments.tables import provenance
 
 
-def made_by(options, seeds):
-    return provenance(seeds, options.command)
+def made_by(options, seeds, records=()):
+    """The table's provenance; ``records`` (RunRecords) tell which commit made each run, cached ones included."""
+    return provenance(seeds, options.command, [r.commit for r in records if r.status != "error"])
 
 
 def size_notes(options, **sizes):

@@ -2,7 +2,7 @@
 
 ``run_fn(spec, run_dir)`` does one run and writes its outputs into ``run_dir`` (e.g. with
 ``slamlens.eval.write_run_output``); whatever it returns (JSON-serializable) is kept in the ``done`` marker.
-The marker is written last, atomically, holding the spec's key: a folder with a matching ``done`` is a
+The marker is written last, atomically, holding the spec's key (and the git commit that ran it): a folder with a matching ``done`` is a
 finished run and is not run again, so an interrupted reproduction resumes where it stopped. A folder without
 it (an interrupted or crashed run) is emptied and run again, and so is a finished one that ``is_current``
 (optional) rejects: the spec names an estimator, and what that name resolves to can change with the code.
@@ -28,6 +28,7 @@ from tqdm import tqdm
 
 from slamlens.experiments.run_spec import RunSpec
 from slamlens.io.atomic import atomic_write
+from slamlens.version import git_commit
 
 DONE_FILE = "done"
 SPEC_FILE = "spec.json"
@@ -43,6 +44,7 @@ class RunRecord:
     result: object = None
     seconds: float = 0.0
     error: str = ""
+    commit: str | None = None  # the git commit that made the run (None: not recorded, or not run from a checkout)
 
 
 def read_done(run_dir, spec):
@@ -71,8 +73,8 @@ def execute(spec, run_fn, run_dir):
         result = run_fn(spec, run_dir)
         seconds = time.perf_counter() - start
         with atomic_write(run_dir / DONE_FILE) as f:
-            json.dump({"key": spec.key(), "seconds": seconds, "result": result}, f, indent=2)
-        return RunRecord(spec, run_dir, "done", result, seconds)
+            json.dump({"key": spec.key(), "seconds": seconds, "result": result, "git": git_commit()}, f, indent=2)
+        return RunRecord(spec, run_dir, "done", result, seconds, commit=git_commit())
     except Exception:  # a crashed run is reported, and the reproduction goes on with the others
         message = traceback.format_exc()
         try:
@@ -106,7 +108,8 @@ def run_all(specs, run_fn, out_dir, backend="processes", jobs=None, client=None,
         current = marker is not None and (is_current is None or is_current(spec, run_dir))
         stale += marker is not None and not current
         if current:
-            records[k] = RunRecord(spec, run_dir, "cached", marker.get("result"), marker.get("seconds", 0.0))
+            records[k] = RunRecord(spec, run_dir, "cached", marker.get("result"), marker.get("seconds", 0.0),
+                                   commit=marker.get("git"))
         else:
             pending.append((k, (spec, run_fn, run_dir)))
     bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="runs", unit="run", disable=not progress)

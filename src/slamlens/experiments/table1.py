@@ -118,8 +118,9 @@ def reproduce(options):
     table = with_published(ours, read_published("p1_table1_ate"), ["sequence", "estimator"])
     seeds = [spec.seed for _, _, spec in streams]
     title = "P1 Table I: RMSE of translation [m] and rotation [deg] on EuRoC" + (" (QUICK)" if options.quick else "")
-    written = list(write_table(options.out, "table1", title, table, made_by(options, seeds)))
+    provenance = made_by(options, seeds, flat)
+    written = list(write_table(options.out, "table1", title, table, provenance))
     written += write_table(options.out, "table1_layout", title + ", in the paper's layout", _layout(table),
-                           made_by(options, seeds))  # fmt: skip
+                           provenance)  # fmt: skip
     figure = _fig1(options, streams, records, sizes["drift_step"])
     return written + ([figure] if figure else [])

@@ -142,5 +142,6 @@ def reproduce(options):
     title = f"P2 Table 2: NEES averaged over the last {LAST_SECONDS:g} s, {runs} simulated torus runs" + (
         " (QUICK)" if options.quick else "")  # fmt: skip
     out = Path(options.out)
-    written = list(write_table(out, "table2", title, table, made_by(options, [s.seed for s in stream_specs])))
+    provenance = made_by(options, [s.seed for s in stream_specs], records)
+    written = list(write_table(out, "table2", title, table, provenance))
     return written + _figures(out, results, options.quick)

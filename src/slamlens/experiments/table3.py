@@ -105,4 +105,4 @@ def reproduce(options):
     table = with_published(ours, published, ["estimator"])
     title = f"P2 Table 3: mean ATE RMS [m] over {runs} runs on replayed EuRoC" + (" (QUICK)" if options.quick else "")
     seeds = [s.seed for s in stream_specs]
-    return list(write_table(Path(options.out), "table3", title, table, made_by(options, seeds)))
+    return list(write_table(Path(options.out), "table3", title, table, made_by(options, seeds, records)))

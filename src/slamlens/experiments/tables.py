@@ -8,13 +8,13 @@ A published CSV has ``#`` comment lines (its caption) and a header; empty cells 
 
 import csv
 import shlex
-import subprocess
 import sys
+from collections import Counter
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
-from slamlens import __version__
+from slamlens.version import __version__, git_commit
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.errors import InputFileError
 from slamlens.io.text import read_input_text
@@ -83,24 +83,23 @@ def with_published(ours, published, keys):
     return Table(header=header, rows=rows, notes=list(ours.notes) + [f"paper: {n}" for n in published.notes])
 
 
-def _git_commit():
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5,
-                             cwd=Path(__file__).parent)  # fmt: skip
-        return out.stdout.strip() if out.returncode == 0 else None
-    except (OSError, subprocess.SubprocessError):
-        return None
-
-
-def provenance(seeds, command=None):
-    """What made a table: the command line, slamlens version (and git commit when known), seeds, UTC time."""
+def provenance(seeds, command=None, run_commits=()):
+    """What made a table: the command line, slamlens version (and git commit when known), seeds, UTC time, and
+    ``run_commits``: the commit (or None: not recorded) that made each of its runs, cached ones included."""
     return {
         "command": command or shlex.join(["slamlens", *sys.argv[1:]]),
         "version": __version__,
-        "git": _git_commit(),
+        "git": git_commit(),
         "seeds": sorted({int(s) for s in seeds}),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC"),
+        "run_commits": dict(Counter(run_commits).most_common()),
     }
+
+
+def _run_commits_text(counts):
+    """``runs made at git a76ea49 (534), git bafae49 (200), an unrecorded commit (71)``, most runs first."""
+    parts = [f"git {c} ({n})" if c else f"an unrecorded commit ({n})" for c, n in counts.items()]
+    return "runs made at " + ", ".join(parts)
 
 
 def _seed_text(seeds):
@@ -119,6 +118,8 @@ def write_table(out_dir, name, title, table, made_by, digits=4):
         f"seeds: {_seed_text(made_by['seeds'])}",
         f"date: {made_by['date']}",
     ]
+    if made_by.get("run_commits"):
+        facts.append(_run_commits_text(made_by["run_commits"]))
     md = [f"# {title}", "", markdown_table(table.header, table.rows, digits)]
     md += [f"- {n}" for n in table.notes] + [""] + [f"Made by `{made_by['command']}`; " + "; ".join(facts[1:]) + "."]
     write_text(out_dir / f"{name}.md", "\n".join(md) + "\n")
