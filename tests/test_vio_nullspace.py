@@ -55,10 +55,11 @@ def chart_jacobian(chart, x, x_star, eps=1e-6):
     return D
 
 
-def marginalize_and_relinearize(name, noise, fej=False, prior_jacobian="fixed"):
+def marginalize_and_relinearize(name, noise, fej=False, prior_jacobian="fixed", start=(0.0, 0.0, 0.0)):
     """Yaw/translation information after marginalizing state 0 at s1 and relinearizing the rest at s2. The prior
-    keeps its s1 Jacobian ("fixed", P2 eq. 18) or takes the exact derivative R D(x [-] x*) at s2 ("exact")."""
-    win = Window(*SETUPS[name])
+    keeps its s1 Jacobian ("fixed", P2 eq. 18) or takes the exact derivative R D(x [-] x*) at s2 ("exact").
+    ``start``: where in the world frame the window begins."""
+    win = Window(*SETUPS[name], start=start)
     state0 = {0, 1}  # nav_0, bias_0
     touching = [(b, idx) for b, idx in win.blocks if state0 & set(idx)]
     others = [(b, idx) for b, idx in win.blocks if not state0 & set(idx)]
@@ -146,6 +147,26 @@ def test_right_invariant_exact_jacobians():
     assert np.abs(drift_only).max() < ZERO_INFO
     _, with_residuals = marginalize_and_relinearize("right_invariant_exact", 1e-2)
     assert with_residuals[0] > 10.0  # measured 1.4e4 rad^-2, and ~60-95 m^-2 on the translations
+
+
+def test_right_invariant_exact_leak_grows_with_the_distance_from_the_origin():
+    """Why RI-FLS exact is so inconsistent on P2's torus (4-6 m from the origin). The world-frame residual
+    r = Log(X_j X_{j|i}^-1) has the position part p_j - dR p_{j|i} ~ dp - dtheta x p_{j|i}: the rotation residual
+    times the distance from the origin. The exact A_j = J_l^-1(r), A_{j|i} = -J_r^-1(r) differ from +-I by O(r);
+    whitened, the IMU term meets the constant N through (I - Ad_Exp(-r)) N, whose yaw column is O(|r|) with the
+    position part of r in it, and whose translation columns are O(|dtheta|) (no distance). So the yaw leak grows
+    linearly with the distance, the translation leak does not, and the traditional error's leak is the same
+    anywhere. Measured sqrt(yaw information) 120 / 252 / 861 rad^-1 at 0 / 20 / 100 m; translations 95 m^-2."""
+    def leak(name, distance):
+        _, after = marginalize_and_relinearize(name, 1e-2, start=(distance, 0.0, 0.0))
+        return np.sqrt(after[0]), np.abs(after[1:]).max()
+
+    ri = [leak("right_invariant_exact", d) for d in (0.0, 20.0, 100.0)]
+    yaw = [y for y, _ in ri]
+    assert yaw[0] < yaw[1] < yaw[2] and (yaw[2] - yaw[1]) / 80.0 == pytest.approx((yaw[1] - yaw[0]) / 20.0, rel=0.3)
+    assert [t for _, t in ri] == pytest.approx([ri[0][1]] * 3, rel=1e-3) and ri[0][1] > 10.0
+    traditional = [leak("traditional_exact", d)[0] for d in (0.0, 100.0)]
+    assert traditional[1] == pytest.approx(traditional[0], rel=1e-3) and traditional[0] > 10.0
 
 
 @pytest.mark.parametrize("noise", NOISE_LEVELS)

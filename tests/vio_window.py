@@ -28,10 +28,11 @@ SETUPS = {  # name: (IMU convention, NavState chart, IMU Jacobians)
 class Window:
     """Variables (nav_k, bias_k for each state, then landmarks), residual blocks and their variable indices."""
 
-    def __init__(self, convention, chart, jacobians):
+    def __init__(self, convention, chart, jacobians, start=(0.0, 0.0, 0.0)):
+        """``start``: the first state's position in the world frame (where the window is, seen from the origin)."""
         self.chart = chart
-        motion = ConstantRateMotion(R0=so3_exp([0.1, -0.05, 0.3]), v0=(0.8, 0.3, 0.1), omega=(0.4, -0.3, 0.6),
-                                    accel_world=(0.5, -0.4, 0.3))
+        motion = ConstantRateMotion(R0=so3_exp([0.1, -0.05, 0.3]), p0=start, v0=(0.8, 0.3, 0.1),
+                                    omega=(0.4, -0.3, 0.6), accel_world=(0.5, -0.4, 0.3))  # fmt: skip
         bg, ba = np.array([0.003, -0.002, 0.001]), np.array([0.02, -0.01, 0.03])
         self.values, self.kinds = [], []
         for k in range(NUM_STATES):
