@@ -6,6 +6,8 @@ Simulates ``--seeds`` torus streams of ``--duration`` s into ``--out`` (kept, so
 back ends). Single-threaded; times are of this machine and run, never asserted anywhere.
 
 Run: .venv/bin/python benchmarks/fls_accuracy.py --out /tmp/fls_acc [--seeds 0,1,2,3,4,5] [--duration 30]
+[--last 10] [--variants "fls,swf landmark_model=inverse_depth,..."] (a label not named below is a preset and its
+overrides: the README's SWF study uses that)
 Measured (6 x 30 s, one run on the shared 2-core machine; ms are per-frame medians, loaded and noisy):
 
 | variant | ATE [m] | NEES pos / ori / pose | ms/frame |
@@ -60,7 +62,18 @@ VARIANTS = {
 }
 
 
-def run_variant(label, backend, overrides, streams, out):
+def parse_variant(label):
+    """A named variant above, or ``PRESET key=value ...`` (any preset or GTSAM peer with --set-style overrides)."""
+    if label in VARIANTS:
+        return VARIANTS[label]
+    backend, *overrides = label.split()
+    bad = [o for o in overrides if "=" not in o]
+    if bad:
+        raise SystemExit(f"--variants: '{label}': expected 'PRESET key=value ...', got '{bad[0]}'")
+    return backend, overrides
+
+
+def run_variant(label, backend, overrides, streams, out, last_seconds):
     """Mean ATE [m], NEES summary and mean per-frame median [ms] of one variant over the streams."""
     ates, medians, dirs = [], [], []
     for seed, stream in streams.items():
@@ -75,7 +88,8 @@ def run_variant(label, backend, overrides, streams, out):
         ates.append(row["ate_m"])
         medians.append(row["per_frame"]["median_ms"])
         dirs.append(run_dir)
-    return float(np.mean(ates)), monte_carlo_from_dirs(dirs).summary(last_seconds=10.0), float(np.mean(medians))
+    summary = monte_carlo_from_dirs(dirs).summary(last_seconds=last_seconds)
+    return float(np.mean(ates)), summary, float(np.mean(medians))
 
 
 def main():
@@ -83,18 +97,20 @@ def main():
     parser.add_argument("--out", type=Path, required=True, help="folder for the streams and runs")
     parser.add_argument("--seeds", default="0,1,2,3,4,5")
     parser.add_argument("--duration", type=float, default=30.0, help="seconds per torus stream")
-    parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated labels (default: all)")
+    parser.add_argument("--variants", default=",".join(VARIANTS),
+                        help="comma-separated labels: the named ones (default: all), or 'PRESET key=value ...'")
+    parser.add_argument("--last", type=float, default=10.0, help="NEES averaged over the last S seconds")
     args = parser.parse_args()
     streams = {}
     for seed in (int(s) for s in args.seeds.split(",")):
         streams[seed] = args.out / f"torus_{seed}"
         if not (streams[seed] / "stream.yaml").is_file():
             simulate_torus(streams[seed], seed=seed, duration=args.duration, progress=False)
-    print(f"{len(streams)} torus runs of {args.duration:g} s; NEES over the last 10 s (expected 3 / 3 / 6)")
+    variants = [(label, *parse_variant(label)) for label in (v.strip() for v in args.variants.split(","))]
+    print(f"{len(streams)} torus runs of {args.duration:g} s; NEES over the last {args.last:g} s (expected 3 / 3 / 6)")
     print("| variant | ATE [m] | NEES pos | NEES ori | NEES pose | median ms/frame |\n|---|---|---|---|---|---|")
-    for label in (v.strip() for v in args.variants.split(",")):
-        backend, overrides = VARIANTS[label]
-        ate, s, ms = run_variant(label, backend, overrides, streams, args.out)
+    for label, backend, overrides in variants:
+        ate, s, ms = run_variant(label, backend, overrides, streams, args.out, args.last)
         print(f"| {label} | {ate:.4f} | {s['nees_position']:.2f} | {s['nees_orientation']:.2f} | {s['nees_pose']:.2f} "
               f"| {ms:.2f} |", flush=True)
 
