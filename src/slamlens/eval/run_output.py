@@ -25,13 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-from slamlens.version import __version__, git_commit
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
 from slamlens.io.states import NavStates, read_states_csv, write_states_csv
 from slamlens.io.text import read_input_text
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 from slamlens.manifold import CHART_KINDS
+from slamlens.version import __version__, git_commit
 
 RUN_FORMAT = "slamlens-run/1"
 TRAJECTORY_FILE = "trajectory.txt"

@@ -2,10 +2,11 @@
 
 ``run_fn(spec, run_dir)`` does one run and writes its outputs into ``run_dir`` (e.g. with
 ``slamlens.eval.write_run_output``); whatever it returns (JSON-serializable) is kept in the ``done`` marker.
-The marker is written last, atomically, holding the spec's key (and the git commit that ran it): a folder with a matching ``done`` is a
-finished run and is not run again, so an interrupted reproduction resumes where it stopped. A folder without
-it (an interrupted or crashed run) is emptied and run again, and so is a finished one that ``is_current``
-(optional) rejects: the spec names an estimator, and what that name resolves to can change with the code.
+The marker is written last, atomically, holding the spec's key (and the git commit that ran it): a folder with
+a matching ``done`` is a finished run and is not run again, so an interrupted reproduction resumes where it
+stopped. A folder without it (an interrupted or crashed run) is emptied and run again, and so is a finished one
+that ``is_current`` (optional) rejects: the spec names an estimator, and what that name resolves to can change
+with the code.
 
 Backends: ``"serial"`` (in this process), ``"processes"`` (a ``concurrent.futures`` pool over the local cores,
 spawned workers) or ``"dask"`` (``dask.distributed``: pass ``client=`` an existing ``Client``, or ``scheduler=``

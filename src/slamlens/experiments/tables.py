@@ -14,11 +14,11 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
-from slamlens.version import __version__, git_commit
 from slamlens.datasets.paths import shared_data_dir
 from slamlens.io.errors import InputFileError
-from slamlens.io.text import read_input_text
 from slamlens.io.tables import csv_text, markdown_table, write_text
+from slamlens.io.text import read_input_text
+from slamlens.version import __version__, git_commit
 
 PAPER_SUFFIX = " (paper)"
 
