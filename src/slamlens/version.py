@@ -10,7 +10,7 @@ from pathlib import Path
 
 from slamlens import __version__
 
-__all__ = ["__version__", "git_commit"]
+__all__ = ["__version__", "describe_checkout", "git_commit"]
 
 
 # What the package is built from; a modified results/ or README does not make a run "dirty".
