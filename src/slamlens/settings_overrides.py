@@ -7,6 +7,12 @@ _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
 def _parse(field, text, choices):
     type_name = field.type if isinstance(field.type, str) else getattr(field.type, "__name__", str(field.type))
+    # An optional field (``int | None``) takes its base type, or "none" for None (e.g. "use the per-peer default").
+    parts = [part.strip() for part in type_name.split("|")]
+    if "None" in parts and len(parts) == 2:
+        if text.lower() == "none":
+            return None
+        type_name = next(part for part in parts if part != "None")
     if type_name == "bool":
         if text.lower() in _TRUE:
             return True
