@@ -73,9 +73,10 @@ def execute(spec, run_fn, run_dir):
             json.dump(spec.to_dict(), f, indent=2)
         result = run_fn(spec, run_dir)
         seconds = time.perf_counter() - start
+        marker = {"key": spec.key(), "seconds": seconds, "result": result, "git": git_commit()}
         with atomic_write(run_dir / DONE_FILE) as f:
-            json.dump({"key": spec.key(), "seconds": seconds, "result": result, "git": git_commit()}, f, indent=2)
-        return RunRecord(spec, run_dir, "done", result, seconds, commit=git_commit())
+            json.dump(marker, f, indent=2)
+        return _record_of(spec, run_dir, "done", marker)
     except Exception:  # a crashed run is reported, and the reproduction goes on with the others
         message = traceback.format_exc()
         try:
@@ -83,6 +84,11 @@ def execute(spec, run_fn, run_dir):
         except OSError:
             pass
         return RunRecord(spec, run_dir, "error", None, time.perf_counter() - start, message)
+
+
+def _record_of(spec, run_dir, status, marker):
+    """The RunRecord of a finished run from its ``done`` marker (just written, or found in the cache)."""
+    return RunRecord(spec, run_dir, status, marker.get("result"), marker.get("seconds", 0.0), commit=marker.get("git"))
 
 
 def _execute_packed(args):
@@ -109,8 +115,7 @@ def run_all(specs, run_fn, out_dir, backend="processes", jobs=None, client=None,
         current = marker is not None and (is_current is None or is_current(spec, run_dir))
         stale += marker is not None and not current
         if current:
-            records[k] = RunRecord(spec, run_dir, "cached", marker.get("result"), marker.get("seconds", 0.0),
-                                   commit=marker.get("git"))
+            records[k] = _record_of(spec, run_dir, "cached", marker)
         else:
             pending.append((k, (spec, run_fn, run_dir)))
     bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="runs", unit="run", disable=not progress)
