@@ -144,8 +144,22 @@ void bind_estimators(nb::module_& m) {
       .def_ro("states_in_window", &estimators::FrameResult::states_in_window)
       .def_ro("iterations", &estimators::FrameResult::iterations)
       .def_ro("reintegrations", &estimators::FrameResult::reintegrations)
+      .def_ro("landmarks_undetermined", &estimators::FrameResult::landmarks_undetermined)
+      .def_ro("visual_chi2", &estimators::FrameResult::visual_chi2)
+      .def_ro("visual_dof", &estimators::FrameResult::visual_dof)
+      .def_ro("imu_gap_s", &estimators::FrameResult::imu_gap_s)
       .def_ro("seconds", &estimators::FrameResult::seconds);
 
+  m.def(
+      "integrate_interval",
+      [](models::ImuPreintegration& pim, const Eigen::Matrix<double, 7, 1>& previous, const RowMatrixX7& imu,
+         double t0, double t1) {
+        const estimators::TimedImuSample before{previous(0), previous.segment<3>(1), previous.segment<3>(4)};
+        return estimators::integrate_interval(pim, before, imu_samples(imu), t0, t1);
+      },
+      "pim"_a, "previous"_a, "samples"_a, "t0"_a, "t1"_a,
+      "Integrate one frame interval as the engine does (previous: t, gyro, accel of the last sample before t0); "
+      "returns the longest stretch without a sample.");
   m.def(
       "reanchor_inverse_depth",
       [](cost::Problem& problem, const std::vector<std::tuple<cost::VariableId, cost::VariableId, cost::VariableId>>& items,

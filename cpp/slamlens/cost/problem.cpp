@@ -149,7 +149,11 @@ const Residual& Problem::residual(ResidualId id) const {
   return it->second;
 }
 
-double Problem::residual_cost(const Residual& r) const {
+double Problem::squared_norm(ResidualId id) const { return residual_squared_norm(residual(id)); }
+
+double Problem::residual_cost(const Residual& r) const { return r.loss.rho(residual_squared_norm(r)); }
+
+double Problem::residual_squared_norm(const Residual& r) const {
   const std::size_t n = r.variables.size();
   scratch_values_.resize(n);
   scratch_charts_.resize(n);
@@ -162,7 +166,7 @@ double Problem::residual_cost(const Residual& r) const {
   if (!r.block->evaluate(scratch_values_.data(), scratch_charts_.data(), scratch_residual_.data(), nullptr)) return 0.0;
   double s = 0.0;
   for (int i = 0; i < r.block->residual_dim(); ++i) s += scratch_residual_[i] * scratch_residual_[i];
-  return r.loss.rho(s);
+  return s;
 }
 
 double Problem::cost() const {

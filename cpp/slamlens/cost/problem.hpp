@@ -85,6 +85,8 @@ class Problem {
   double cost() const;
   // Cost of the given residuals only.
   double cost(const std::vector<ResidualId>& ids) const;
+  // ||r||^2 of one residual at the current values (whitened, before its robust loss); 0 if it cannot be evaluated.
+  double squared_norm(ResidualId id) const;
   // Residuals touching any of the ids, each once, in increasing id order.
   std::vector<ResidualId> residuals_touching(const std::vector<VariableId>& ids) const;
 
@@ -97,6 +99,7 @@ class Problem {
  private:
   Variable& mutable_variable(VariableId id);
   double residual_cost(const Residual& r) const;
+  double residual_squared_norm(const Residual& r) const;
 
   std::map<VariableId, Variable> variables_;
   std::map<ResidualId, Residual> residuals_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <set>
 
@@ -106,7 +107,7 @@ FrameResult Engine::initialize(double t, const manifold::NavState& x0, const Vec
   return finish(result, start);
 }
 
-void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
+double Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   if (!(t > t_)) throw EstimatorFailure(frame_ + 1, t, "frame time does not increase");
   if (!have_imu_ && imu.empty()) throw EstimatorFailure(frame_ + 1, t, "no IMU samples between frames");
   const std::int64_t prev = frame_;
@@ -114,7 +115,7 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   const Vec6 b_prev = bias_value(prev);
   models::ImuPreintegration pim(settings_.imu_noise, b_prev.head<3>(), b_prev.tail<3>(), settings_.gravity,
                                 imu.size() + 2, settings_.imu_integration);
-  integrate_interval(pim, have_imu_ ? last_imu_ : imu.front(), imu, t_, t);
+  const double gap = integrate_interval(pim, have_imu_ ? last_imu_ : imu.front(), imu, t_, t);
   if (!imu.empty()) {
     last_imu_ = imu.back();
     have_imu_ = true;
@@ -132,6 +133,7 @@ void Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
                                                                   settings_.imu_jacobians, x_prev),
                             {nav_id(prev), bias_id(prev), nav_id(frame_), bias_id(frame_)});
   window_.push_back({frame_, t, false});
+  return gap;
 }
 
 void Engine::record_observations(const std::vector<FrameObservation>& observations) {
@@ -295,37 +297,55 @@ int Engine::update(FrameResult& result) {
       ++iterations;
     }
   };
-  // A landmark whose views are (nearly) degenerate -- low parallax in a mono window, or views lost to OKVIS'
-  // dropped terms -- makes its 3x3 block singular; it is dropped like an outlier and the step retried.
+  // A landmark whose views are (nearly) degenerate -- low parallax in a mono window, views lost to OKVIS'
+  // dropped terms, or views removed by the gate -- makes its 3x3 block singular; it is dropped (counted in
+  // landmarks_undetermined) and the step retried. Each retry removes at least one landmark.
+  // A reduced system that is only numerically indefinite (states named, no landmark to drop: an ill-conditioned
+  // step, seen with 10 % outliers in swf) gets one damped Levenberg-Marquardt step instead, which is positive
+  // definite; a preset that already damps reports it.
   auto steps = [&]() {
-    for (int attempt = 0;; ++attempt) {
+    for (;;) {
       try {
         solve_once();
         return;
       } catch (const solve::RankDeficientError& e) {
         const int dropped = drop_undetermined_landmarks(e.variables());
-        if (dropped == 0 || attempt >= 3) throw;
-        result.landmarks_rejected += dropped;
+        if (dropped == 0) {
+          if (settings_.levenberg_marquardt) throw;
+          solver_.levenberg_marquardt_step(problem_);
+          ++iterations;
+          return;
+        }
+        result.landmarks_undetermined += dropped;
         result.landmarks_used -= std::min(result.landmarks_used, dropped);
       }
     }
   };
   steps();
   if (gate_outliers(result) + gate_smart_outliers(result) > 0) steps();
+  measure_visual_terms(result);
   // The next marginalization and the next frame's steps use intervals preintegrated near the new biases.
   result.reintegrations += reintegrate_moved_intervals();
   return iterations;
 }
 
+// An undetermined landmark is removed with its reprojections; one a marginalization prior also holds is
+// marginalized instead (its information in the prior is kept on the prior's other variables; the undetermined
+// directions get the vanishing regularization of marginalize_variables).
 int Engine::drop_undetermined_landmarks(const std::vector<cost::VariableId>& variables) {
   int dropped = 0;
+  std::vector<std::int64_t> held_by_priors;
   for (cost::VariableId id : variables) {
     if (id < kLandmarkBase || !problem_.has_variable(id)) continue;
     auto it = tracks_.find(id - kLandmarkBase);
     if (it == tracks_.end()) continue;
     bool has_prior = false;
     for (cost::ResidualId r : problem_.variable(id).residuals) has_prior |= is_prior(problem_, r);
-    if (has_prior) continue;  // a prior fixes it: the deficiency is elsewhere
+    if (has_prior) {
+      held_by_priors.push_back(it->first);
+      ++dropped;
+      continue;
+    }
     for (TrackObservation& o : it->second.observations) {
       if (o.residual >= 0) problem_.remove_residual(o.residual);
       o.residual = -1;
@@ -334,18 +354,80 @@ int Engine::drop_undetermined_landmarks(const std::vector<cost::VariableId>& var
     tracks_.erase(it);
     ++dropped;
   }
+  if (!held_by_priors.empty()) marginalize_landmarks(held_by_priors);
   return dropped;
 }
 
+void Engine::measure_visual_terms(FrameResult& result) const {
+  double chi2 = 0.0;
+  int dof = 0;
+  const bool msckf = settings_.landmarks == LandmarkPolicy::Msckf;
+  for (const auto& [landmark, track] : tracks_) {
+    if (settings_.landmarks == LandmarkPolicy::Smart) {
+      if (track.smart < 0 || track.last_seen != frame_ || !problem_.has_residual(track.smart)) continue;
+      chi2 += problem_.squared_norm(track.smart);
+      dof += problem_.residual(track.smart).block->residual_dim();
+      continue;
+    }
+    if (!track.in_problem) continue;
+    int rows = 0;
+    for (const TrackObservation& o : track.observations) {
+      if (o.residual < 0 || (!msckf && o.frame != frame_)) continue;
+      chi2 += problem_.squared_norm(o.residual);
+      rows += problem_.residual(o.residual).block->residual_dim();
+    }
+    // An MSCKF track's point is fitted to exactly these views: 3 of its rows are spent on it.
+    dof += msckf ? std::max(rows - 3, 0) : rows;
+  }
+  result.visual_chi2 = chi2;
+  result.visual_dof = dof;
+}
+
+std::string Engine::describe_variable(cost::VariableId id) const {
+  auto frame_text = [&](std::int64_t frame) {
+    std::string text = "frame " + std::to_string(frame);
+    for (const WindowState& w : window_) {
+      if (w.frame != frame) continue;
+      char t[32];
+      std::snprintf(t, sizeof t, " (t = %.2f s)", w.t);
+      text += t;
+    }
+    return text;
+  };
+  if (id >= kLandmarkBase) {
+    const std::int64_t landmark = id - kLandmarkBase;
+    std::string text = "landmark " + std::to_string(landmark);
+    const auto it = tracks_.find(landmark);
+    if (it != tracks_.end() && !it->second.observations.empty()) {
+      const auto& obs = it->second.observations;
+      text += " (seen by frames " + std::to_string(obs.front().frame) + "-" + std::to_string(obs.back().frame) + ")";
+    }
+    return text;
+  }
+  if (id >= kCloneBase) {
+    return std::string((id - kCloneBase) % 2 ? "the velocity of " : "the pose of ") + frame_text((id - kCloneBase) / 2);
+  }
+  return std::string(id % 2 ? "the IMU biases of " : "the state of ") + frame_text(id / 2);
+}
+
+std::string Engine::describe_rank_deficiency(const solve::RankDeficientError& e) const {
+  std::string names;
+  const std::size_t shown = std::min<std::size_t>(e.variables().size(), 5);
+  for (std::size_t i = 0; i < shown; ++i) names += (i ? ", " : "") + describe_variable(e.variables()[i]);
+  if (e.variables().size() > shown) names += " and " + std::to_string(e.variables().size() - shown) + " more";
+  return e.context() + ": " + names + " not determined by the measurements";
+}
+
 // Chi-square gating after the update: a reprojection residual of the newest frame whose whitened squared norm
-// exceeds the 95 % quantile is an outlier; it is removed (the caller re-solves).
+// (before the robust loss, which only bounds an outlier's pull on the step) exceeds the 95 % quantile is an
+// outlier; it is removed (the caller re-solves).
 int Engine::gate_outliers(FrameResult& result) {
   int removed = 0;
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem) continue;
     for (TrackObservation& o : track.observations) {
       if (o.residual < 0 || o.frame != frame_) continue;
-      if (problem_.cost({o.residual}) > settings_.observation_gate(problem_.residual(o.residual).block->residual_dim())) {
+      if (problem_.squared_norm(o.residual) > settings_.observation_gate(problem_.residual(o.residual).block->residual_dim())) {
         problem_.remove_residual(o.residual);
         o.residual = -1;
         ++removed;
@@ -553,7 +635,7 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
   if (frame_ < 0) throw std::logic_error("Engine::process_frame before initialize");
   FrameResult result;
   try {
-    add_state(t, imu);
+    result.imu_gap_s = add_state(t, imu);
     record_observations(observations);
     if (settings_.landmarks == LandmarkPolicy::State) {
       add_visual_residuals_state_policy(observations, result);
@@ -583,6 +665,8 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
     }
   } catch (const EstimatorFailure&) {
     throw;
+  } catch (const solve::RankDeficientError& e) {
+    throw EstimatorFailure(frame_, t, describe_rank_deficiency(e));
   } catch (const std::exception& e) {
     throw EstimatorFailure(frame_, t, e.what());
   }
@@ -605,8 +689,20 @@ FrameResult Engine::finish(FrameResult result, std::chrono::steady_clock::time_p
   }
   try {
     // From the last GN step's factorization when the problem has not changed since (the EKF convention:
-    // the covariance at that step's linearization point); otherwise the solver refactorizes.
-    result.covariance = solver_.step_covariance(problem_, {nav_id(frame_), bias_id(frame_)});
+    // the covariance at that step's linearization point); otherwise the solver refactorizes. A landmark the
+    // factorization finds undetermined (its views gated away after the step) is dropped, as in update().
+    for (;;) {
+      try {
+        result.covariance = solver_.step_covariance(problem_, {nav_id(frame_), bias_id(frame_)});
+        break;
+      } catch (const solve::RankDeficientError& e) {
+        const int dropped = drop_undetermined_landmarks(e.variables());
+        if (dropped == 0) throw;
+        result.landmarks_undetermined += dropped;
+      }
+    }
+  } catch (const solve::RankDeficientError& e) {
+    throw EstimatorFailure(frame_, t_, "covariance recovery failed: " + describe_rank_deficiency(e));
   } catch (const std::exception& e) {
     throw EstimatorFailure(frame_, t_, std::string("covariance recovery failed: ") + e.what());
   }

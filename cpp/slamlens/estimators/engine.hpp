@@ -31,6 +31,7 @@
 #include "slamlens/estimators/engine_settings.hpp"
 #include "slamlens/estimators/imu_interval.hpp"
 #include "slamlens/manifold/nav_state.hpp"
+#include "slamlens/solve/errors.hpp"
 #include "slamlens/solve/solver.hpp"
 
 namespace slamlens::estimators {
@@ -60,6 +61,13 @@ struct FrameResult {
   int states_in_window = 0;
   int iterations = 0;
   int reintegrations = 0;      // IMU intervals re-preintegrated in this frame (moved bias estimates)
+  int landmarks_undetermined = 0;  // landmarks dropped because the residuals left no longer determined them
+  // The frame's visual terms after the update: sum of their whitened squared norms (before any robust loss) and
+  // their rows (State: this frame's reprojections; Msckf: every view of the used tracks; Smart: the residuals
+  // of the tracks this frame extends). The self-assessment of slamlens.estimators.health tests them.
+  double visual_chi2 = 0.0;
+  int visual_dof = 0;
+  double imu_gap_s = 0.0;      // longest stretch of this frame's IMU interval without a sample
   double seconds = 0.0;        // back-end time of this frame
 };
 
@@ -138,7 +146,7 @@ class Engine {
   Vec6 bias_value(std::int64_t frame) const;
   bool in_window(std::int64_t frame) const;
 
-  void add_state(double t, const std::vector<TimedImuSample>& imu);
+  double add_state(double t, const std::vector<TimedImuSample>& imu);  // returns the interval's longest gap
   void record_observations(const std::vector<FrameObservation>& observations);
   void add_visual_residuals_state_policy(const std::vector<FrameObservation>& observations, FrameResult& result);
   std::vector<std::int64_t> add_msckf_tracks(const std::vector<std::int64_t>& dropped_clones, FrameResult& result);
@@ -149,6 +157,10 @@ class Engine {
   int update(FrameResult& result);
   int gate_outliers(FrameResult& result);
   int drop_undetermined_landmarks(const std::vector<cost::VariableId>& variables);
+  void measure_visual_terms(FrameResult& result) const;
+  // A variable in the user's terms: "landmark 42 (seen by frames 7-9)", "the state of frame 12 (t = 4.00 s)".
+  std::string describe_variable(cost::VariableId id) const;
+  std::string describe_rank_deficiency(const solve::RankDeficientError& e) const;
   std::vector<std::int64_t> frames_leaving_before_update() const;
   void apply_okvis_policy();
   void marginalize_frames(const std::vector<std::int64_t>& frames);

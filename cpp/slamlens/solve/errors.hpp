@@ -12,8 +12,10 @@ namespace slamlens::solve {
 class RankDeficientError : public std::runtime_error {
  public:
   RankDeficientError(const std::string& context, std::vector<cost::VariableId> variables)
-      : std::runtime_error(message(context, variables)), variables_(std::move(variables)) {}
+      : std::runtime_error(message(context, variables)), context_(context), variables_(std::move(variables)) {}
   const std::vector<cost::VariableId>& variables() const { return variables_; }
+  // What was being solved (e.g. "landmark elimination (Schur complement)").
+  const std::string& context() const { return context_; }
 
  private:
   static std::string message(const std::string& context, const std::vector<cost::VariableId>& variables) {
@@ -23,6 +25,7 @@ class RankDeficientError : public std::runtime_error {
            "]; they are not determined by their residuals (add a prior, fix them, or ask for explicit "
            "regularization)";
   }
+  std::string context_;
   std::vector<cost::VariableId> variables_;
 };
 

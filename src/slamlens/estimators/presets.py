@@ -61,8 +61,13 @@ class Settings:
     # exact estimators.
     drop_shared_observations: bool = False
     stereo: bool = True
-    robust_loss: str = "none"  # none | huber | cauchy
-    robust_scale: float = 1.0  # pixels
+    # none | huber | cauchy. Huber at 3 sigma bounds the pull of an outlier on the step before the chi-square gate
+    # removes it, and leaves inliers (99 % of them below 3 sigma) their least-squares weight. Without it one
+    # wrong match in fifty ended every preset but msckf on the 10 s built-in replay (60 landmarks per frame,
+    # tests/test_outliers_routine.py); P1's equivalence theorems are about plain least squares: their tests
+    # (tests/test_theorems_*) build their problems without a loss, and tests comparing presets with them set none.
+    robust_loss: str = "huber"
+    robust_scale: float = 3.0  # whitened residual norm (sigmas) where the loss turns linear
     gating_chi2: float = 5.991  # chi-square 95 % for 2 dof, per observation
     # Re-preintegrate an IMU interval when the bias estimate of its first state moved more than this from the
     # preintegration's linearization point (0 = never). The first-order bias correction neglects terms of order

@@ -9,9 +9,10 @@ import numpy as np
 from tqdm import tqdm
 
 from slamlens import _core, lie
+from slamlens.estimators.health import HEALTH_COLUMNS, HealthMonitor, health_row
 from slamlens.estimators.initialization import start_from_prior, start_static
 from slamlens.estimators.presets import as_dict, resolve
-from slamlens.io.run_output import RunInfo
+from slamlens.io.run_output import HEALTH_FILE, RunInfo
 from slamlens.io.run_writer import RunFolderWriter
 from slamlens.io.stream import Stream
 
@@ -132,7 +133,10 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     bar = tqdm(total=total, desc=f"{preset}", unit="frame", disable=not progress, leave=False)
     # Every frame's state and covariance go to disk as they come (temporary files, put in place at the end),
     # so memory does not grow with the sequence.
+    monitor = HealthMonitor()
     with RunFolderWriter(out_dir, preset, settings.chart) as writer:
+        health = writer.open_file(HEALTH_FILE)
+        health.write("#" + ",".join(HEALTH_COLUMNS) + "\n")
         try:
             for frame in frames:
                 if max_frames is not None and frame.index >= max_frames:
@@ -144,6 +148,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 seconds.append(time.perf_counter() - wall)
                 backend.append(out.seconds)
                 result.reintegrations += out.reintegrations
+                health.write(health_row(monitor.add(frame.index, frame.t, out)))
                 writer.append(frame.t_ns, np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]),
                               out.covariance)  # fmt: skip
                 bar.update(1)
@@ -172,11 +177,11 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         if result.interrupted:
             status, message = "interrupted", f"{result.interrupted} after {writer.frames} frames"
         else:
-            status, message = ("failed", result.failure) if result.failure else ("ok", "")
+            status, message = monitor.status(result.failure), result.failure or monitor.message()
         result.status, result.message = status, message
         info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
                        input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
-                       status=status, message=message)  # fmt: skip
+                       status=status, message=message, health=monitor.summary(result.failure))  # fmt: skip
         timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
                   "per_frame_seconds": [float(s) for s in seconds],
                   # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
