@@ -13,7 +13,7 @@ def mav0():
 
 
 def stereo_rig():
-    from slamlens.models import stereo_rig_from_euroc
+    from slamlens.io.calibration import read_euroc_stereo_rig
 
     folder = mav0()
-    return stereo_rig_from_euroc(folder / "cam0" / "sensor.yaml", folder / "cam1" / "sensor.yaml")
+    return read_euroc_stereo_rig(folder / "cam0" / "sensor.yaml", folder / "cam1" / "sensor.yaml")

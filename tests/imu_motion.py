@@ -10,7 +10,8 @@ discretization error.
 import numpy as np
 
 from slamlens.lie import so3_exp
-from slamlens.models import GRAVITY, nav_state_storage
+from slamlens.cost import nav_state_storage
+from slamlens.models import GRAVITY
 
 
 class ConstantRateMotion:

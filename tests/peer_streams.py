@@ -6,10 +6,11 @@ import dataclasses
 import numpy as np
 
 from slamlens import lie
-from slamlens.io.calibration import CameraCalibration, ImuNoise
+from slamlens.io.calibration import CameraCalibration
 from slamlens.io.initial_state import InitialState, write_initial_state
 from slamlens.io.stream import Stream, StreamWriter
 from slamlens.io.stream_calibration import StreamCalibration
+from slamlens.models import ImuNoise
 from slamlens.sim.torus import TorusConfig, simulate_torus
 
 STEREO_BASELINE_M = 0.11  # EuRoC-like: the right camera sits 11 cm along the left camera's x axis

@@ -6,7 +6,8 @@ import numpy as np
 from euroc_head import stereo_rig
 from imu_motion import ConstantRateMotion
 from slamlens.lie import so3_exp
-from slamlens.models import SmartReprojectionResidual, make_gate, split_nav_state
+from slamlens.cost import split_nav_state
+from slamlens.models import SmartReprojectionResidual, make_gate
 
 # Loose gate: these tests exercise the algebra, not the gating (what a window keeps at every evaluation).
 EVALUATION_GATE = dict(min_parallax_deg=0.0, min_depth=0.01, max_depth=1e4, max_reprojection_px=1e3)

@@ -10,7 +10,8 @@ from imu_motion import ConstantRateMotion
 from numdiff import central_jacobian
 from slamlens.io.calibration import read_euroc_imu_yaml
 from slamlens.lie import so3_exp, so3_log
-from slamlens.models import GRAVITY, ImuPreintegration, imu_noise, nav_state_storage, preintegrate, split_nav_state
+from slamlens.cost import nav_state_storage, split_nav_state
+from slamlens.models import GRAVITY, ImuPreintegration, preintegrate
 
 
 def euroc_imu_yaml():
@@ -224,7 +225,7 @@ def test_real_euroc_samples_match_gtsam_and_predict():
 
 
 def test_noise_from_euroc_yaml():
-    noise = imu_noise(read_euroc_imu_yaml(euroc_imu_yaml()))
+    noise = read_euroc_imu_yaml(euroc_imu_yaml())
     # EuRoC ADIS16448 datasheet values in imu0/sensor.yaml.
     assert noise.gyroscope_noise_density == pytest.approx(1.6968e-04)
     assert noise.accelerometer_random_walk == pytest.approx(3.0e-03)

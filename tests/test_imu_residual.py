@@ -9,7 +9,8 @@ import pytest
 
 from imu_motion import ConstantRateMotion
 from slamlens.lie import so3_exp, so3_hat, so3_log
-from slamlens.models import ImuResidual, nav_state_storage, preintegrate
+from slamlens.cost import nav_state_storage
+from slamlens.models import ImuResidual, preintegrate
 
 CONVENTIONS = ["traditional", "right_invariant", "body"]
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]

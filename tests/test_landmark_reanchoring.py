@@ -13,12 +13,12 @@ import pytest
 
 from estimator_streams import run_ate
 from numdiff import central_jacobian
-from slamlens.cost import Problem, storage_minus, storage_plus
+from slamlens.cost import Problem, split_nav_state, storage_minus, storage_plus
 from slamlens.estimators import reanchor_inverse_depth
 from slamlens.estimators.runner import engine_for, run_stream, step_engine
 from slamlens.io.stream import Stream
 from slamlens.lie import so3_exp
-from slamlens.models import ReprojectionResidual, split_nav_state, transfer_inverse_depth
+from slamlens.models import ReprojectionResidual, transfer_inverse_depth
 from slamlens.solve import Solver
 from vio_window import ANCHOR, NUM_STATES, SETUPS, Window
 

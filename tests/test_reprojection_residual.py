@@ -9,7 +9,8 @@ import pytest
 
 from euroc_head import stereo_rig
 from slamlens.lie import so3_exp
-from slamlens.models import ReprojectionResidual, nav_state_storage, pose_storage
+from slamlens.cost import nav_state_storage, pose_storage
+from slamlens.models import ReprojectionResidual
 
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]
 BODY_KINDS = ["nav_state", "pose"]

@@ -8,8 +8,8 @@ import pytest
 
 from numdiff import central_jacobian
 from slamlens.manifold import NavStateChart
-from slamlens.models import (ReprojectionResidual, SmartReprojectionResidual, make_gate, nav_state_storage,
-                             split_nav_state)
+from slamlens.cost import nav_state_storage, split_nav_state
+from slamlens.models import ReprojectionResidual, SmartReprojectionResidual, make_gate
 from smart_scene import EVALUATION_GATE, motion, point_ahead, smart_block, stereo_rig
 
 CHARTS = ["traditional_global", "traditional_local", "right_invariant"]

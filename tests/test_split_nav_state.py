@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from imu_motion import ConstantRateMotion
-from slamlens.cost import Problem
+from slamlens.cost import Problem, nav_state_storage, split_nav_state
 from slamlens.lie import so3_exp
-from slamlens.models import Camera, ImuResidual, ReprojectionResidual, nav_state_storage, preintegrate, split_nav_state
+from slamlens.models import Camera, ImuResidual, ReprojectionResidual, preintegrate
 from slamlens.solve import Solver, linearize
 
 NAV0, BIAS0, NAV1, BIAS1, POSE0, VEL0 = 0, 1, 2, 3, 10, 11

@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-from slamlens.io.calibration import CameraCalibration, ImuNoise
+from slamlens.io.calibration import CameraCalibration
 from slamlens.io.errors import InputFileError
 from slamlens.io.initial_state import InitialState
 from slamlens.io.states import NavStates
 from slamlens.io.stream import Stream, StreamWriter
 from slamlens.io.stream_calibration import StreamCalibration
+from slamlens.models import ImuNoise
 
 T0 = 1_403_715_273_262_142_976  # a EuRoC-like epoch: beyond float64's integer range, so ns must stay int64
 

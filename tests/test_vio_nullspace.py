@@ -26,9 +26,8 @@ biases and anchored landmarks (eq. 31).
 import numpy as np
 import pytest
 
-from slamlens.cost import Problem
+from slamlens.cost import Problem, split_nav_state
 from slamlens.manifold import NavStateChart
-from slamlens.models import split_nav_state
 from slamlens.solve import Solver
 from vio_window import SETUPS, Window
 

@@ -8,8 +8,8 @@ from euroc_head import stereo_rig
 from imu_motion import ConstantRateMotion
 from slamlens.lie import so3_exp, so3_hat
 from slamlens.manifold import NavStateChart
-from slamlens.models import (GRAVITY, ImuResidual, ReprojectionResidual, nav_state_storage, preintegrate,
-                             split_nav_state)
+from slamlens.cost import nav_state_storage, split_nav_state
+from slamlens.models import GRAVITY, ImuResidual, ReprojectionResidual, preintegrate
 
 NUM_STATES = 4
 SPACING = 0.2

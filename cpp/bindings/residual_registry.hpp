@@ -1,7 +1,7 @@
 #pragma once
 // Residuals that Python can add by name: Problem.add_residual(name, ids, params). Each layer registers its
 // residual blocks from its bind_<layer>() (cost: prior, planar models, relative_position; models: IMU and
-// reprojection when they land) with register_residual(name, factory, doc).
+// reprojection) with register_residual(name, factory, doc).
 #include <functional>
 #include <map>
 #include <memory>

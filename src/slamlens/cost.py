@@ -53,10 +53,17 @@ class Problem(_core.cost.Problem):
 
 
 def pose_storage(R, p):
-    """Raw storage of a pose (R, p): R column-major, then p."""
-    return np.concatenate([np.asarray(R, dtype=np.float64).ravel(order="F"), np.asarray(p, dtype=np.float64)])
+    """Raw storage of a pose (R, p) (12): R column-major, then p."""
+    R = np.asarray(R, dtype=np.float64).reshape(3, 3)
+    return np.concatenate([R.ravel(order="F"), np.asarray(p, dtype=np.float64).reshape(3)])
 
 
 def nav_state_storage(R, v, p):
-    """Raw storage of a nav state (R, v, p): R column-major, then v, then p."""
-    return np.concatenate([pose_storage(R, v), np.asarray(p, dtype=np.float64)])
+    """Raw storage of a nav state (R, v, p) (15): R column-major, then v, then p."""
+    return np.concatenate([pose_storage(R, v), np.asarray(p, dtype=np.float64).reshape(3)])
+
+
+def split_nav_state(x):
+    """(R, v, p) of a nav state's raw storage."""
+    x = np.asarray(x, dtype=np.float64)
+    return x[:9].reshape(3, 3, order="F"), x[9:12].copy(), x[12:15].copy()

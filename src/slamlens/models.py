@@ -2,8 +2,8 @@
 
 Cameras, stereo rig, Forster IMU preintegration, IMU, reprojection and smart reprojection residual blocks,
 triangulation.
-Variables are passed to residual blocks as their raw storage (``cost/variable_kind.hpp``); ``nav_state_storage``
-and friends build it from matrices.
+Variables are passed to residual blocks as their raw storage (``cost/variable_kind.hpp``); the ``cost`` module's
+``nav_state_storage`` and ``pose_storage`` build it from matrices.
 """
 
 import numpy as np
@@ -31,7 +31,41 @@ class Camera(_core.models.Camera):
         return super().project_jacobian(np.asarray(point_C, dtype=float))
 
 
-ImuNoise = _core.models.ImuNoise
+class ImuNoise(_core.models.ImuNoise):
+    """Continuous-time IMU noise densities (EuRoC ``imu0/sensor.yaml`` names and units; P2 Table 1 values fit too)
+    and the IMU's sample rate ``rate_hz``, which EuRoC's sensor.yaml and the stream carry next to them.
+
+    The C++ ``models::ImuNoise`` (discretized as P2 Table 1 does, ``models/imu_noise.hpp``) that the
+    preintegration takes; zero densities describe a noise-free simulation.
+    """
+
+    FIELDS = ("gyroscope_noise_density", "gyroscope_random_walk", "accelerometer_noise_density",
+              "accelerometer_random_walk", "rate_hz")  # fmt: skip
+
+    def __init__(self, gyroscope_noise_density, gyroscope_random_walk=0.0, accelerometer_noise_density=0.0,
+                 accelerometer_random_walk=0.0, rate_hz=200.0):  # fmt: skip
+        super().__init__(gyroscope_noise_density=float(gyroscope_noise_density),
+                         accelerometer_noise_density=float(accelerometer_noise_density),
+                         gyroscope_random_walk=float(gyroscope_random_walk),
+                         accelerometer_random_walk=float(accelerometer_random_walk))  # fmt: skip
+        self.rate_hz = float(rate_hz)
+
+    def as_dict(self):
+        """The five fields by name, in ``FIELDS`` order."""
+        return {name: getattr(self, name) for name in self.FIELDS}
+
+    def __eq__(self, other):
+        return isinstance(other, ImuNoise) and self.as_dict() == other.as_dict()
+
+    __hash__ = None
+
+    def __repr__(self):
+        return "ImuNoise(" + ", ".join(f"{k}={v!r}" for k, v in self.as_dict().items()) + ")"
+
+    def __reduce__(self):
+        return ImuNoise, tuple(self.as_dict().values())
+
+
 ImuPreintegration = _core.models.ImuPreintegration
 ImuResidual = _core.models.ImuResidual
 StereoRig = _core.models.StereoRig
@@ -44,30 +78,6 @@ point_from_inverse_depth = _core.models.point_from_inverse_depth
 transfer_inverse_depth = _core.models.transfer_inverse_depth
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
-
-
-def nav_state_storage(R, v, p):
-    """NavState storage (15): R column-major, v, p."""
-    R = np.asarray(R, dtype=float).reshape(3, 3)
-    return np.concatenate([R.flatten(order="F"), np.asarray(v, float).reshape(3), np.asarray(p, float).reshape(3)])
-
-
-def pose_storage(R, p):
-    """Pose storage (12): R column-major, p."""
-    R = np.asarray(R, dtype=float).reshape(3, 3)
-    return np.concatenate([R.flatten(order="F"), np.asarray(p, float).reshape(3)])
-
-
-def split_nav_state(x):
-    """(R, v, p) of a NavState storage vector."""
-    x = np.asarray(x, dtype=float)
-    return x[:9].reshape(3, 3, order="F"), x[9:12].copy(), x[12:15].copy()
-
-
-def imu_noise(calibration):
-    """The C++ ``ImuNoise`` of a ``slamlens.io.calibration.ImuNoise`` (EuRoC imu0/sensor.yaml or P2 Table 1)."""
-    return ImuNoise(calibration.gyroscope_noise_density, calibration.accelerometer_noise_density,
-                    calibration.gyroscope_random_walk, calibration.accelerometer_random_walk)
 
 
 def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, accel_noise_density,
@@ -89,20 +99,12 @@ def preintegrate(dt, gyro, accel, bias_gyro, bias_accel, gyro_noise_density, acc
         dt = np.full(len(gyro), float(dt))
     if dt.shape != (len(gyro),):
         raise ValueError(f"dt must be a scalar or hold one step per sample ({len(gyro)}), got shape {dt.shape}")
-    noise = ImuNoise(float(gyro_noise_density), float(accel_noise_density), float(gyro_random_walk),
-                     float(accel_random_walk))
+    noise = ImuNoise(gyroscope_noise_density=gyro_noise_density, accelerometer_noise_density=accel_noise_density,
+                     gyroscope_random_walk=gyro_random_walk, accelerometer_random_walk=accel_random_walk)
     pim = ImuPreintegration(noise, np.asarray(bias_gyro, float), np.asarray(bias_accel, float),
                             np.asarray(gravity, float), max(len(gyro), 1), scheme)
     pim.integrate_samples(dt, gyro, accel)
     return pim
-
-
-def stereo_rig_from_euroc(cam0_yaml, cam1_yaml):
-    """The stereo rig of two EuRoC ``camX/sensor.yaml`` files (intrinsics, distortion, T_BS as T_BC)."""
-    from slamlens.io.calibration import read_euroc_camera_yaml
-
-    left, right = read_euroc_camera_yaml(cam0_yaml), read_euroc_camera_yaml(cam1_yaml)
-    return StereoRig(left.camera(), left.T_BC, right.camera(), right.T_BC)
 
 
 def make_gate(min_parallax_deg=1.0, min_depth=0.1, max_depth=100.0, max_reprojection_px=2.0, max_iterations=10):

@@ -35,7 +35,7 @@ def calibration_summary(cameras, imu_noise, gravity=None, pixel_sigma=None):
     out = {"cameras": cams}
     if len(cameras) == 2:
         out["stereo_baseline_m"] = round(float(np.linalg.norm(cameras[1].T_BC[:3, 3] - cameras[0].T_BC[:3, 3])), 6)
-    out["imu"] = {k: float(v) for k, v in vars(imu_noise).items()}
+    out["imu"] = {k: float(v) for k, v in imu_noise.as_dict().items()}
     if gravity is not None:
         out["gravity"] = [float(g) for g in gravity]
     if pixel_sigma is not None:

@@ -1,4 +1,4 @@
-"""Estimators: the engine's policies (presets) and, once it lands, the engine that runs them.
+"""Estimators: the engine's presets (:mod:`.presets`) and the runner that feeds it a stream (:mod:`.runner`).
 
 ``reanchor_inverse_depth(problem, [(landmark, old_anchor, new_anchor), ...], T_BC)`` re-expresses inverse-depth
 landmarks in another anchor camera, their linear priors included (cpp/slamlens/estimators/landmark_reanchoring.hpp).

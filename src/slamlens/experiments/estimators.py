@@ -63,8 +63,8 @@ def run_estimator(spec, run_dir):
     return {"status": "failed" if result.failure else "ok", "message": result.failure, "frames": result.frames}
 
 
-# What a run recorded before a setting existed did, where that differs from the setting's default: runs made
-# before the mid-step IMU attitude (97568ab) stepped Forster's way. A setting missing here did its default.
+# What a run whose run.json lacks a setting did, where that differs from the setting's default: a run that
+# records no imu_integration stepped Forster's way (euler). A setting missing here did its default.
 BEFORE_THE_SETTING = {"imu_integration": "euler"}
 
 

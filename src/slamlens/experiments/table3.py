@@ -18,12 +18,9 @@ from slamlens.experiments.streams import replay_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
 
 # GTSAM's smart factors enter after 5 frames here, not the peers' default 3: on these 20 Hz mono replays a 3-view
-# track spans 0.1 s of near-parallel rays, and such factors' Hessians made GTSAM's Cholesky stop with
-# IndeterminantLinearSystemException on 14 of 18 flights 1.5-15 s in (results/table3 at 95d9a00; also with a 2 s lag,
-# so not its marginalization). With 5 views, 3 of 4 of those streams ran through and the fourth (MH_02 seed 0)
-# reached 106 s instead of 1.75 s (MH_03 seed 2: ATE 0.071 m).
-# Full rerun with 5 (11f797e): 11/18. Kimera's relinearizeThreshold 0.01 (GTSAM: 0.1) fixed 1 of the 7 failures
-# and made another fail sooner: not used.
+# track spans 0.1 s of near-parallel rays, and the Hessians of such factors make GTSAM's Cholesky stop with
+# IndeterminantLinearSystemException (also with a 2 s lag, so not its marginalization). The measured failure
+# counts with 3 and 5 views, and the relinearization threshold that was tried, are in results/README.md (table3).
 PEER_MIN_TRACK_LENGTH = 5
 ESTIMATORS = [
     peer("Inc. FLS", "gtsam-inc-fls", landmarks="smart", min_track_length=PEER_MIN_TRACK_LENGTH),
@@ -34,8 +31,8 @@ ESTIMATORS = [
 ALIGN = "posyaw"
 
 # Full: each sequence's flight (sequences.flight_window): a monocular VIO sees no parallax while the MAV stands
-# on the floor (EuRoC's first 3-45 s and after landing); run from t = 0, 51 of 54 slamlens runs and 11 of 18
-# GTSAM runs failed there (no usable landmark for 51 frames; GTSAM's indeterminate linear system), commit d00582e.
+# on the floor (EuRoC's first 3-45 s and after landing), so from t = 0 most runs fail there (no usable landmark
+# for 51 frames; GTSAM's indeterminate linear system): results/table3/table3_from_t0.md.
 FULL = {"runs": 3, "start": "flight", "duration": None, "landmarks": 100, "sequences": []}
 # Quick: 4 s while the MAV flies (see table1.QUICK), on one Vicon and one Machine Hall sequence.
 QUICK = {"runs": 1, "start": 15.0, "duration": 4.0, "landmarks": 30, "sequences": ["V1_02", "MH_01"]}

@@ -1,4 +1,5 @@
-"""Sensor calibration: cameras (intrinsics, distortion, T_BC), IMU noise, and the EuRoC ``sensor.yaml`` reader."""
+"""Sensor calibration: cameras (intrinsics, distortion, T_BC), IMU noise (:class:`slamlens.models.ImuNoise`), and
+the EuRoC ``sensor.yaml`` reader."""
 
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -8,6 +9,7 @@ import yaml
 
 from slamlens.io.errors import InputFileError
 from slamlens.io.text import read_input_text
+from slamlens.models import Camera, ImuNoise, StereoRig
 
 
 @dataclass
@@ -24,20 +26,7 @@ class CameraCalibration:
 
     def camera(self):
         """The C++ camera model of this calibration."""
-        from slamlens.models import Camera
-
         return Camera(self.intrinsics, self.distortion_model, self.distortion, self.width, self.height)
-
-
-@dataclass
-class ImuNoise:
-    """Continuous-time IMU noise densities (EuRoC ``imu0/sensor.yaml`` names; P2 Table 1 values fit too)."""
-
-    gyroscope_noise_density: float  # rad/s/sqrt(Hz)
-    gyroscope_random_walk: float  # rad/s^2/sqrt(Hz)
-    accelerometer_noise_density: float  # m/s^2/sqrt(Hz)
-    accelerometer_random_walk: float  # m/s^3/sqrt(Hz)
-    rate_hz: float = 200.0
 
 
 def read_yaml(path):
@@ -121,8 +110,17 @@ def read_euroc_camera_yaml(path):
     return camera_from_dict(read_yaml(path), path)
 
 
-IMU_NOISE_FIELDS = ("gyroscope_noise_density", "gyroscope_random_walk", "accelerometer_noise_density",
-                    "accelerometer_random_walk")  # fmt: skip
+def stereo_rig(left, right):
+    """The C++ stereo rig (:class:`slamlens.models.StereoRig`) of two CameraCalibrations, left first."""
+    return StereoRig(left.camera(), left.T_BC, right.camera(), right.T_BC)
+
+
+def read_euroc_stereo_rig(cam0_yaml, cam1_yaml):
+    """The stereo rig of two EuRoC ``camX/sensor.yaml`` files (intrinsics, distortion, T_BS as T_BC)."""
+    return stereo_rig(read_euroc_camera_yaml(cam0_yaml), read_euroc_camera_yaml(cam1_yaml))
+
+
+IMU_NOISE_FIELDS = ImuNoise.FIELDS[:4]  # the densities; rate_hz is optional in the file
 
 
 def imu_noise_from_dict(data, path, where="", allow_zero=False):

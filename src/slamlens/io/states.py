@@ -18,8 +18,8 @@ from slamlens.io.text import open_input
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 
 STATE_COLUMNS = tuple(columns("t_ns:int,px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz"))
-# 15 significant digits: at least the precision of both earlier writers (12 significant digits for run folders,
-# 1e-9 absolute for the stream's ground truth) for any |value| < 1e6.
+# 15 significant digits: better than 1e-9 absolute (the stream's ground truth needs nanometres and nano-units)
+# for any |value| < 1e6.
 STATE_FORMATS = ["%d"] + ["%.15g"] * 16
 _WIDTHS = (("p", 3), ("q_wxyz", 4), ("v", 3), ("b_g", 3), ("b_a", 3))
 

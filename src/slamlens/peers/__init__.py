@@ -1,4 +1,4 @@
-"""GTSAM peers fed the same measurement stream as slamlens' estimators (issue 7, P2 "Estimator Setup"):
+"""GTSAM peers fed the same measurement stream as slamlens' estimators (P2 "Estimator Setup"):
 ``gtsam-isam2`` (ISAM2), ``gtsam-inc-fls`` (IncrementalFixedLagSmoother), ``gtsam-batch-fls``
 (BatchFixedLagSmoother). GTSAM is imported only when a peer runs (optional extra ``slamlens[peers]``).
 

@@ -5,7 +5,8 @@ of the shared V1_01_easy_head folder.
 
 import numpy as np
 
-from slamlens.io.calibration import CameraCalibration, ImuNoise
+from slamlens.io.calibration import CameraCalibration
+from slamlens.models import ImuNoise
 
 _T_B_CAM0 = [[0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975],
              [0.999557249008, 0.0149672133247, 0.025715529948, -0.064676986768],

@@ -21,9 +21,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from slamlens.io.calibration import CameraCalibration, ImuNoise
+from slamlens.io.calibration import CameraCalibration
 from slamlens.io.states import NavStates, seconds_to_ns
 from slamlens.io.stream_calibration import StreamCalibration
+from slamlens.models import ImuNoise
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import Kinematics, ideal_imu
 from slamlens.sim.observe import imu_samples, write_simulated_stream, yaml_safe
@@ -143,7 +144,7 @@ def torus_calibration(config):
         T_BC[:3, :3], T_BC[:3, 3] = R_BC, np.asarray(config.p_BC) + R_BC[:, 0] * offset
         cameras.append(CameraCalibration(np.array(config.intrinsics), "none", np.zeros(4), 752, 480, T_BC,
                                          config.camera_rate))  # fmt: skip
-    noise = asdict(P2_IMU_NOISE) if config.imu_noise else dict.fromkeys(asdict(P2_IMU_NOISE), 0.0)
+    noise = P2_IMU_NOISE.as_dict() if config.imu_noise else dict.fromkeys(P2_IMU_NOISE.FIELDS, 0.0)
     noise["rate_hz"] = config.imu_rate
     return StreamCalibration(cameras=cameras, imu=ImuNoise(**noise), pixel_sigma=config.pixel_sigma)
 
