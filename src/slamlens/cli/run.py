@@ -1,7 +1,8 @@
 """``slamlens run``: one estimator on one input, written as a run folder (trajectory.txt, states.csv,
 covariance.npz, timing.json, run.json).
 
-INPUT is a measurement-stream folder, or a EuRoC ASL folder (the front end runs first, or its cache is reused).
+INPUT is a measurement-stream folder, an ASL folder (EuRoC, TUM-VI) or a ROS bag (``FILE.bag``, a ROS 2 bag folder;
+with ``--calibration``): the front end runs first, or its cache is reused.
 Estimators are the presets (``slamlens presets``) or the GTSAM peers ``gtsam-isam2``, ``gtsam-inc-fls`` and
 ``gtsam-batch-fls``.
 """
@@ -9,6 +10,7 @@ Estimators are the presets (``slamlens presets``) or the GTSAM peers ``gtsam-isa
 import sys
 from pathlib import Path
 
+from slamlens.cli.input_options import add_input_arguments, sequence_input
 from slamlens.estimators.presets import PRESETS
 
 PEERS = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
@@ -16,16 +18,16 @@ PEERS = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
 
 def register(subparsers):
     p = subparsers.add_parser("run", help="run an estimator preset (or a GTSAM peer) on a stream or EuRoC folder")
-    p.add_argument("input", help="measurement-stream folder or EuRoC ASL folder")
+    p.add_argument("input", help="measurement-stream folder, ASL folder (EuRoC, TUM-VI) or ROS bag")
     p.add_argument("--estimator", required=True, metavar="NAME",
                    help=f"one of {', '.join(PRESETS)}, {', '.join(PEERS)}")  # fmt: skip
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a preset setting (repeatable)")  # fmt: skip
     p.add_argument("--out", required=True, help="run folder to write")
     p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
-    p.add_argument("--tracker", default="brisk", choices=("brisk", "klt"), help="front end for EuRoC input")
-    p.add_argument("--cache", default=None, help="front-end cache folder for EuRoC input (default: OUT/../.cache)")
-    p.add_argument("--groundtruth", default=None, help="ground truth for EuRoC input (TUM or ASL states CSV)")
+    p.add_argument("--tracker", default="brisk", choices=("brisk", "klt"), help="front end for ASL folders and bags")
+    p.add_argument("--cache", default=None, help="front-end cache folder (default: OUT/../.cache)")
+    add_input_arguments(p)
     p.add_argument("--seed", type=int, default=None, help="recorded in run.json")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -33,18 +35,20 @@ def register(subparsers):
 
 def _stream_folder(args):
     from slamlens.datasets.euroc import is_euroc_folder
+    from slamlens.io.rosbag import is_rosbag
 
     path = Path(args.input)
     if (path / "stream.yaml").exists():
         return path
-    if is_euroc_folder(path):
+    if is_euroc_folder(path) or is_rosbag(path):
         from slamlens.frontend import ensure_frontend_stream
 
         cache = Path(args.cache) if args.cache else Path(args.out).resolve().parent / ".cache"
-        return ensure_frontend_stream(path, cache, tracker=args.tracker, groundtruth=args.groundtruth,
+        return ensure_frontend_stream(sequence_input(args), cache, tracker=args.tracker,
                                       progress=not args.no_progress,
                                       log=lambda msg: print(msg, file=sys.stderr))  # fmt: skip
-    raise ValueError(f"{path}: neither a measurement stream (no stream.yaml) nor a EuRoC ASL folder (no mav0/)")
+    raise ValueError(f"{path}: neither a measurement stream (no stream.yaml), an ASL folder (no mav0/) nor a ROS "
+                     "bag (FILE.bag, or a folder with metadata.yaml)")
 
 
 def run(args):

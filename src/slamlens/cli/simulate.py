@@ -16,13 +16,17 @@ def register(subparsers):
     torus.add_argument("--quiet", action="store_true", help="no progress bar")
     torus.set_defaults(func=run_torus)
 
-    replay = sims.add_parser("euroc-replay", help="replay a real EuRoC ground truth with EuRoC's stereo camera and IMU")
+    replay = sims.add_parser("euroc-replay", help="replay a real EuRoC ground truth with EuRoC's (or TUM-VI's) stereo "
+                                                  "cameras and IMU")  # fmt: skip
     source = replay.add_mutually_exclusive_group(required=True)
     source.add_argument("--groundtruth", help="ground truth: TUM file or ASL states CSV")
     source.add_argument("--builtin", action="store_true", help="a built-in synthetic flight (no data files)")
     replay.add_argument("--out", required=True, help="output stream directory")
     replay.add_argument("--imu", choices=["synthetic", "real"], default="synthetic")
     replay.add_argument("--imu-file", help="EuRoC imu0/data.csv for --imu real")
+    replay.add_argument("--camera", choices=["euroc", "tumvi"], default="euroc",
+                        help="the rig: EuRoC's 752x480 pinhole + radial-tangential pair and ADIS16448 IMU, or TUM-VI's "
+                             "512x512 equidistant fisheye pair and BMI160 IMU (both 20 Hz, 200 Hz IMU)")  # fmt: skip
     replay.add_argument("--mono", action="store_true", help="left camera only")
     replay.add_argument("--seed", type=int, default=0)
     replay.add_argument("--start", type=float, default=0.0, help="seconds after the first ground-truth pose")
@@ -61,7 +65,7 @@ def run_replay(args):
 
     if args.imu == "real" and (args.builtin or not args.imu_file):
         raise ValueError("--imu real needs --groundtruth and --imu-file (the recorded EuRoC imu0/data.csv)")
-    config = ReplayConfig(imu=args.imu, mono=args.mono, start=args.start, duration=args.duration,
+    config = ReplayConfig(imu=args.imu, camera=args.camera, mono=args.mono, start=args.start, duration=args.duration,
                           pixel_sigma=args.pixel_sigma, imu_noise=not args.no_imu_noise, p_loss=args.track_loss,
                           outlier_rate=args.outlier_rate, target_per_frame=args.landmarks_per_frame)  # fmt: skip
     if args.builtin:

@@ -1,5 +1,6 @@
 """EuRoC ASL folders: ``mav0/{cam0,cam1}/data.csv`` + PNGs, ``imu0/data.csv``, ``sensor.yaml`` files, and ground
-truth from ``state_groundtruth_estimate0/data.csv`` or a separate TUM / ASL-states file.
+truth from ``state_groundtruth_estimate0/data.csv`` or a separate TUM / ASL-states file. TUM-VI's folders have the
+same layout, their calibration in Kalibr files (``dso/``) and their ground truth in ``mocap0/data.csv``.
 
 The shared ``V1_01_easy_head`` folder is what real data often is: cam1's list has four rows more than cam0's
 (images not shipped), the IMU runs for the whole 145.6 s sequence, and the ground truth (a separate file) starts
@@ -12,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from slamlens.io.calibration import read_euroc_camera_yaml, read_euroc_imu_yaml
+from slamlens.datasets.rig_calibration import folder_rig
 from slamlens.io.csv_table import columns, read_table, time_table_spec
 from slamlens.io.errors import InputFileError
 from slamlens.io.imu import read_imu_csv
@@ -62,6 +63,11 @@ class EurocSequence:
     @property
     def name(self):
         return self.root.parent.name
+
+    @property
+    def imu_source(self):
+        """Where the IMU samples were read (named in warnings)."""
+        return self.root / "imu0" / "data.csv"
 
     def stream_calibration(self, pixel_sigma=1.0, mono=False):
         """The calibration a stream made from this sequence carries (cam0 only with ``mono``)."""
@@ -130,11 +136,12 @@ def read_euroc(path, groundtruth=None, tolerance_ns=0):
     """Load a EuRoC sequence.
 
     ``groundtruth``: a TUM file or ASL states CSV (e.g. ``shared/data/euroc/groundtruth/V1_01_easy.txt``); when
-    None, ``mav0/state_groundtruth_estimate0/data.csv`` is used if present, else there is no ground truth.
+    None, ``mav0/state_groundtruth_estimate0/data.csv`` (EuRoC) or ``mav0/mocap0/data.csv`` (TUM-VI's poses) is
+    used if present, else there is no ground truth. The calibration is :func:`rig_calibration.folder_rig`'s.
     """
     root = mav0_folder(path)
-    cameras = [read_euroc_camera_yaml(root / cam / "sensor.yaml") for cam in ("cam0", "cam1")]
-    imu_noise = read_euroc_imu_yaml(root / "imu0" / "sensor.yaml")
+    rig = folder_rig(root)
+    cameras, imu_noise = rig.cameras, rig.imu_noise
     imu = read_imu_csv(root / "imu0" / "data.csv", euroc=True)
     images = pair_stereo(read_image_list(root / "cam0"), read_image_list(root / "cam1"), tolerance_ns)
     gt_path, states = None, None
@@ -144,5 +151,8 @@ def read_euroc(path, groundtruth=None, tolerance_ns=0):
     elif (root / "state_groundtruth_estimate0" / "data.csv").is_file():
         gt_path = root / "state_groundtruth_estimate0" / "data.csv"
         states = read_states_csv(gt_path, asl=True)
+    elif (root / "mocap0" / "data.csv").is_file():
+        gt_path = root / "mocap0" / "data.csv"
+        states = read_groundtruth(gt_path)
     return EurocSequence(root=root, cameras=cameras, imu_noise=imu_noise, imu=imu, images=images,
                          groundtruth=states, groundtruth_path=gt_path)  # fmt: skip

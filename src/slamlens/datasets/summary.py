@@ -96,10 +96,20 @@ def summarize_stream(path):
 def summarize_euroc(path, groundtruth=None):
     from slamlens.datasets.euroc import read_euroc
 
-    seq = read_euroc(path, groundtruth=groundtruth)
+    return summarize_sequence(read_euroc(path, groundtruth=groundtruth), "euroc")
+
+
+def summarize_bag(source):
+    """A ROS bag (a :class:`slamlens.datasets.inputs.SequenceInput`): its topics, and the sequence they make."""
+    sequence = source.read()
+    topics = {t.topic: {"type": t.msgtype, "messages": t.count} for t in sequence.bag.topics().values()}
+    return {**summarize_sequence(sequence, "rosbag"), "topics_used": sequence.topics, "topics": topics}
+
+
+def summarize_sequence(seq, kind):
     t0 = int(min(seq.imu.t_ns[0], seq.images.t_ns[0])) if len(seq.images) else int(seq.imu.t_ns[0])
     return {
-        "kind": "euroc",
+        "kind": kind,
         "path": str(seq.root),
         "stereo_frames": len(seq.images),
         "unpaired_images": [{"camera": c, "t_ns": t, "reason": r} for c, t, r in seq.images.unpaired],

@@ -10,14 +10,26 @@ class FrameSkipped(Exception):
     """A frame the front end cannot use; the message says which file and why. The run goes on without it."""
 
 
-def load_gray(path, calibration, min_std):
-    """8-bit grayscale image of ``path``, checked against the calibration's resolution and for texture."""
-    path = Path(path)
+def read_image(source):
+    """8-bit grayscale image of a PNG path, or of an image object with ``read_gray()`` (a bag's image)."""
+    if hasattr(source, "read_gray"):
+        try:
+            return source.read_gray()
+        except ValueError as exc:
+            raise FrameSkipped(str(exc)) from exc
+    path = Path(source)
     if not path.is_file():
         raise FrameSkipped(f"{path}: image file missing")
     image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if image is None:
         raise FrameSkipped(f"{path}: cannot decode image (truncated, empty or not an image file)")
+    return image
+
+
+def load_gray(path, calibration, min_std):
+    """8-bit grayscale image of ``path`` (see :func:`read_image`), checked against the calibration's resolution
+    and for texture."""
+    image = read_image(path)
     if image.shape != (calibration.height, calibration.width):
         raise FrameSkipped(f"{path}: image is {image.shape[1]}x{image.shape[0]}, calibration says "
                            f"{calibration.width}x{calibration.height}")  # fmt: skip

@@ -6,7 +6,7 @@ stereo features. The list is kept in the stream's ``meta.skipped`` and in :attr:
 """
 
 import csv
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +49,8 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
                  predict=None, progress=False, log=None, meta=None):  # fmt: skip
     """Run ``tracker`` ('brisk' or 'klt') over the stereo pairs of ``euroc_dir`` and write the stream to ``out_dir``.
 
+    ``euroc_dir``: an ASL folder (EuRoC, TUM-VI), or a :class:`slamlens.datasets.inputs.SequenceInput` (also ROS
+    bags).
     ``max_frames``: use only the first N stereo pairs. ``groundtruth``: TUM / ASL states file copied into the
     stream (else the folder's own, if any). ``predict(t_ns) -> T_WB (4x4) or None``: the estimator's predicted
     body pose for the motion check (None: PnP RANSAC). ``log(message)`` receives the skip messages. ``meta``:
@@ -56,12 +58,15 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
     """
     from tqdm import tqdm
 
-    from slamlens.datasets.euroc import read_euroc
+    from slamlens.datasets.inputs import SequenceInput
     from slamlens.io.stream import StreamWriter
 
     settings = settings or FrontendSettings()
     log = log or (lambda message: None)
-    sequence = read_euroc(euroc_dir, groundtruth=groundtruth)
+    source = SequenceInput.of(euroc_dir)
+    if groundtruth is not None:
+        source = replace(source, groundtruth=Path(groundtruth))
+    sequence = source.read()
     rig = StereoRig(*sequence.cameras)
     frontend = make_tracker(tracker, rig, settings)
     skipped = []
@@ -94,7 +99,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
         last_ns = stats[-1].t_ns
         imu = sequence.imu.between(np.iinfo(np.int64).min, last_ns)
         if len(imu) == 0 or imu.t_ns[0] > stats[0].t_ns:
-            log(f"warning: the IMU starts after the first frame ({sequence.root / 'imu0' / 'data.csv'})")
+            log(f"warning: the IMU starts after the first frame ({sequence.imu_source})")
         w.add_imu(imu.t_ns, imu.omega, imu.accel)
         if sequence.groundtruth is not None:
             w.set_groundtruth(sequence.groundtruth)

@@ -21,6 +21,8 @@ STATE_COLUMNS = tuple(columns("t_ns:int,px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bg
 # 15 significant digits: better than 1e-9 absolute (the stream's ground truth needs nanometres and nano-units)
 # for any |value| < 1e6.
 STATE_FORMATS = ["%d"] + ["%.15g"] * 16
+# ASL pose files (TUM-VI's mocap0/data.csv, an EuRoC-format trajectory): t_ns, p(3), q(w,x,y,z).
+POSE_COLUMNS = STATE_COLUMNS[:8]
 _WIDTHS = (("p", 3), ("q_wxyz", 4), ("v", 3), ("b_g", 3), ("b_a", 3))
 
 
@@ -118,6 +120,16 @@ def read_states_csv(path, asl=False):
     )
 
 
+def read_pose_csv(path):
+    """Read an ASL pose CSV (``t_ns, p(3), q_wxyz``; any header names): NavStates with poses only."""
+    t = read_table(path, time_table_spec(POSE_COLUMNS, external=True))
+    if t["t_ns"].size == 0:
+        raise InputFileError(path, "no poses in file")
+    stack = lambda *names: np.column_stack([t[n] for n in names])  # noqa: E731
+    return NavStates(t_ns=t["t_ns"], p=stack("px", "py", "pz"),
+                     q_wxyz=_check_quaternions(path, stack("qw", "qx", "qy", "qz"), lines=t["_line"]))  # fmt: skip
+
+
 def write_states_csv(path, states):
     """Write full states (velocity and biases required) atomically, after :meth:`NavStates.validate`."""
     if not states.is_full:
@@ -139,11 +151,13 @@ def write_groundtruth_tum(path, states, header="timestamp tx ty tz qx qy qz qw (
 
 
 def read_groundtruth(path):
-    """Read a TUM trajectory or an ASL states CSV, deciding by the field count of the first data row."""
+    """Read a TUM trajectory, an ASL states CSV or an ASL pose CSV, deciding by the first data row's fields."""
     path = Path(path)
     with open_input(path) as f:
         first = next((line for line in f if line.strip() and not line.startswith("#")), "")
     fields = first.replace(",", " ").split()
     if len(fields) == len(STATE_COLUMNS) and "," in first:
         return read_states_csv(path, asl=True)
+    if len(fields) == len(POSE_COLUMNS) and "," in first:
+        return read_pose_csv(path)
     return states_from_trajectory(read_tum(path))

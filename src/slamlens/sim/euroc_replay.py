@@ -9,7 +9,8 @@
    (8 x 8 x 4 m) unless the trajectory's extent needs more (machine hall), with the density scaled so that
    nearly every frame sees more than ``target_per_frame`` landmarks.
 4. Observations at 20 Hz (every 10th IMU sample) rendered through EuRoC's calibrated stereo pair (distortion,
-   extrinsics), with pixel noise, track loss (:class:`slamlens.sim.tracks.TrackSimulator`) and outliers.
+   extrinsics), or TUM-VI's fisheye pair (``camera="tumvi"``, with its IMU's noise), with pixel noise, track loss
+   (:class:`slamlens.sim.tracks.TrackSimulator`) and outliers.
 
 :func:`simulate_builtin_replay` does the same on a compact synthetic flight in a Vicon-sized room, without data files.
 """
@@ -22,6 +23,7 @@ from slamlens.io.imu import read_imu_csv
 from slamlens.io.states import NavStates, read_groundtruth, seconds_to_ns
 from slamlens.io.stream_calibration import STANDARD_GRAVITY, StreamCalibration
 from slamlens.sim.euroc_calibration import euroc_cameras, euroc_imu_noise
+from slamlens.sim.tumvi_calibration import tumvi_cameras, tumvi_imu_noise
 from slamlens.sim.imu_noise import noisy_imu
 from slamlens.sim.kinematics import ideal_imu
 from slamlens.sim.observe import imu_samples, write_simulated_stream, yaml_safe
@@ -32,11 +34,16 @@ from slamlens.sim.spline import SplineTrajectory
 from slamlens.sim.tracks import TrackSimulator
 
 
+# The rigs a replay can fly: cameras and (synthetic) IMU noise of EuRoC's VI-Sensor or TUM-VI's fisheye rig.
+RIGS = {"euroc": (euroc_cameras, euroc_imu_noise), "tumvi": (tumvi_cameras, tumvi_imu_noise)}
+
+
 @dataclass
 class ReplayConfig:
     """Settings of a replay; defaults give 100-200 visible landmarks per frame, 1 px noise, no outliers."""
 
     imu: str = "synthetic"  # "synthetic" or "real"
+    camera: str = "euroc"  # a key of RIGS
     mono: bool = False
     start: float = 0.0  # s after the ground truth's first pose
     duration: float = None  # s; None: to the end
@@ -100,7 +107,11 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
     if t_end - t_start < 0.5:
         raise ValueError(f"replay window [{t_start}, {t_end}] s is shorter than 0.5 s (ground truth lasts "
                          f"{spline.t_max:.1f} s)")  # fmt: skip
-    noise = euroc_imu_noise()
+    if c.camera not in RIGS:
+        raise ValueError(f"camera must be one of {', '.join(RIGS)}, got {c.camera!r}")
+    rig_cameras, rig_noise = RIGS[c.camera]
+    # A recorded IMU is EuRoC's ADIS16448, whatever cameras fly with it.
+    noise = rig_noise() if c.imu == "synthetic" else euroc_imu_noise()
     if c.imu == "real":
         if real_imu is None:
             raise ValueError("--imu real needs the recorded IMU stream (--imu-file)")
@@ -133,7 +144,7 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
         noise.rate_hz = c.imu_rate
     else:
         raise ValueError(f"imu must be 'synthetic' or 'real', got {c.imu!r}")
-    cameras = euroc_cameras()[: 1 if c.mono else 2]
+    cameras = rig_cameras()[: 1 if c.mono else 2]
     if c.imu == "synthetic" and not c.imu_noise:
         noise = type(noise)(0.0, 0.0, 0.0, 0.0, noise.rate_hz)
     calibration = StreamCalibration(cameras=cameras, imu=noise, pixel_sigma=c.pixel_sigma)
@@ -187,5 +198,5 @@ def builtin_trajectory(duration=30.0, rate=200.0, t0_ns=1_000_000_000):
 def simulate_builtin_replay(out, seed=0, duration=30.0, config=None, progress=True):
     """The replay simulator on :func:`builtin_trajectory` with EuRoC's calibration: works without data files."""
     return simulate_replay(out, builtin_trajectory(duration), seed=seed, config=config or ReplayConfig(),
-                           source="slamlens built-in replay (synthetic figure-eight, EuRoC sensors)",
+                           source=f"slamlens built-in replay (synthetic figure-eight, {(config or ReplayConfig()).camera} sensors)",
                            progress=progress)  # fmt: skip

@@ -22,9 +22,16 @@ class CameraView:
         w, h = calibration.width, calibration.height
         corners = np.array([[0, 0], [w - 1, 0], [0, h - 1], [w - 1, h - 1], [w / 2, 0], [w / 2, h - 1],
                             [0, h / 2], [w - 1, h / 2]], dtype=float)  # fmt: skip
-        rays = self.model.unproject(corners)
+        # A fisheye's image corners can lie beyond 90 degrees, where no (x, y, 1) ray exists: those are left out.
+        rays = np.array([ray for ray in map(self._ray, corners) if ray is not None])
         self.fov_x = 1.05 * np.abs(rays[:, 0]).max()
         self.fov_y = 1.05 * np.abs(rays[:, 1]).max()
+
+    def _ray(self, uv):
+        try:
+            return self.model.unproject(uv[None])[0]
+        except RuntimeError:
+            return None
 
     def points_in_camera(self, R_WB, p_WB, points_W):
         """Points in the camera frame: p_C = R_BC^T (R_WB^T (p_W - p_WB) - p_BC)."""
