@@ -4,20 +4,20 @@ from pathlib import Path
 
 from slamlens.eval.run_output import INFO_FILE, TRAJECTORY_FILE, read_run_output
 from slamlens.io.errors import InputFileError
-from slamlens.io.states import read_states_csv
+from slamlens.io.states import read_asl_csv
 from slamlens.io.tum import Trajectory, read_tum
 
 
 def load_trajectory(path):
     """Poses from ``path``: a run folder (its trajectory.txt), ``*.csv`` (a states CSV, slamlens' or EuRoC's
-    ASL ground truth: header checked by count) or a TUM file."""
+    ASL ground truth: header checked by count; or an ASL pose CSV, as TUM-VI's mocap0) or a TUM file."""
     path = Path(path)
     if path.is_dir():
         if not (path / INFO_FILE).is_file():
             raise InputFileError(path, f"a folder must be a run folder holding '{INFO_FILE}'")
         return read_tum(path / TRAJECTORY_FILE)
     if path.suffix.lower() == ".csv":
-        return read_states_csv(path, asl=True).trajectory()
+        return read_asl_csv(path).trajectory()
     return read_tum(path)
 
 

@@ -150,14 +150,23 @@ def write_groundtruth_tum(path, states, header="timestamp tx ty tz qx qy qz qw (
     write_tum(path, states.trajectory(), header=header)
 
 
+def _first_row(path):
+    with open_input(path) as f:
+        return next((line for line in f if line.strip() and not line.startswith("#")), "")
+
+
+def read_asl_csv(path):
+    """An ASL CSV: pose rows (8 fields, :func:`read_pose_csv`) or state rows (17 fields, :func:`read_states_csv`;
+    any other count is reported against the 17)."""
+    if len(_first_row(path).split(",")) == len(POSE_COLUMNS):
+        return read_pose_csv(path)
+    return read_states_csv(path, asl=True)
+
+
 def read_groundtruth(path):
     """Read a TUM trajectory, an ASL states CSV or an ASL pose CSV, deciding by the first data row's fields."""
     path = Path(path)
-    with open_input(path) as f:
-        first = next((line for line in f if line.strip() and not line.startswith("#")), "")
-    fields = first.replace(",", " ").split()
-    if len(fields) == len(STATE_COLUMNS) and "," in first:
-        return read_states_csv(path, asl=True)
-    if len(fields) == len(POSE_COLUMNS) and "," in first:
-        return read_pose_csv(path)
+    first = _first_row(path)
+    if "," in first and len(first.split(",")) in (len(STATE_COLUMNS), len(POSE_COLUMNS)):
+        return read_asl_csv(path)
     return states_from_trajectory(read_tum(path))
