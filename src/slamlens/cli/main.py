@@ -11,7 +11,7 @@ import sys
 from slamlens import __version__
 
 # Subcommand modules, in the order ``slamlens --help`` lists them.
-COMMAND_MODULES = ["demo", "run", "presets", "info", "simulate", "frontend", "evaluate", "reproduce"]
+COMMAND_MODULES = ["demo", "run", "presets", "info", "simulate", "frontend", "evaluate", "export", "reproduce"]
 
 
 def build_parser():

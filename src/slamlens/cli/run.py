@@ -12,6 +12,7 @@ from pathlib import Path
 
 from slamlens.cli.input_options import add_input_arguments, sequence_input
 from slamlens.estimators.presets import PRESETS
+from slamlens.io.trajectory_formats import FORMATS
 
 PEERS = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
 
@@ -29,6 +30,9 @@ def register(subparsers):
     p.add_argument("--cache", default=None, help="front-end cache folder (default: OUT/../.cache)")
     add_input_arguments(p)
     p.add_argument("--seed", type=int, default=None, help="recorded in run.json")
+    p.add_argument("--format", choices=FORMATS, default="tum",
+                   help="also write the trajectory as trajectory_euroc.csv or trajectory_kitti.txt (trajectory.txt, "
+                        "TUM, is always written)")  # fmt: skip
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 
@@ -73,5 +77,11 @@ def run(args):
     if failure:
         print(f"slamlens run: estimator failed: {failure} (partial run written to {args.out})", file=sys.stderr)
         return 3
+    if args.format != "tum":
+        from slamlens.eval.inputs import load_trajectory
+        from slamlens.io.trajectory_formats import write_trajectory
+
+        name = "trajectory_euroc.csv" if args.format == "euroc" else "trajectory_kitti.txt"
+        write_trajectory(Path(args.out) / name, load_trajectory(args.out), args.format)
     print(f"wrote {args.out}")
     return 0
