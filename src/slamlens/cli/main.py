@@ -11,7 +11,8 @@ import sys
 from slamlens import __version__
 
 # Subcommand modules, in the order ``slamlens --help`` lists them.
-COMMAND_MODULES = ["demo", "run", "presets", "info", "simulate", "frontend", "evaluate", "export", "reproduce"]
+COMMAND_MODULES = ["demo", "run", "presets", "info", "simulate", "frontend", "evaluate", "export", "report", "view",
+                   "reproduce"]
 
 
 def build_parser():

@@ -30,6 +30,10 @@ def register(subparsers):
     p.add_argument("--cache", default=None, help="front-end cache folder (default: OUT/../.cache)")
     add_input_arguments(p)
     p.add_argument("--seed", type=int, default=None, help="recorded in run.json")
+    p.add_argument("--record-landmarks", action="store_true",
+                   help="also write landmarks.csv: each track triangulated at its first stereo frame and placed with "
+                        "the estimated pose (for slamlens view)")  # fmt: skip
+    p.add_argument("--view", action="store_true", help="show the finished run in the rerun viewer (slamlens view)")
     p.add_argument("--format", choices=FORMATS, default="tum",
                    help="also write the trajectory as trajectory_euroc.csv or trajectory_kitti.txt (trajectory.txt, "
                         "TUM, is always written)")  # fmt: skip
@@ -77,6 +81,10 @@ def run(args):
     if failure:
         print(f"slamlens run: estimator failed: {failure} (partial run written to {args.out})", file=sys.stderr)
         return 3
+    if args.record_landmarks:
+        from slamlens.eval.run_landmarks import record_landmarks
+
+        print(f"recorded {record_landmarks(stream, args.out)} landmarks in {Path(args.out) / 'landmarks.csv'}")
     if args.format != "tum":
         from slamlens.eval.inputs import load_trajectory
         from slamlens.io.trajectory_formats import write_trajectory
@@ -84,4 +92,8 @@ def run(args):
         name = "trajectory_euroc.csv" if args.format == "euroc" else "trajectory_kitti.txt"
         write_trajectory(Path(args.out) / name, load_trajectory(args.out), args.format)
     print(f"wrote {args.out}")
+    if args.view:
+        from slamlens.eval.viewer import view_runs
+
+        view_runs([args.out])
     return 0

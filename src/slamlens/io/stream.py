@@ -32,6 +32,7 @@ from slamlens.io.csv_table import BLOCK_ROWS, TableSpec, append_rows, columns, i
 from slamlens.io.errors import InputFileError
 from slamlens.io.imu import ImuSamples, read_imu_csv, write_imu_rows
 from slamlens.io.initial_state import read_initial_state, write_initial_state
+from slamlens.io.landmarks import read_landmarks_csv, write_landmarks_csv
 from slamlens.io.states import read_states_csv, write_groundtruth_tum, write_states_csv
 from slamlens.io.stream_calibration import read_stream_calibration, write_stream_calibration
 from slamlens.io.tum import read_tum
@@ -42,7 +43,6 @@ FRAME_SPEC = TableSpec(tuple(columns("frame:int,t_ns:int")), order=(("frame", "s
 OBS_SPEC = TableSpec(tuple(columns("frame:int,landmark:int,u0,v0,u1:float_or_nan,v1:float_or_nan")),
                      order=(("frame", "nondecreasing"),))  # fmt: skip
 OBS_FORMATS = ["%d", "%d", "%.6f", "%.6f", "%.6f", "%.6f"]
-LANDMARK_SPEC = TableSpec(tuple(columns("landmark:int,x,y,z")), order=(("landmark", "strict"),))
 
 
 @dataclass
@@ -165,8 +165,7 @@ class Stream:
         path = self.path / "landmarks.csv"
         if not path.is_file():
             return None
-        t = read_table(path, LANDMARK_SPEC)
-        return t["landmark"], np.column_stack([t["x"], t["y"], t["z"]])
+        return read_landmarks_csv(path)
 
     # -- frame-by-frame iteration -----------------------------------------------------------------------------
     def __iter__(self):
@@ -341,9 +340,7 @@ class StreamWriter:
 
     def set_landmarks(self, ids, xyz):
         """Write the true landmark positions (simulations)."""
-        xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
-        with atomic_write(self.path / "landmarks.csv") as f:
-            write_table(f, ["landmark", "x", "y", "z"], [np.asarray(ids, np.int64), *xyz.T], ["%d"] + ["%.9f"] * 3)
+        write_landmarks_csv(self.path / "landmarks.csv", ids, xyz)
 
     def close(self):
         """Finish the IMU/frame/observation files, then write calibration.yaml and stream.yaml."""

@@ -1,0 +1,80 @@
+"""The figures of the HTML report (:mod:`slamlens.eval.report_html`) as PNG bytes: top-view trajectories of
+every run with the ground truth, translation error over time, NEES over time with its 95 % band, and
+per-frame timing histograms. Each takes a list of :class:`RunSummary` (matplotlib's object API, no display)."""
+
+import io
+
+import numpy as np
+from matplotlib.figure import Figure
+
+
+def png_bytes(fig):
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    return buffer.getvalue()
+
+
+def trajectories_figure(runs):
+    """Top view (x, y) of each run's aligned estimate, and of the ground truth of the first run that has one."""
+    fig = Figure(figsize=(7, 6), layout="constrained")
+    ax = fig.subplots()
+    reference = next((r.ate for r in runs if r.ate is not None), None)
+    if reference is not None:
+        ax.plot(reference.ref.p[:, 0], reference.ref.p[:, 1], "k-", lw=2, label="ground truth")
+    for r in runs:
+        p = r.ate.est_aligned.p if r.ate is not None else r.trajectory.p
+        label = f"{r.label} ({r.ate.alignment.method} aligned)" if r.ate is not None else f"{r.label} (not aligned)"
+        ax.plot(p[:, 0], p[:, 1], "-", label=label)
+    ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="trajectories (top view)")
+    ax.legend(loc="best", fontsize="small")
+    return png_bytes(fig)
+
+
+def error_figure(runs):
+    """Translation error against ground truth over time, one line per run with ground truth."""
+    fig = Figure(figsize=(9, 3.5), layout="constrained")
+    ax = fig.subplots()
+    for r in runs:
+        if r.ate is not None:
+            t = r.ate.errors.t - r.ate.errors.t[0]
+            ax.plot(t, r.ate.errors.translation_m, "-", label=f"{r.label}: RMSE {r.ate.translation_rmse_m:.3f} m")
+    ax.set(xlabel="t [s]", ylabel="translation error [m]", title="absolute trajectory error over time")
+    ax.legend(loc="upper left", fontsize="small")
+    return png_bytes(fig)
+
+
+def nees_figure(runs):
+    """Position and orientation NEES per frame of each run with covariances and full ground truth, with the
+    single-run 95 % chi-square band (P2 eq. 26 with one run)."""
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, name in zip(axes, ("position", "orientation")):
+        band = None
+        for r in runs:
+            if r.nees is not None:
+                ax.semilogy(r.nees.t, r.nees.nees[name], "-", label=r.label)
+                band = r.nees.band[name]
+        if band is not None:
+            ax.axhspan(*band, color="g", alpha=0.2, label="95 % band (one run)")
+        ax.set(ylabel=f"{name} NEES")
+        ax.legend(loc="upper left", fontsize="small")
+    axes[-1].set(xlabel="t [s]")
+    return png_bytes(fig)
+
+
+def timing_figure(runs):
+    """Histogram of the per-frame processing time (ms) of each run."""
+    fig = Figure(figsize=(9, 3.5), layout="constrained")
+    ax = fig.subplots()
+    all_ms = np.concatenate([r.frame_ms for r in runs if r.frame_ms.size] or [np.zeros(1)])
+    bins = np.linspace(0.0, max(float(np.percentile(all_ms, 99.5)), 1e-3), 50)
+    for r in runs:
+        if r.frame_ms.size:
+            ax.hist(np.clip(r.frame_ms, 0, bins[-1]), bins=bins, histtype="step", lw=1.5,
+                    label=f"{r.label}: median {np.median(r.frame_ms):.2f} ms")  # fmt: skip
+    ax.set(xlabel="time per frame [ms] (last bin: everything above)", ylabel="frames", title="timing")
+    ax.legend(loc="upper right", fontsize="small")
+    return png_bytes(fig)
+
+
+FIGURES = {"trajectories": trajectories_figure, "error": error_figure, "nees": nees_figure, "timing": timing_figure}

@@ -1,0 +1,92 @@
+"""``slamlens report`` writes one self-contained HTML page holding every figure (checked with html5lib's strict
+HTML5 parser, and each embedded PNG decoded); ``slamlens view --save`` writes a rerun recording without a display,
+which reads back with the trajectories, the ellipsoids, the landmarks and the per-frame plots."""
+
+import base64
+import re
+
+import cv2
+import numpy as np
+import pytest
+
+from slamlens.cli.main import main
+from slamlens.io.landmarks import read_landmarks_csv
+from slamlens.io.stream import Stream
+
+
+@pytest.fixture(scope="module")
+def runs(noisy_replay, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("report")
+    out = []
+    for estimator in ("msckf", "swf"):
+        run = folder / estimator
+        assert main(["run", str(noisy_replay), "--estimator", estimator, "--out", str(run), "--no-progress",
+                     "--record-landmarks"]) == 0  # fmt: skip
+        out.append(run)
+    return out
+
+
+def test_report_page_is_valid_html_and_holds_every_figure(runs, tmp_path, capsys):
+    html5lib = pytest.importorskip("html5lib")
+    page = tmp_path / "report.html"
+    assert main(["report", *map(str, runs), "--out", str(page)]) == 0
+    assert "figures: trajectories, error, nees, timing" in capsys.readouterr().out
+    text = page.read_text()
+    html5lib.HTMLParser(strict=True).parse(text)  # raises on any HTML5 parse error
+    figures = re.findall(r'<figure id="(\w+)"><img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
+    assert [name for name, _ in figures] == ["trajectories", "error", "nees", "timing"]
+    for name, data in figures:
+        image = cv2.imdecode(np.frombuffer(base64.b64decode(data), np.uint8), cv2.IMREAD_COLOR)
+        assert image is not None and image.shape[0] > 200 and image.std() > 5, name
+    # Self-contained: nothing loaded from elsewhere; both runs in the table and their settings.
+    assert not re.search(r'(src|href)="(?!data:)', text)
+    assert text.count("<tr><td>msckf</td><td>msckf</td><td>ok</td>") == 1 and "<summary>swf (swf) settings" in text
+
+
+def test_report_without_ground_truth_says_why(runs, tmp_path):
+    from slamlens.eval.report_html import summarize_run
+
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    for name in ("run.json", "states.csv", "trajectory.txt", "timing.json"):
+        (bare / name).write_bytes((runs[0] / name).read_bytes())
+    text = (bare / "run.json").read_text()
+    import json
+
+    info = json.loads(text)
+    info["groundtruth"] = None
+    (bare / "run.json").write_text(json.dumps(info))
+    summary = summarize_run(bare)
+    assert summary.ate is None and summary.nees is None
+    assert any("no ATE" in n for n in summary.notes) and any("no NEES" in n for n in summary.notes)
+
+
+def test_recorded_landmarks_lie_on_the_true_ones(clean_replay, tmp_path):
+    """Noise-free pixels, triangulated at their first stereo frame and placed with the estimated pose: at the
+    simulation's true points up to the pose error (with 1 px noise the stereo depth alone errs by ~0.5 m at 5 m)."""
+    run = tmp_path / "run"
+    assert main(["run", str(clean_replay), "--estimator", "msckf", "--out", str(run), "--no-progress",
+                 "--record-landmarks"]) == 0  # fmt: skip
+    ids, points = read_landmarks_csv(run / "landmarks.csv")
+    true_ids, true_points = Stream.open(clean_replay).landmarks
+    lookup = dict(zip(true_ids.tolist(), true_points))
+    errors = np.linalg.norm(points - np.array([lookup[i] for i in ids.tolist()]), axis=1)
+    assert ids.size > 100 and np.median(errors) < 0.02 and errors.max() < 0.2
+
+
+def test_view_save_writes_a_recording_that_reads_back(runs, tmp_path, capsys):
+    rr = pytest.importorskip("rerun")
+    recording = tmp_path / "runs.rrd"
+    assert main(["view", *map(str, runs), "--save", str(recording)]) == 0
+    assert recording.stat().st_size > 1000
+    chunks = list(rr.chunk.RrdReader(recording).stream().collect().stream())
+    rows = {}
+    for chunk in chunks:
+        rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
+    frames = len(np.loadtxt(runs[0] / "trajectory.txt"))
+    for run in ("msckf", "swf"):
+        assert rows[f"/world/{run}/trajectory"] == 1 and rows[f"/world/{run}/landmarks"] == 1
+        assert rows[f"/world/{run}/pose"] == frames and rows[f"/world/{run}/covariance"] == frames
+        assert rows[f"/plots/{run}/ate_m"] > frames // 2 and rows[f"/plots/{run}/ms_per_frame"] == frames
+        assert rows[f"/plots/{run}/nees_position"] > frames // 2
+    assert rows["/world/groundtruth"] == 1
