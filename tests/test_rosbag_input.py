@@ -104,3 +104,6 @@ def test_info_summarizes_a_bag(head, bags, capsys):
     assert summary["topics_used"]["groundtruth"] == "/vicon/firefly_sbx/firefly_sbx"
     assert summary["groundtruth"]["samples"] == len(bags["gt"])
     assert summary["calibration"]["cameras"][0]["distortion_model"] == "radial-tangential"
+    assert main(["info", str(bags["ros2"])]) == 0  # without calibration: the topics, and what is missing
+    text = capsys.readouterr().out
+    assert "/cam1/image_raw:" in text and "messages: 14" in text and "give --calibration" in text

@@ -4,7 +4,7 @@
 the sequence (:meth:`read`) and fingerprints its files for the front-end cache (:meth:`fingerprint`).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from slamlens.io.errors import InputFileError
@@ -30,7 +30,7 @@ class SequenceInput:
     def of(cls, path, groundtruth=None, calibration=None, imu_calibration=None, topics=None):
         """A SequenceInput from command-line values (paths as given, topics as a dict); ``path`` may be one."""
         if isinstance(path, cls):
-            return path
+            return path if groundtruth is None else replace(path, groundtruth=Path(groundtruth))
         as_path = lambda p: None if p is None else Path(p)  # noqa: E731
         return cls(Path(path), as_path(groundtruth), as_path(calibration), as_path(imu_calibration),
                    tuple(sorted((topics or {}).items())))  # fmt: skip

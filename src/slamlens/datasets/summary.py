@@ -101,6 +101,13 @@ def summarize_euroc(path, groundtruth=None):
 
 def summarize_bag(source):
     """A ROS bag (a :class:`slamlens.datasets.inputs.SequenceInput`): its topics, and the sequence they make."""
+    from slamlens.io.rosbag import RosBag
+
+    if source.calibration is None:
+        with RosBag(source.path) as bag:
+            topics = {t.topic: {"type": t.msgtype, "messages": t.count} for t in bag.topics().values()}
+        return {"kind": "rosbag", "path": str(source.path), "topics": topics,
+                "note": "a bag carries no calibration: give --calibration to summarize its stereo frames"}  # fmt: skip
     sequence = source.read()
     topics = {t.topic: {"type": t.msgtype, "messages": t.count} for t in sequence.bag.topics().values()}
     return {**summarize_sequence(sequence, "rosbag"), "topics_used": sequence.topics, "topics": topics}

@@ -6,7 +6,7 @@ stereo features. The list is kept in the stream's ``meta.skipped`` and in :attr:
 """
 
 import csv
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -63,9 +63,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
 
     settings = settings or FrontendSettings()
     log = log or (lambda message: None)
-    source = SequenceInput.of(euroc_dir)
-    if groundtruth is not None:
-        source = replace(source, groundtruth=Path(groundtruth))
+    source = SequenceInput.of(euroc_dir, groundtruth=groundtruth)
     sequence = source.read()
     rig = StereoRig(*sequence.cameras)
     frontend = make_tracker(tracker, rig, settings)
