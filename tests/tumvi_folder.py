@@ -70,7 +70,7 @@ def make_tumvi_folder(root, src_mav0, frames, groundtruth=None, distortion_model
             entry["distortion_model"] = distortion_model
     (root / "dso" / "camchain.yaml").write_text(yaml.safe_dump(chain))
     noise = read_euroc_imu_yaml(src_mav0 / "imu0" / "sensor.yaml")
-    imu = {"imu0": {**{key: float(v) for key, v in vars(noise).items() if key != "rate_hz"},
+    imu = {"imu0": {**{key: float(v) for key, v in noise.as_dict().items() if key != "rate_hz"},
                     "update_rate": float(noise.rate_hz), "rostopic": "/imu0"}}  # fmt: skip
     (root / "dso" / "imu_config.yaml").write_text(yaml.safe_dump(imu))
     if groundtruth is not None:

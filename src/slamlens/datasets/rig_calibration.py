@@ -1,8 +1,10 @@
-"""Where a stereo-inertial rig's calibration comes from: an ASL folder's own files, or ``--calibration PATH``.
+"""Where a stereo-inertial rig's calibration comes from: an ASL folder's own files, or Kalibr's.
 
 - EuRoC: ``mav0/cam0/sensor.yaml``, ``mav0/cam1/sensor.yaml``, ``mav0/imu0/sensor.yaml``;
 - TUM-VI: Kalibr files beside ``mav0``: ``dso/camchain.yaml`` and ``dso/imu_config.yaml``;
-- a Kalibr ``camchain`` yaml given directly (its IMU noise from ``--imu-calibration``, Kalibr's IMU yaml).
+- a Kalibr ``camchain`` yaml given directly (its IMU noise from Kalibr's IMU yaml).
+
+A bag's ``--calibration PATH`` is resolved to one of these by :func:`slamlens.datasets.rosbag_sequence.bag_rig`.
 """
 
 from dataclasses import dataclass, field
@@ -10,7 +12,7 @@ from pathlib import Path
 
 from slamlens.io.calibration import read_euroc_camera_yaml, read_euroc_imu_yaml
 from slamlens.io.errors import InputFileError
-from slamlens.io.kalibr import is_kalibr_camchain, read_kalibr_camchain, read_kalibr_imu
+from slamlens.io.kalibr import read_kalibr_camchain, read_kalibr_imu
 
 TUMVI_CAMCHAIN = Path("dso") / "camchain.yaml"
 TUMVI_IMU = Path("dso") / "imu_config.yaml"
@@ -60,30 +62,3 @@ def folder_rig(mav0):
         return RigCalibration(cameras=cameras, imu_noise=read_euroc_imu_yaml(files[2]), files=files)
     imu = mav0.parent / TUMVI_IMU
     return kalibr_rig(mav0.parent / TUMVI_CAMCHAIN, imu if imu.is_file() else None)
-
-
-def read_rig_calibration(path, imu_calibration=None):
-    """``--calibration PATH`` (with ``--imu-calibration``): an ASL folder (EuRoC or TUM-VI) or a Kalibr camchain."""
-    from slamlens.datasets.euroc import is_euroc_folder, mav0_folder
-
-    path = Path(path)
-    if path.is_dir():
-        if not is_euroc_folder(path):
-            raise InputFileError(path, "--calibration: not an ASL folder (expected mav0/cam0 and mav0/imu0)")
-        rig = folder_rig(mav0_folder(path))
-        if imu_calibration is not None:
-            rig.imu_noise = _imu_file(imu_calibration)
-        return rig
-    if not path.is_file():
-        raise InputFileError(path, "--calibration: no such file or folder")
-    if not is_kalibr_camchain(path):
-        raise InputFileError(path, "--calibration: neither an ASL folder nor a Kalibr camchain yaml (cam0: "
-                                   "T_cam_imu, intrinsics, distortion_coeffs, ...)")  # fmt: skip
-    return kalibr_rig(path, imu_calibration)
-
-
-def _imu_file(path):
-    """An IMU noise file: Kalibr's IMU yaml (``imu0:`` entry) or EuRoC's ``imu0/sensor.yaml``."""
-    from slamlens.io.calibration import read_yaml
-
-    return read_kalibr_imu(path)[0] if "imu0" in read_yaml(path) else read_euroc_imu_yaml(path)

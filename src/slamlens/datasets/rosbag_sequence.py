@@ -11,9 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from slamlens.datasets.euroc import EurocSequence, ImageList, pair_stereo
-from slamlens.datasets.rig_calibration import read_rig_calibration
+from slamlens.datasets.euroc import EurocSequence, ImageList, is_euroc_folder, mav0_folder, pair_stereo
+from slamlens.datasets.rig_calibration import folder_rig, kalibr_rig
+from slamlens.io.calibration import read_euroc_imu_yaml, read_yaml
 from slamlens.io.errors import InputFileError
+from slamlens.io.kalibr import is_kalibr_camchain, read_kalibr_imu
 from slamlens.io.rosbag import EUROC_TOPICS, BagImage, BagImageCursor, RosBag
 from slamlens.io.states import read_groundtruth
 
@@ -49,13 +51,36 @@ def _check_synchronized(path, topics, left, right, images):
                                f"{offset:.3f} ms): the stereo pair is not synchronized")  # fmt: skip
 
 
+def bag_rig(path, imu_calibration=None):
+    """``--calibration PATH`` (with ``--imu-calibration``): an ASL folder (EuRoC or TUM-VI) or a Kalibr camchain."""
+    path = Path(path)
+    if path.is_dir():
+        if not is_euroc_folder(path):
+            raise InputFileError(path, "--calibration: not an ASL folder (expected mav0/cam0 and mav0/imu0)")
+        rig = folder_rig(mav0_folder(path))
+        if imu_calibration is not None:
+            rig.imu_noise = _imu_file(imu_calibration)
+        return rig
+    if not path.is_file():
+        raise InputFileError(path, "--calibration: no such file or folder")
+    if not is_kalibr_camchain(path):
+        raise InputFileError(path, "--calibration: neither an ASL folder nor a Kalibr camchain yaml (cam0: "
+                                   "T_cam_imu, intrinsics, distortion_coeffs, ...)")  # fmt: skip
+    return kalibr_rig(path, imu_calibration)
+
+
+def _imu_file(path):
+    """An IMU noise file: Kalibr's IMU yaml (``imu0:`` entry) or EuRoC's ``imu0/sensor.yaml``."""
+    return read_kalibr_imu(path)[0] if "imu0" in read_yaml(path) else read_euroc_imu_yaml(path)
+
+
 def read_rosbag(path, calibration=None, imu_calibration=None, topics=None, groundtruth=None, tolerance_ns=0):
     """Open a bag as a sequence. ``topics``: {'cam0', 'cam1', 'imu', 'groundtruth': topic} overrides."""
     path = Path(path)
     if calibration is None:
         raise InputFileError(path, "a ROS bag carries no calibration: give --calibration (an EuRoC / TUM-VI ASL "
                                    "folder, or a Kalibr camchain yaml with --imu-calibration)")  # fmt: skip
-    rig = read_rig_calibration(calibration, imu_calibration)
+    rig = bag_rig(calibration, imu_calibration)
     used = resolve_topics(topics, rig.topics)
     bag = RosBag(path)
     imu = bag.read_imu(used["imu"])

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from slamlens.io.calibration import (CameraCalibration, ImuNoise, imu_noise_from_dict, read_yaml, yaml_field,
-                                     yaml_floats)  # fmt: skip
+from slamlens.io.calibration import CameraCalibration, imu_noise_from_dict, read_yaml, yaml_field, yaml_floats
 from slamlens.io.errors import InputFileError
+from slamlens.models import ImuNoise
 
 @dataclass
 class KalibrCameras:
@@ -74,7 +74,7 @@ def read_kalibr_imu(path):
         rate = float(rate)
     except (TypeError, ValueError) as exc:
         raise InputFileError(path, f"field 'imu0.update_rate' must be a number, got {rate!r}") from exc
-    return ImuNoise(**{**vars(noise), "rate_hz": rate}), entry.get("rostopic")
+    return ImuNoise(**{**noise.as_dict(), "rate_hz": rate}), entry.get("rostopic")
 
 
 def is_kalibr_camchain(path):

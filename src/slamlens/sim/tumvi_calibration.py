@@ -4,7 +4,8 @@ simulations replay trajectories through a fisheye rig without data files."""
 
 import numpy as np
 
-from slamlens.io.calibration import CameraCalibration, ImuNoise
+from slamlens.io.calibration import CameraCalibration
+from slamlens.models import ImuNoise
 
 # Kalibr's T_cam_imu (IMU points into the camera) of cam0 and cam1.
 _T_CAM0_IMU = [[-0.9995250378696743, 0.029615343885863205, -0.008522328211654736, 0.04727988224914392],
