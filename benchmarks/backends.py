@@ -7,7 +7,7 @@ building, and ATE beside it, with ratios against a reference back end.
 
 Back ends are pluggable: ``BACKENDS`` maps a name to a run function with ``run_peer``'s signature
 ``fn(name, stream_dir, out_dir, settings) -> object with .ok/.message`` that writes a run folder
-(``slamlens.eval.run_output``) whose timing.json has ``per_frame_seconds`` and, where the back end has them,
+(``slamlens.io.run_output``) whose timing.json has ``per_frame_seconds`` and, where the back end has them,
 ``update_seconds`` / ``adapter_seconds``. slamlens' own presets join with ``register_backend("fls", fn)`` once
 the engine lands. Speed is reported as ratios measured in the same run (DESIGN.md Sec. 5), never asserted.
 """
@@ -20,7 +20,8 @@ from pathlib import Path
 
 from bench_common import time_stats  # first: pins numpy's BLAS to one thread
 
-from slamlens.eval import absolute_trajectory_error, read_run_output
+from slamlens.eval import absolute_trajectory_error
+from slamlens.io.run_output import read_run_output
 from slamlens.eval.inputs import load_reference
 from slamlens.peers import PEER_NAMES, run_peer
 

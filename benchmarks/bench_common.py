@@ -72,7 +72,7 @@ def run_preset(stream_dir, out_dir, preset, overrides=(), max_frames=None, progr
     hidden."""
     from slamlens.estimators.runner import run_stream
     from slamlens.eval import absolute_trajectory_error
-    from slamlens.eval.run_output import read_run_output
+    from slamlens.io.run_output import read_run_output
 
     wall, cpu = time.perf_counter(), time.process_time()
     result = run_stream(stream_dir, out_dir, preset, list(overrides), progress=progress, max_frames=max_frames)

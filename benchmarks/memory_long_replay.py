@@ -13,7 +13,7 @@ the run), and the growth per 1000 frames over the second half of the run (least-
 and the reading buffers have filled).
 
 ``--mode runner`` (default) is ``slamlens run``'s path (``slamlens.estimators.runner.run_stream``), which writes
-every frame's state and 15x15 covariance to temporary files as it goes (``slamlens.eval.run_writer``) and keeps
+every frame's state and 15x15 covariance to temporary files as it goes (``slamlens.io.run_writer``) and keeps
 only the two per-frame times for timing.json: ``RECORD_BYTES_PER_FRAME`` bytes per frame of expected growth,
 printed beside the measured one. ``--mode engine``
 drives the engine alone (the same calls, nothing kept), so its growth is the estimator's own.

@@ -29,7 +29,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from slamlens.datasets.paths import shared_data_dir  # noqa: E402
-from slamlens.eval.run_output import read_run_output  # noqa: E402
+from slamlens.io.run_output import read_run_output  # noqa: E402
 
 # (label, back end of benchmarks/backends.py, settings, target median ms or None)
 RUNS = (("msckf n=11", "msckf", {"window": 11, "max_window": 11}, 2.0),

@@ -6,7 +6,7 @@ import shutil
 import numpy as np
 
 from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.run_output import read_run_output
+from slamlens.io.run_output import read_run_output
 from slamlens.io.initial_state import InitialState, read_initial_state, write_initial_state
 from slamlens.io.stream import Stream
 from slamlens.sim.euroc_replay import ReplayConfig, simulate_builtin_replay

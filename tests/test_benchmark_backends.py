@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from slamlens.eval import RunInfo, write_run_output
+from slamlens.io.run_output import RunInfo, write_run_output
 from slamlens.io.states import NavStates
 
 from benchmark_scripts import load_benchmark

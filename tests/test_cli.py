@@ -5,7 +5,7 @@ import sys
 
 from slamlens.cli.main import COMMAND_MODULES, main
 from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.run_output import read_run_output
+from slamlens.io.run_output import read_run_output
 
 
 def test_help_lists_every_subcommand(capsys):

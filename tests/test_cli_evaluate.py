@@ -7,7 +7,7 @@ from eval_samples import perturbed, smooth_trajectory, states_of
 from test_eval_nees import write_mc_runs
 
 from slamlens.cli.main import main
-from slamlens.eval import RunInfo, write_run_output
+from slamlens.io.run_output import RunInfo, write_run_output
 from slamlens.io.tum import write_tum
 
 

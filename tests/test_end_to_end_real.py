@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from slamlens.cli.main import main
-from slamlens.eval.run_output import read_run_output
+from slamlens.io.run_output import read_run_output
 
 
 @pytest.fixture(scope="module")

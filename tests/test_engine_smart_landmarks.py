@@ -11,7 +11,7 @@ import pytest
 
 from estimator_streams import run_ate
 from slamlens.estimators.runner import run_stream
-from slamlens.eval.run_output import read_run_output
+from slamlens.io.run_output import read_run_output
 from slamlens.io.stream import Stream
 from slamlens.lie import quat_to_rot
 

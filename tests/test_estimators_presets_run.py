@@ -7,7 +7,7 @@ import pytest
 from estimator_streams import run_ate, without_observations
 from slamlens.estimators.presets import PRESETS
 from slamlens.estimators.runner import run_stream
-from slamlens.eval.run_output import read_run_output
+from slamlens.io.run_output import read_run_output
 
 
 # Noise-free bound. The simulator's IMU is the exact derivative of a quintic spline; the engine integrates the

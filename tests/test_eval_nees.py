@@ -6,16 +6,8 @@ from eval_samples import smooth_trajectory, states_of
 from scipy.stats import chi2
 
 from slamlens import lie
-from slamlens.eval import (
-    CovarianceSeries,
-    RunInfo,
-    monte_carlo_from_dirs,
-    nees,
-    nees_band,
-    rmse_over_runs,
-    state_errors,
-    write_run_output,
-)
+from slamlens.eval import monte_carlo_from_dirs, nees, nees_band, rmse_over_runs, state_errors
+from slamlens.io.run_output import CovarianceSeries, RunInfo, write_run_output
 from slamlens.eval.state_error import POSE, POSITION
 from slamlens.io.states import NavStates
 from slamlens.manifold import CHART_KINDS, nav_bias_chart

@@ -5,7 +5,8 @@ import json
 import pytest
 from eval_samples import perturbed, smooth_trajectory, states_of
 
-from slamlens.eval import RunInfo, absolute_trajectory_error, write_run_output
+from slamlens.eval import absolute_trajectory_error
+from slamlens.io.run_output import RunInfo, write_run_output
 from slamlens.eval.inputs import load_reference, load_trajectory
 from slamlens.experiments.run_spec import RunSpec, seeded_specs
 from slamlens.experiments.runner import DONE_FILE, ERROR_FILE, failed, run_all

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from peer_streams import torus
-from slamlens.eval import monte_carlo_from_dirs, read_run_output
+from slamlens.eval import monte_carlo_from_dirs
+from slamlens.io.run_output import read_run_output
 from slamlens.eval.monte_carlo import run_errors
 from slamlens.peers import PeerSettings, run_peer
 from slamlens.peers.run import wants_covariance

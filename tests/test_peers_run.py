@@ -8,7 +8,7 @@ import pytest
 
 from peer_streams import hover, torus, with_right_camera, without_observations
 from slamlens import lie
-from slamlens.eval import read_run_output
+from slamlens.io.run_output import read_run_output
 from slamlens.peers import PEER_NAMES, run_peer
 from slamlens.peers.gtsam_import import PeerUnavailableError, require_gtsam
 from slamlens.peers.prior import PriorUnavailableError

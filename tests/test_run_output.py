@@ -7,7 +7,7 @@ import pytest
 from eval_samples import smooth_trajectory, states_of
 
 from slamlens.datasets.paths import shared_data_dir
-from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, write_run_output
+from slamlens.io.run_output import CovarianceSeries, RunInfo, read_run_output, write_run_output
 from slamlens.io.errors import InputFileError
 from slamlens.io.states import STATE_COLUMNS, NavStates, read_states_csv, seconds_to_ns, write_states_csv
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from slamlens.estimators import runner
-from slamlens.eval import CovarianceSeries, RunInfo, read_run_output, write_run_output
-from slamlens.eval.run_writer import RunFolderWriter
+from slamlens.io.run_output import CovarianceSeries, RunInfo, read_run_output, write_run_output
+from slamlens.io.run_writer import RunFolderWriter
 from slamlens.io.states import NavStates, read_states_csv
 from slamlens.io.stream import Stream
 
@@ -143,7 +143,7 @@ def test_bad_frame_raises_and_cleans_up(tmp_path):
         with RunFolderWriter(folder, "fls", "traditional_global") as w:
             w.append(*_frame(0))
             w.append(*_frame(0))
-    assert list(folder.iterdir()) == []
+    assert not folder.exists() and not list(tmp_path.iterdir())
 
 
 def test_failed_run_without_frames(tmp_path):

@@ -38,9 +38,9 @@ def _simulate(out, args):
 def _row(scene, preset, run_dir, result):
     from slamlens.eval import absolute_trajectory_error
     from slamlens.eval.monte_carlo import monte_carlo_from_dirs
-    from slamlens.eval.run_output import read_run_output
+    from slamlens.io.run_output import read_run_output
 
-    row = {"scene": scene, "estimator": preset, "status": "failed" if result.failure else "ok"}
+    row = {"scene": scene, "estimator": preset, "status": result.status}
     out = read_run_output(run_dir)
     if result.failure:
         row["message"] = result.failure
@@ -121,7 +121,7 @@ def run(args):
         result = run_stream(scenes[scene], run_dir, preset, progress=False, seed=args.seed)
         row, run_out = _row(scene, preset, run_dir, result)
         rows.append(row)
-        if row["status"] == "ok":
+        if row["status"] in ("ok", "degraded"):
             outputs[scene][preset] = run_out
             run_dirs[scene][preset] = run_dir
     columns = ["scene", "estimator", "status", "ate_m", "rotation_deg", "nees_position", "nees_orientation",
@@ -136,12 +136,12 @@ def run(args):
     print(f"\n{'scene':<7} {'estimator':<9} {'ATE [m]':>8} {'rot [deg]':>9} {'NEES pos':>9} {'NEES rot':>9} "
           f"{'NEES pose':>9} {'ms/frame':>9}")  # fmt: skip
     for row in rows:
-        if row["status"] != "ok":
+        if row["status"] not in ("ok", "degraded"):
             print(f"{row['scene']:<7} {row['estimator']:<9} FAILED: {row['message']}")
             continue
         print(f"{row['scene']:<7} {row['estimator']:<9} {row['ate_m']:>8.4f} {row['rotation_deg']:>9.3f} "
               f"{row['nees_position']:>9.2f} {row['nees_orientation']:>9.2f} {row['nees_pose']:>9.2f} "
-              f"{row['ms_per_frame']:>9.2f}")  # fmt: skip
+              f"{row['ms_per_frame']:>9.2f}{'  (degraded: see its run.json)' if row['status'] == 'degraded' else ''}")
     print("\nATE after 4-DOF (position + yaw) alignment; NEES of one run averaged over its last 5 s (expected 3, 3, 6);")
     print(f"table and plots in {out}/ (demo.md, demo.csv, *_trajectories.png, *_nees.png)")
-    return 1 if any(row["status"] != "ok" for row in rows) else 0
+    return 1 if any(row["status"] not in ("ok", "degraded") for row in rows) else 0

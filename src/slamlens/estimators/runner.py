@@ -1,5 +1,5 @@
 """Running a preset on a measurement stream: Python reads the stream and crosses into the C++ engine once per
-frame; the outputs are the run folder of ``slamlens.eval.run_output``."""
+frame; the outputs are the run folder of ``slamlens.io.run_output``."""
 
 import time
 from dataclasses import dataclass, field
@@ -11,8 +11,8 @@ from tqdm import tqdm
 from slamlens import _core, lie
 from slamlens.estimators.initialization import start_from_prior, start_static
 from slamlens.estimators.presets import as_dict, resolve
-from slamlens.eval.run_output import RunInfo
-from slamlens.eval.run_writer import RunFolderWriter
+from slamlens.io.run_output import RunInfo
+from slamlens.io.run_writer import RunFolderWriter
 from slamlens.io.stream import Stream
 
 EstimatorFailure = _core.estimators.EstimatorFailure
@@ -69,7 +69,10 @@ class RunResult:
     """What a run produced, besides its folder: per-frame arrays and the failure, if any."""
 
     frames: int = 0
+    status: str = ""  # run.json's: ok, degraded, failed or interrupted
+    message: str = ""  # run.json's: the failure, or why the run is degraded
     failure: str = ""
+    interrupted: str = ""  # why the run was stopped (Ctrl-C, SIGTERM) before the end of its input
     per_frame_seconds: list = field(default_factory=list)
     start_source: str = ""
     reintegrations: int = 0  # IMU intervals re-preintegrated because their bias estimate moved
@@ -116,7 +119,8 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     """Run ``preset`` (with ``key=value`` overrides) on a stream folder and write the run folder ``out_dir``.
 
     An estimator failure is written as a failed run (status and message in run.json, the states up to the
-    failure kept) and returned in ``RunResult.failure``; it is not raised.
+    failure kept) and returned in ``RunResult.failure``; it is not raised. An interruption (KeyboardInterrupt)
+    is written as an interrupted run, then raised again.
     """
     settings = resolve(preset, overrides)
     stream = Stream.open(stream_dir)
@@ -145,9 +149,13 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 bar.update(1)
         except EstimatorFailure as exc:
             result.failure = str(exc)
+        except KeyboardInterrupt as exc:
+            # Ctrl-C or SIGTERM (slamlens.cli.main turns it into this): the frames so far are written, marked.
+            result.interrupted = str(exc) or "interrupted (Ctrl-C)"
+            interruption = exc
         finally:
             bar.close()
-        if settings.batch and not result.failure:
+        if settings.batch and not result.failure and not result.interrupted:
             # Full smoothing: the trajectory is the final (converged) estimate of every state, not the causal
             # one; the covariances stay the per-frame marginals of the newest state (what an incremental
             # smoother reports).
@@ -161,12 +169,19 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 result.failure = str(exc)
         result.frames = writer.frames
         result.per_frame_seconds = seconds
+        if result.interrupted:
+            status, message = "interrupted", f"{result.interrupted} after {writer.frames} frames"
+        else:
+            status, message = ("failed", result.failure) if result.failure else ("ok", "")
+        result.status, result.message = status, message
         info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
                        input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
-                       status="failed" if result.failure else "ok", message=result.failure)  # fmt: skip
+                       status=status, message=message)  # fmt: skip
         timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
                   "per_frame_seconds": [float(s) for s in seconds],
                   # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
                   "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
         writer.finish(info, timing, stream.groundtruth_states_file)
+    if result.interrupted:
+        raise interruption
     return result

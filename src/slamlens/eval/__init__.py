@@ -1,6 +1,7 @@
 """Evaluation: association, Umeyama alignment, ATE, RPE, drift vs distance, NEES and Monte Carlo RMSE,
-and the run-output folder every estimator writes. One module per job; the names below are the public API.
-The state series a run holds (NavStates, read/write_states_csv, seconds_to_ns) live in ``slamlens.io.states``."""
+One module per job; the names below are the public API. The run folder every estimator writes is read and
+written by ``slamlens.io.run_output``; the state series it holds (NavStates, read/write_states_csv,
+seconds_to_ns) live in ``slamlens.io.states``."""
 
 from slamlens.eval.alignment import ALIGNMENTS, Alignment, align, umeyama, yaw_alignment
 from slamlens.eval.association import associate, associate_indices, match_timestamps
@@ -10,13 +11,6 @@ from slamlens.eval.drift import DriftResult, drift_vs_distance
 from slamlens.eval.monte_carlo import MonteCarloResult, RunErrors, monte_carlo, monte_carlo_from_dirs, run_errors
 from slamlens.eval.nees import average_last, average_nees, nees, nees_band, rmse_over_runs, rmse_per_axis
 from slamlens.eval.rpe import RpeResult, relative_pose_error
-from slamlens.eval.run_output import (
-    CovarianceSeries,
-    RunInfo,
-    RunOutput,
-    read_run_output,
-    write_run_output,
-)
 from slamlens.eval.state_error import state_errors
 
 __all__ = [
@@ -28,6 +22,5 @@ __all__ = [
     "MonteCarloResult", "RunErrors", "monte_carlo", "monte_carlo_from_dirs", "run_errors",
     "average_last", "average_nees", "nees", "nees_band", "rmse_over_runs", "rmse_per_axis",
     "RpeResult", "relative_pose_error",
-    "CovarianceSeries", "RunInfo", "RunOutput", "read_run_output", "write_run_output",
     "state_errors",
 ]  # fmt: skip

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from slamlens.eval.run_output import INFO_FILE, TRAJECTORY_FILE, read_run_output
+from slamlens.io.run_output import INFO_FILE, TRAJECTORY_FILE, read_run_output
 from slamlens.io.errors import InputFileError
 from slamlens.io.states import read_asl_csv
 from slamlens.io.tum import Trajectory, read_tum

@@ -14,7 +14,7 @@ import numpy as np
 
 from slamlens.eval.association import associate_indices
 from slamlens.eval.nees import average_last, average_nees, nees_band, rmse_over_runs, rmse_per_axis
-from slamlens.eval.run_output import INFO_FILE, read_json_object, read_run_output
+from slamlens.io.run_output import COMPLETED, INFO_FILE, read_json_object, read_run_output
 from slamlens.eval.state_error import ACCEL_BIAS, GYRO_BIAS, ORIENTATION, POSE, POSITION, state_errors
 from slamlens.io.errors import InputFileError
 from slamlens.io.states import NavStates, read_groundtruth, states_from_trajectory
@@ -67,7 +67,7 @@ def run_errors(run_dir, groundtruth=None, max_diff=0.01):
     chart = run.covariance.chart
     return RunErrors(
         directory=run.directory, t_ns=est.t_ns, errors=state_errors(truth, est, chart), covariance=covariance,
-        chart=chart, full_truth=full_truth, ok=run.info["status"] == "ok",
+        chart=chart, full_truth=full_truth, ok=run.info["status"] in COMPLETED,
         final_position_error_m=float(np.linalg.norm(truth.p[-1] - est.p[-1])),
     )  # fmt: skip
 
@@ -108,7 +108,7 @@ def monte_carlo(runs, max_final_position_error=100.0, confidence=0.95, excluded=
     kept, excluded = [], list(excluded)
     for run in runs:
         if not run.ok:
-            excluded.append((run.directory, "run.json status is 'failed'"))
+            excluded.append((run.directory, "run.json status says it did not complete"))
         elif not run.final_position_error_m <= max_final_position_error:
             excluded.append((run.directory, f"final position error {run.final_position_error_m:.1f} m > "
                                             f"{max_final_position_error} m"))  # fmt: skip
@@ -139,12 +139,13 @@ def monte_carlo(runs, max_final_position_error=100.0, confidence=0.95, excluded=
 
 def monte_carlo_from_dirs(run_dirs, groundtruth=None, max_diff=0.01, max_final_position_error=100.0,
                           confidence=0.95):  # fmt: skip
-    """monte_carlo() of run folders; runs whose run.json says "failed" are counted and excluded."""
+    """monte_carlo() of run folders; runs whose run.json says "failed" or "interrupted" are counted and excluded
+    (a "degraded" run completed: the estimator doubts itself, but P2's success criterion is the final error)."""
     runs, excluded = [], []
     for run_dir in run_dirs:
         info = read_json_object(Path(run_dir) / INFO_FILE)
-        if info.get("status") == "failed":
-            excluded.append((Path(run_dir), f"run.json status is 'failed': {info.get('message', '')}"))
+        if info.get("status") not in COMPLETED:
+            excluded.append((Path(run_dir), f"run.json status is '{info.get('status')}': {info.get('message', '')}"))
         else:
             runs.append(run_errors(run_dir, groundtruth, max_diff))
     return monte_carlo(runs, max_final_position_error, confidence, excluded)

@@ -60,7 +60,7 @@ def run_estimator(spec, run_dir):
 
     result = run_stream(spec.input, run_dir, spec.estimator, settings.get("overrides", ()), progress=False,
                         seed=spec.seed)  # fmt: skip
-    return {"status": "failed" if result.failure else "ok", "message": result.failure, "frames": result.frames}
+    return {"status": result.status, "message": result.message, "frames": result.frames}
 
 
 # What a run whose run.json lacks a setting did, where that differs from the setting's default: a run that

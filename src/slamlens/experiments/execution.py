@@ -10,6 +10,7 @@ from pathlib import Path
 from slamlens.experiments.estimators import run_estimator, run_is_current
 from slamlens.experiments.runner import failed, run_all
 from slamlens.experiments.streams import make_stream
+from slamlens.io.run_output import COMPLETED
 
 STREAMS_DIR = "streams"
 RUNS_DIR = "runs"
@@ -62,5 +63,6 @@ class Session:
 
 
 def run_ok(record):
-    """Whether a run finished and its estimator did not fail."""
-    return record.status != "error" and (record.result or {}).get("status") == "ok"
+    """Whether a run finished and its estimator did not fail (a degraded run completed: it counts, as P1/P2
+    count every run that did not fail)."""
+    return record.status != "error" and (record.result or {}).get("status") in COMPLETED

@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from slamlens.eval import absolute_trajectory_error, drift_vs_distance, read_run_output
+from slamlens.eval import absolute_trajectory_error, drift_vs_distance
+from slamlens.io.run_output import read_run_output
 
 
 def _reference_and_estimate(run_dir):

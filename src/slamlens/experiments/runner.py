@@ -1,7 +1,7 @@
 """Execute run specs in parallel with caching: the infrastructure of ``slamlens reproduce``.
 
 ``run_fn(spec, run_dir)`` does one run and writes its outputs into ``run_dir`` (e.g. with
-``slamlens.eval.write_run_output``); whatever it returns (JSON-serializable) is kept in the ``done`` marker.
+``slamlens.io.run_output.write_run_output``); whatever it returns (JSON-serializable) is kept in the ``done`` marker.
 The marker is written last, atomically, holding the spec's key (and the git commit that ran it): a folder with
 a matching ``done`` is a finished run and is not run again, so an interrupted reproduction resumes where it
 stopped. A folder without it (an interrupted or crashed run) is emptied and run again, and so is a finished one
@@ -16,8 +16,11 @@ and the failed runs are listed in the returned records (an estimator that diverg
 write ``status: failed`` in its run.json).
 """
 
+import ctypes
 import json
 import shutil
+import signal
+import sys
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -140,12 +143,36 @@ def _dispatch(pending, backend, jobs, client, scheduler):
             yield k, execute(*args)
     elif backend == "processes":
         # Spawned workers: no state (threads, open files) is inherited from the parent.
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"), initializer=_worker_setup)
+        try:
             futures = {pool.submit(_execute_packed, args): k for k, args in pending}
             for future in as_completed(futures):
                 yield futures[future], future.result()
+        except BaseException:
+            # Interrupted (Ctrl-C, SIGTERM) or a worker lost: stop the workers now rather than wait for their runs.
+            _stop_workers(pool)
+            raise
+        pool.shutdown()
     else:
         yield from _dispatch_dask(pending, client, scheduler)
+
+
+def _worker_setup():
+    """In each pool worker: die with the parent (Linux PR_SET_PDEATHSIG), so a killed reproduction leaves no
+    worker blocked on its result pipe; leave Ctrl-C to the parent, which stops the workers itself."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+def _stop_workers(pool):
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
 
 
 def _dispatch_dask(pending, client, scheduler):

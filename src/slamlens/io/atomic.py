@@ -16,7 +16,7 @@ def open_temporary(path, mode="w", **open_kwargs):
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the permissions open() would
+        os.chmod(tmp, 0o666 & ~current_umask())  # mkstemp makes 0600; give the file the permissions open() would
         return os.fdopen(fd, mode, **open_kwargs), tmp
     except BaseException:
         discard_temporary(None, tmp)
@@ -52,7 +52,7 @@ def atomic_write(path, mode="w", **open_kwargs):
         raise
 
 
-def _umask():
+def current_umask():
     mask = os.umask(0)
     os.umask(mask)
     return mask

@@ -1,5 +1,5 @@
 """``run_peer``: feed a measurement stream to one GTSAM back end, frame by frame, and write the run folder that
-``slamlens run`` writes (``slamlens.eval.run_output``).
+``slamlens run`` writes (``slamlens.io.run_output``).
 
 Per frame: the adapter builds factors and values (timed as ``adapter_seconds``), the back end's ``update()``
 runs (``update_seconds``), the newest state is read back (``estimate_seconds``) and, with
@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import lie
-from slamlens.eval.run_output import CovarianceSeries, RunInfo, write_run_output
+from slamlens.io.run_output import CovarianceSeries, RunInfo, write_run_output
 from slamlens.io.states import NavStates
 from slamlens.io.stream import Stream
 from slamlens.peers.covariance import CHART, covariance_to_slamlens

@@ -1,19 +1,24 @@
 """The run-output folder that ``slamlens run``, the estimators and the GTSAM peers all write, and its reader.
 
-A run directory holds (every file written atomically, ``run.json`` last, so a folder with ``run.json`` is
-complete):
+A run directory holds (written as a transaction, ``slamlens.io.run_folder``: one writer at a time, built in a
+hidden sibling folder that replaces the run directory only when complete, so a reader sees the previous run or
+this one, never a mix):
 
 - ``trajectory.txt``        TUM poses T_WB (seconds on the input clock; for evo and ``slamlens evaluate``);
 - ``states.csv``            ``t_ns, p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` per frame (slamlens.io.states);
 - ``covariance.npz``        optional: ``covariance`` (N, 15, 15) per frame in the error order
                             (dtheta, dv, dp, db_g, db_a) of the chart named by run.json ``covariance_chart``,
                             and ``t`` (N,) int64 nanoseconds on the states' clock;
+- ``health.csv``            optional: the estimator's per-frame self-assessment (``slamlens.estimators.health``):
+                            ``frame, t, chi2, dof, used, rejected, undetermined, imu_gap_s, position_sigma_m,
+                            flags`` (flags: the reasons the frame was flagged, ``;``-separated, empty if none);
 - ``timing.json``           a JSON object of timings, e.g. ``{"frames": N, "total_seconds": s,
                             "per_frame_seconds": [...]}`` (free keys; numbers must be finite);
 - ``groundtruth_states.csv`` or ``groundtruth.txt``: optional ground truth (full states, or TUM poses only);
 - ``run.json``              ``format``, ``estimator``, ``settings``, ``input``, ``seed``, ``t0_ns`` (stream start),
-                            ``covariance_chart``, ``groundtruth`` (file name or null), ``status`` ("ok" or
-                            "failed"), ``message``, ``slamlens_version``, ``slamlens_git`` (the commit, or null
+                            ``covariance_chart``, ``groundtruth`` (file name or null), ``status`` ("ok",
+                            "degraded", "failed" or "interrupted"), ``message``, ``health`` (the estimator's
+                            own consistency verdict, ``slamlens.estimators.health``; absent for the peers), ``slamlens_version``, ``slamlens_git`` (the commit, or null
                             when not run from a git checkout).
 """
 
@@ -27,6 +32,7 @@ import numpy as np
 
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
+from slamlens.io.run_folder import RunFolderTransaction
 from slamlens.io.states import NavStates, read_states_csv, write_states_csv
 from slamlens.io.text import read_input_text
 from slamlens.io.tum import Trajectory, read_tum, write_tum
@@ -41,8 +47,12 @@ TIMING_FILE = "timing.json"
 INFO_FILE = "run.json"
 GROUNDTRUTH_STATES_FILE = "groundtruth_states.csv"
 GROUNDTRUTH_TUM_FILE = "groundtruth.txt"
-STATUSES = ("ok", "failed")
-OPTIONAL_FILES = (STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE, GROUNDTRUTH_STATES_FILE, GROUNDTRUTH_TUM_FILE)
+HEALTH_FILE = "health.csv"
+STATUSES = ("ok", "degraded", "failed", "interrupted")
+COMPLETED = ("ok", "degraded")  # the statuses of a run that reached the end of its input
+OPTIONAL_FILES = (STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE, GROUNDTRUTH_STATES_FILE, GROUNDTRUTH_TUM_FILE,
+                  HEALTH_FILE)
+RUN_FILES = (*OPTIONAL_FILES, TIMING_FILE, INFO_FILE)
 
 
 @dataclass
@@ -88,8 +98,10 @@ class RunInfo:
     t0_ns: int = 0
     status: str = "ok"
     message: str = ""
+    health: dict | None = None
 
     def to_dict(self, covariance_chart, groundtruth_file):
+        extra = {} if self.health is None else {"health": self.health}
         return {
             "format": RUN_FORMAT,
             "estimator": self.estimator,
@@ -103,6 +115,7 @@ class RunInfo:
             "message": self.message,
             "slamlens_version": __version__,
             "slamlens_git": git_commit(),
+            **extra,
         }
 
 
@@ -145,65 +158,61 @@ def _json_default(value):
     raise TypeError(f"{type(value).__name__} is not JSON serializable")
 
 
+def check_run_status(info, has_states):
+    """ValueError unless ``info.status`` is a run status, and a completed run has states."""
+    if info.status not in STATUSES:
+        raise ValueError(f"run status '{info.status}' is not one of {', '.join(STATUSES)}")
+    if not has_states and info.status in COMPLETED:
+        raise ValueError("a successful run must have states")
+
+
 def write_run_output(run_dir, info, states=None, covariance=None, timing=None, groundtruth=None):
-    """Write a run folder (see module docstring). ``states`` may be None only for a failed run.
+    """Write a run folder (see module docstring). ``states`` may be None only for a run that did not complete.
 
     ``info`` is a RunInfo; ``covariance`` a CovarianceSeries; ``timing`` a dict; ``groundtruth`` NavStates
     (e.g. a stream's ``groundtruth_states``; written as groundtruth_states.csv when velocity and biases are
-    known, else as groundtruth.txt) or a Trajectory (written as groundtruth.txt). Any stale optional file
-    from an earlier run in the same folder is removed, so the folder describes exactly this run.
+    known, else as groundtruth.txt) or a Trajectory (written as groundtruth.txt). The folder replaces an earlier
+    run in ``run_dir`` only once complete (files of it that are not run files are kept).
     """
-    run_dir = Path(run_dir)
-    if info.status not in STATUSES:
-        raise ValueError(f"run status '{info.status}' is not one of {', '.join(STATUSES)}")
-    if states is None and info.status == "ok":
-        raise ValueError("a successful run must have states")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / INFO_FILE).unlink(missing_ok=True)  # the folder is incomplete until run.json is rewritten
-    written = set()
-    if states is not None:
-        write_states_csv(run_dir / STATES_FILE, states)
-        header = f"{info.estimator} timestamp tx ty tz qx qy qz qw"
-        write_tum(run_dir / TRAJECTORY_FILE, states.trajectory(), header=header)
-        written |= {STATES_FILE, TRAJECTORY_FILE}
-    if covariance is not None:
-        covariance.validate(str(run_dir / COVARIANCE_FILE))
-        with atomic_write(run_dir / COVARIANCE_FILE, "wb") as f:
-            np.savez(f, covariance=covariance.covariance, t=covariance.t_ns.astype(np.int64))
-        written.add(COVARIANCE_FILE)
-    chart = covariance.chart if covariance is not None else None
-    finish_run_folder(run_dir, info, written, chart, timing, groundtruth)
+    check_run_status(info, states is not None)
+    with RunFolderTransaction(run_dir, RUN_FILES) as tx:
+        if states is not None:
+            write_states_csv(tx.path / STATES_FILE, states)
+            header = f"{info.estimator} timestamp tx ty tz qx qy qz qw"
+            write_tum(tx.path / TRAJECTORY_FILE, states.trajectory(), header=header)
+        if covariance is not None:
+            covariance.validate(str(Path(run_dir) / COVARIANCE_FILE))
+            with atomic_write(tx.path / COVARIANCE_FILE, "wb") as f:
+                np.savez(f, covariance=covariance.covariance, t=covariance.t_ns.astype(np.int64))
+        chart = covariance.chart if covariance is not None else None
+        finish_run_folder(tx.path, info, chart, timing, groundtruth)
+        tx.commit()
 
 
-def finish_run_folder(run_dir, info, written, covariance_chart, timing, groundtruth):
-    """The end of every run folder write: timing.json, the ground truth, removal of stale optional files not in
-    ``written`` (a set of file names already in place), and ``run.json`` last.
+def finish_run_folder(folder, info, covariance_chart, timing, groundtruth):
+    """The end of every run folder write into ``folder`` (a transaction's partial folder): timing.json, the ground
+    truth, and ``run.json`` last.
 
     ``groundtruth`` as in :func:`write_run_output`, or a path to a states CSV slamlens wrote (e.g. a stream's
     ``groundtruth_states.csv``), copied byte for byte without parsing it, so a long stream's ground truth is
     never held in memory."""
-    written = set(written)
-    _write_json(run_dir / TIMING_FILE, dict(timing or {}))
-    written.add(TIMING_FILE)
+    folder = Path(folder)
+    _write_json(folder / TIMING_FILE, dict(timing or {}))
     groundtruth_file = None
     if isinstance(groundtruth, (str, Path)):
         groundtruth_file = GROUNDTRUTH_STATES_FILE
-        with open(groundtruth, "rb") as src, atomic_write(run_dir / groundtruth_file, "wb") as dst:
+        with open(groundtruth, "rb") as src, atomic_write(folder / groundtruth_file, "wb") as dst:
             shutil.copyfileobj(src, dst, 1 << 20)
     elif isinstance(groundtruth, NavStates) and groundtruth.is_full:
         groundtruth_file = GROUNDTRUTH_STATES_FILE
-        write_states_csv(run_dir / groundtruth_file, groundtruth)
+        write_states_csv(folder / groundtruth_file, groundtruth)
     elif isinstance(groundtruth, (NavStates, Trajectory)):
         groundtruth_file = GROUNDTRUTH_TUM_FILE
         poses = groundtruth.trajectory() if isinstance(groundtruth, NavStates) else groundtruth
-        write_tum(run_dir / groundtruth_file, poses, header="ground truth timestamp tx ty tz qx qy qz qw")
+        write_tum(folder / groundtruth_file, poses, header="ground truth timestamp tx ty tz qx qy qz qw")
     elif groundtruth is not None:
         raise TypeError(f"groundtruth must be NavStates, a Trajectory or a path, got {type(groundtruth).__name__}")
-    if groundtruth_file:
-        written.add(groundtruth_file)
-    for stale in set(OPTIONAL_FILES) - written:
-        (run_dir / stale).unlink(missing_ok=True)
-    _write_json(run_dir / INFO_FILE, info.to_dict(covariance_chart, groundtruth_file))
+    _write_json(folder / INFO_FILE, info.to_dict(covariance_chart, groundtruth_file))
 
 
 def read_json_object(path):
@@ -270,7 +279,7 @@ def read_run_output(run_dir):
     run_dir = Path(run_dir)
     info = _read_info(run_dir)
     states = read_states_csv(run_dir / STATES_FILE) if (run_dir / STATES_FILE).is_file() else None
-    if states is None and info["status"] == "ok":
+    if states is None and info["status"] in COMPLETED:
         raise InputFileError(run_dir / STATES_FILE, "missing, but run.json says the run succeeded")
     trajectory = read_tum(run_dir / TRAJECTORY_FILE) if (run_dir / TRAJECTORY_FILE).is_file() else None
     covariance = None

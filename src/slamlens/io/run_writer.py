@@ -1,11 +1,12 @@
-"""Writing a run folder frame by frame, so a long run's memory stays flat (issue 9, part 4).
+"""Writing a run folder frame by frame, so a long run's memory stays flat.
 
-:class:`RunFolderWriter` appends each frame's state to hidden temporary ``states.csv`` and ``trajectory.txt``
-files and its 15x15 covariance and time stamp to temporary raw binary files; :meth:`RunFolderWriter.finish`
-streams the raw covariances into ``covariance.npz`` (the .npy header, then the bytes in chunks) and renames every
-file into place, ``run.json`` last. The folder it writes is the one ``write_run_output`` writes from whole arrays
-(same files, same text, same arrays); an exception or interruption before ``finish`` removes the temporary files
-and leaves the folder as it was (an earlier run's files, complete, or nothing).
+:class:`RunFolderWriter` opens a run-folder transaction (``slamlens.io.run_folder``: the lock, and a hidden
+partial folder beside the run folder), appends each frame's state to ``states.csv`` and ``trajectory.txt`` there
+and its 15x15 covariance and time stamp to raw binary files; :meth:`RunFolderWriter.finish` streams the raw
+covariances into ``covariance.npz`` (the .npy header, then the bytes in chunks), writes ``run.json`` and puts the
+folder in place. The folder it writes is the one ``write_run_output`` writes from whole arrays (same files, same
+text, same arrays); an exception or interruption before ``finish`` removes the partial folder and leaves the run
+folder as it was (an earlier run, complete, or nothing).
 """
 
 import shutil
@@ -14,10 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from slamlens.eval.run_output import (COVARIANCE_FILE, INFO_FILE, STATES_FILE, STATUSES, TRAJECTORY_FILE,
-                                      CovarianceSeries, finish_run_folder)  # fmt: skip
-from slamlens.io.atomic import atomic_write, commit_temporary, discard_temporary, open_temporary
+from slamlens.io.atomic import atomic_write
 from slamlens.io.csv_table import append_rows, write_table
+from slamlens.io.run_folder import RunFolderTransaction
+from slamlens.io.run_output import (COVARIANCE_FILE, RUN_FILES, STATES_FILE, TRAJECTORY_FILE, CovarianceSeries,
+                                    check_run_status, finish_run_folder)  # fmt: skip
 from slamlens.io.states import STATE_COLUMNS, STATE_FORMATS, NavStates
 from slamlens.io.tum import tum_line
 
@@ -35,32 +37,40 @@ class RunFolderWriter:
         self.chart = chart
         self.frames = 0
         self._last_t_ns = None
-        self._temps = []
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self._files = []
+        self._tx = RunFolderTransaction(self.run_dir, RUN_FILES)
         try:
             self._states = self._open(STATES_FILE, "w")
             self._trajectory = self._open(TRAJECTORY_FILE, "w")
             self._covariance = self._open(COVARIANCE_FILE + ".covariance", "wb")
             self._times = self._open(COVARIANCE_FILE + ".t", "wb")
-        except BaseException:
-            self.abort()
+            self._write_headers()
+        except BaseException as exc:
+            self.__exit__(type(exc), exc, None)
             raise
-        self._write_headers()
 
     def _open(self, name, mode):
-        f, tmp = open_temporary(self.run_dir / name, mode)
-        self._temps.append((f, tmp))
+        f = open(self._tx.path / name, mode)
+        self._files.append(f)
         return f
 
+    def open_file(self, name):
+        """A text file ``name`` of the run (e.g. health.csv) opened for writing in the partial folder; it is
+        put in place with the others by finish()."""
+        return self._open(name, "w")
+
     def _path_of(self, f):
-        return next(tmp for g, tmp in self._temps if g is f)
+        return Path(f.name)
 
     def __enter__(self):
         return self
 
     def __exit__(self, exc_type, exc, tb):
-        self.abort()  # after finish() there is nothing left to remove
-        return False
+        """Close the files; without finish() the partial folder is removed and the run folder stays as it was."""
+        for f in self._files:
+            f.close()
+        self._files = []
+        return self._tx.__exit__(exc_type, exc, tb)
 
     def _write_headers(self):
         write_table(self._states, [c.name for c in STATE_COLUMNS], [], STATE_FORMATS)
@@ -113,25 +123,26 @@ class RunFolderWriter:
             self._write_state(int(t_ns[k]), states[k])
 
     def finish(self, info, timing=None, groundtruth=None):
-        """Put the files in place (states, trajectory, covariance, timing, ground truth, run.json last).
+        """Write covariance.npz, timing, ground truth and run.json, and put the folder in place.
 
         ``info`` a RunInfo; ``timing`` a dict; ``groundtruth`` as in ``finish_run_folder`` (NavStates, a
         Trajectory, or the path of a states CSV copied as is). A run without frames writes no states, trajectory
-        or covariance (allowed only for a failed run)."""
-        if info.status not in STATUSES:
-            raise ValueError(f"run status '{info.status}' is not one of {', '.join(STATUSES)}")
-        if self.frames == 0 and info.status == "ok":
-            raise ValueError("a successful run must have states")
-        # Until now the folder held the previous run, if any, complete; from here it is incomplete until run.json.
-        (self.run_dir / INFO_FILE).unlink(missing_ok=True)
-        written = set()
+        or covariance (allowed only for a run that did not complete)."""
+        check_run_status(info, self.frames > 0)
+        for f in self._files:
+            f.flush()
         if self.frames:
-            commit_temporary(self._states, self._path_of(self._states), self.run_dir / STATES_FILE)
-            commit_temporary(self._trajectory, self._path_of(self._trajectory), self.run_dir / TRAJECTORY_FILE)
             self._write_covariance_npz()
-            written = {STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE}
-        self.abort()
-        finish_run_folder(self.run_dir, info, written, self.chart if self.frames else None, timing, groundtruth)
+        for f in self._files:
+            f.close()
+        self._files = []
+        for raw in (COVARIANCE_FILE + ".covariance", COVARIANCE_FILE + ".t"):
+            (self._tx.path / raw).unlink()
+        if not self.frames:
+            for name in (STATES_FILE, TRAJECTORY_FILE):
+                (self._tx.path / name).unlink()
+        finish_run_folder(self._tx.path, info, self.chart if self.frames else None, timing, groundtruth)
+        self._tx.commit()
 
     def _write_covariance_npz(self):
         """covariance.npz as np.savez writes it (stored members covariance.npy then t.npy), streamed from the
@@ -140,7 +151,7 @@ class RunFolderWriter:
             f.flush()
         members = (("covariance", self._covariance, "<f8", (self.frames, 15, 15)),
                    ("t", self._times, "<i8", (self.frames,)))  # fmt: skip
-        with atomic_write(self.run_dir / COVARIANCE_FILE, "wb") as out:
+        with atomic_write(self._tx.path / COVARIANCE_FILE, "wb") as out:
             with zipfile.ZipFile(out, mode="w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
                 for name, raw, descr, shape in members:
                     header = {"descr": descr, "fortran_order": False, "shape": shape}
@@ -148,9 +159,3 @@ class RunFolderWriter:
                             open(self._path_of(raw), "rb") as src:  # fmt: skip
                         np.lib.format.write_array_header_1_0(member, header)
                         shutil.copyfileobj(src, member, COPY_CHUNK_BYTES)
-
-    def abort(self):
-        """Remove the temporary files (those not yet renamed into place)."""
-        for f, tmp in self._temps:
-            discard_temporary(f, tmp)
-        self._temps = []
