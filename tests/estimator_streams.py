@@ -4,6 +4,7 @@ import dataclasses
 import shutil
 
 import numpy as np
+import yaml
 
 from slamlens.eval import absolute_trajectory_error
 from slamlens.io.run_output import read_run_output
@@ -27,13 +28,24 @@ def replay_stream(folder, seed=0, duration=3.0, noise=True, landmarks=60, exact_
     return folder
 
 
+def recount(folder):
+    """Rewrite stream.yaml's record counts after a test edited the stream's files by hand (Stream.open compares
+    them with the files)."""
+    header = yaml.safe_load((folder / "stream.yaml").read_text())
+    for key, name in (("frames", "frames.csv"), ("imu_samples", "imu.csv"), ("observations", "observations.csv")):
+        lines = (folder / name).read_text().splitlines()
+        header[key] = sum(1 for line in lines if line.strip() and not line.startswith("#"))
+    (folder / "stream.yaml").write_text(yaml.safe_dump(header, sort_keys=False))
+    return folder
+
+
 def without_observations(source, folder, after_frame):
     """A copy of a stream whose frames after ``after_frame`` see no landmark (the front end lost everything)."""
     shutil.copytree(source, folder)
     lines = (folder / "observations.csv").read_text().splitlines(keepends=True)
     kept = [lines[0]] + [row for row in lines[1:] if int(row.split(",", 1)[0]) <= after_frame]
     (folder / "observations.csv").write_text("".join(kept))
-    return folder
+    return recount(folder)
 
 
 def replace_prior(folder, **changes):
@@ -52,7 +64,7 @@ def decimated(source, folder, every):
     rows = [row.split(",", 1) for row in lines[1:]]
     (folder / "observations.csv").write_text(lines[0] + "".join(f"{kept[int(f)]},{rest}" for f, rest in rows
                                                                 if int(f) in kept))  # fmt: skip
-    return folder
+    return recount(folder)
 
 
 def run_ate(run_dir):

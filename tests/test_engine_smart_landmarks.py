@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 
-from estimator_streams import run_ate
+from estimator_streams import recount, run_ate
 from slamlens.estimators.runner import run_stream
 from slamlens.io.run_output import read_run_output
 from slamlens.io.stream import Stream
@@ -66,7 +66,7 @@ def with_a_point_at_infinity(source, folder, landmark_id=10**9):
             out.append(row)
         last = frame
     (folder / "observations.csv").write_text("".join(out))
-    return folder, len(extra)
+    return recount(folder), len(extra)
 
 
 def test_a_zero_parallax_track_contributes_nothing(mono_torus, tmp_path):

@@ -125,7 +125,7 @@ def replace_line(n, text):
         ("frames.csv", replace_line(3, "1,1403715273264142976\n"), r"frames.csv:3: column 't_ns' repeats"),
         ("observations.csv", replace_line(3, "0,0,1,2,3,nan\n"), r"observations.csv:3: u1 and v1"),
         ("observations.csv", replace_line(3, "0,0,1,2,nan,nan\n"), r"observations.csv:3: landmark 0 observed twice"),
-        ("observations.csv", lambda s: s + "99,1,1,1,1,1\n", r"observations.csv:\d+: frame 99 is not in frames"),
+        ("observations.csv", lambda s: s.rsplit("\n", 2)[0] + "\n99,1,1,1,1,1\n", r"observations.csv:\d+: frame 99 is not in frames"),
         ("observations.csv", replace_line(2, "0,0,nan,1,1,1\n"), r"observations.csv:2: column 'u0' is nan"),
         ("calibration.yaml", lambda s: s.replace("intrinsics:", "intrinsix:", 1), r"missing field 'cameras\[0\]\.intrinsics'"),
         ("calibration.yaml", lambda s: s.replace("gyroscope_random_walk", "gyro_rw"), r"missing field 'imu\.gyroscope_random_walk'"),

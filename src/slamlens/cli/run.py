@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from slamlens.cli.input_options import add_input_arguments, sequence_input
+from slamlens.cli.ranges import number_in
 from slamlens.estimators.presets import PRESETS
 from slamlens.io.trajectory_formats import FORMATS
 
@@ -25,7 +26,7 @@ def register(subparsers):
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a preset setting (repeatable)")  # fmt: skip
     p.add_argument("--out", required=True, help="run folder to write")
-    p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--max-frames", type=number_in(1, kind=int), default=None, help="stop after this many frames")
     p.add_argument("--tracker", default="brisk", choices=("brisk", "klt"), help="front end for ASL folders and bags")
     p.add_argument("--cache", default=None, help="front-end cache folder (default: OUT/../.cache)")
     add_input_arguments(p)
@@ -76,6 +77,9 @@ def run(args):
         result = run_stream(stream, args.out, args.estimator, args.overrides, progress=not args.no_progress,
                             max_frames=args.max_frames, seed=args.seed)  # fmt: skip
         failure = result.failure
+        if result.status == "degraded":
+            print(f"slamlens run: warning: {result.message} (health.csv in {args.out} has every frame)",
+                  file=sys.stderr)  # fmt: skip
     else:
         raise ValueError(f"unknown estimator '{args.estimator}': expected one of {', '.join((*PRESETS, *PEERS))}")
     if failure:

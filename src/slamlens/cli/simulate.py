@@ -1,5 +1,7 @@
 """``slamlens simulate torus|euroc-replay``: write a simulated measurement stream (see README, stream format)."""
 
+from slamlens.cli.ranges import DURATION, PROBABILITY, SEED, number_in
+
 
 def register(subparsers):
     p = subparsers.add_parser("simulate", help="simulate a measurement stream (P2 torus scene, EuRoC replay)")
@@ -7,10 +9,10 @@ def register(subparsers):
 
     torus = sims.add_parser("torus", help="P2's torus trajectory among landmarks on four walls (mono, 10 Hz)")
     torus.add_argument("--out", required=True, help="output stream directory")
-    torus.add_argument("--seed", type=int, default=0)
-    torus.add_argument("--duration", type=float, default=300.0, help="seconds (default 300, P2's five minutes)")
+    torus.add_argument("--seed", type=SEED, default=0)
+    torus.add_argument("--duration", type=DURATION, default=300.0, help="seconds (default 300, P2's five minutes)")
     torus.add_argument("--no-noise", action="store_true", help="no IMU noise/bias walk and no pixel noise")
-    torus.add_argument("--stereo-baseline", type=float, default=0.0, metavar="M",
+    torus.add_argument("--stereo-baseline", type=number_in(0.0, 10.0, unit="m"), default=0.0, metavar="M",
                        help="add a right camera this far along the left camera's x axis (P2's scene is mono: 0); "
                             "e.g. 0.11 as EuRoC's rig, for ekf/iekf, which need stereo")  # fmt: skip
     torus.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -28,13 +30,17 @@ def register(subparsers):
                         help="the rig: EuRoC's 752x480 pinhole + radial-tangential pair and ADIS16448 IMU, or TUM-VI's "
                              "512x512 equidistant fisheye pair and BMI160 IMU (both 20 Hz, 200 Hz IMU)")  # fmt: skip
     replay.add_argument("--mono", action="store_true", help="left camera only")
-    replay.add_argument("--seed", type=int, default=0)
-    replay.add_argument("--start", type=float, default=0.0, help="seconds after the first ground-truth pose")
-    replay.add_argument("--duration", type=float, help="seconds (default: to the end; built-in: 30)")
-    replay.add_argument("--pixel-sigma", type=float, default=1.0, help="pixel noise (px)")
-    replay.add_argument("--track-loss", type=float, default=0.05, help="probability a track is lost per frame")
-    replay.add_argument("--outlier-rate", type=float, default=0.0, help="fraction of observations made outliers")
-    replay.add_argument("--landmarks-per-frame", type=int, default=150, help="tracked landmarks per frame")
+    replay.add_argument("--seed", type=SEED, default=0)
+    replay.add_argument("--start", type=number_in(0.0, unit="s"), default=0.0,
+                        help="seconds after the first ground-truth pose")  # fmt: skip
+    replay.add_argument("--duration", type=DURATION, help="seconds (default: to the end; built-in: 30)")
+    replay.add_argument("--pixel-sigma", type=number_in(0.0, 100.0, unit="px"), default=1.0, help="pixel noise (px)")
+    replay.add_argument("--track-loss", type=number_in(0.0, 1.0, high_open=True), default=0.05,
+                        help="probability a track is lost per frame, in [0, 1)")  # fmt: skip
+    replay.add_argument("--outlier-rate", type=PROBABILITY, default=0.0,
+                        help="fraction of observations made outliers, in [0, 1]")  # fmt: skip
+    replay.add_argument("--landmarks-per-frame", type=number_in(1, 100000, kind=int), default=150,
+                        help="tracked landmarks per frame")  # fmt: skip
     replay.add_argument("--no-imu-noise", action="store_true", help="synthetic IMU without noise or bias walk")
     replay.add_argument("--quiet", action="store_true", help="no progress bar")
     replay.set_defaults(func=run_replay)
@@ -51,8 +57,6 @@ def run_torus(args):
 
     from slamlens.sim.torus import TorusConfig, simulate_torus
 
-    if args.stereo_baseline < 0:
-        raise SystemExit(f"slamlens simulate torus: --stereo-baseline must be >= 0, got {args.stereo_baseline}")
     config = TorusConfig(duration=args.duration, stereo_baseline=args.stereo_baseline)
     if args.no_noise:
         config = replace(config, imu_noise=False, pixel_sigma=0.0)

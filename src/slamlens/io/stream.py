@@ -106,6 +106,8 @@ class Stream:
             k = int(np.argmax(frames["frame"] != expected))
             raise InputFileError(path / "frames.csv", f"frame {frames['frame'][k]} out of sequence, expected {k}",
                                  line=int(frames["_line"][k]))  # fmt: skip
+        _check_counts(header_path, header, {"frames": frames["t_ns"].size, "imu_samples": imu.t_ns.size,
+                                            "observations": _data_rows(path / "observations.csv")})  # fmt: skip
         return cls(path, header, calibration, imu, frames["t_ns"])
 
     # -- small facts ------------------------------------------------------------------------------------------
@@ -185,6 +187,33 @@ class Stream:
                         uv_left=np.column_stack([obs["u0"], obs["v0"]]),
                         uv_right=np.column_stack([obs["u1"], obs["v1"]]), imu=imu)  # fmt: skip
         blocks.finish()
+
+
+COUNT_FILES = {"frames": "frames.csv", "imu_samples": "imu.csv", "observations": "observations.csv"}
+
+
+def _data_rows(path):
+    """Lines of a CSV file that are neither blank nor a '#' header (a quick count; parsing comes later)."""
+    rows = 0
+    try:
+        with open(path, "rb") as f:
+            for line in f:
+                stripped = line.strip()
+                rows += bool(stripped) and not stripped.startswith(b"#")
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read: {exc.strerror}") from exc
+    return rows
+
+
+def _check_counts(header_path, header, actual):
+    """stream.yaml's record counts (when it has them) must match the files: a truncated copy is caught at once."""
+    for key, count in actual.items():
+        declared = header.get(key)
+        if declared is None:
+            continue
+        if not isinstance(declared, int) or declared != count:
+            raise InputFileError(header_path.parent / COUNT_FILES[key], f"holds {count} records, but stream.yaml's "
+                                 f"field '{key}' is {declared!r} (a truncated or edited stream?)")  # fmt: skip
 
 
 class _ObservationBuffer:
