@@ -43,7 +43,7 @@ def summarize_run(run_dir, label=None):
     from slamlens.eval.ate import absolute_trajectory_error
     from slamlens.eval.inputs import load_reference
     from slamlens.eval.monte_carlo import monte_carlo, run_errors
-    from slamlens.eval.run_output import read_run_output
+    from slamlens.io.run_output import read_run_output
     from slamlens.io.errors import InputFileError
 
     run = read_run_output(run_dir)

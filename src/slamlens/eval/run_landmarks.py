@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import lie
-from slamlens.eval.run_output import STATES_FILE
+from slamlens.io.run_output import STATES_FILE
 from slamlens.io.landmarks import write_landmarks_csv
 from slamlens.io.states import read_states_csv
 from slamlens.io.stream import Stream

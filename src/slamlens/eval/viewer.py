@@ -49,7 +49,7 @@ def read_landmarks(run_dir):
 def log_runs(recording, runs):
     """Log RunSummary objects (:func:`slamlens.eval.report_html.summarize_run`) into a rerun RecordingStream."""
     from slamlens import lie
-    from slamlens.eval.run_output import read_run_output
+    from slamlens.io.run_output import read_run_output
 
     rr = _rerun()
     t0 = min(float(r.trajectory.t[0]) for r in runs)

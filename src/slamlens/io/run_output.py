@@ -52,7 +52,10 @@ STATUSES = ("ok", "degraded", "failed", "interrupted")
 COMPLETED = ("ok", "degraded")  # the statuses of a run that reached the end of its input
 OPTIONAL_FILES = (STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE, GROUNDTRUTH_STATES_FILE, GROUNDTRUTH_TUM_FILE,
                   HEALTH_FILE)
-RUN_FILES = (*OPTIONAL_FILES, TIMING_FILE, INFO_FILE)
+# Written into a finished run folder by `slamlens run --record-landmarks / --format`: they describe that run
+# only, so a new run does not carry them over from the folder it replaces.
+DERIVED_FILES = ("landmarks.csv", "trajectory_euroc.csv", "trajectory_kitti.txt")
+RUN_FILES = (*OPTIONAL_FILES, TIMING_FILE, INFO_FILE, *DERIVED_FILES)
 
 
 @dataclass
