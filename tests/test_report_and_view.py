@@ -90,3 +90,52 @@ def test_view_save_writes_a_recording_that_reads_back(runs, tmp_path, capsys):
         assert rows[f"/plots/{run}/ate_m"] > frames // 2 and rows[f"/plots/{run}/ms_per_frame"] == frames
         assert rows[f"/plots/{run}/nees_position"] > frames // 2
     assert rows["/world/groundtruth"] == 1
+
+
+def _rows_per_entity(rr, recording):
+    rows = {}
+    for chunk in rr.chunk.RrdReader(recording).stream().collect().stream():
+        rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
+    return rows
+
+
+def test_run_view_save_streams_one_live_pose_per_processed_frame(noisy_replay, tmp_path, monkeypatch):
+    """``run --save`` logs each frame from the runner's per-frame hook: the live poses are the run's states (the
+    causal estimate, as written to states.csv), one per processed frame, then the finished run's full view."""
+    rr = pytest.importorskip("rerun")
+    from slamlens.eval import viewer
+
+    seen = []
+    log_pose = viewer.log_pose
+    monkeypatch.setattr(viewer, "log_pose",
+                        lambda rec, name, p, *a: (seen.append((name, p)), log_pose(rec, name, p, *a)))  # fmt: skip
+    run, recording = tmp_path / "msckf", tmp_path / "live.rrd"
+    assert main(["run", str(noisy_replay), "--estimator", "msckf", "--out", str(run), "--no-progress",
+                 "--max-frames", "30", "--save", str(recording)]) == 0  # fmt: skip
+    rows = _rows_per_entity(rr, recording)
+    states = np.loadtxt(run / "trajectory.txt")
+    assert len(states) == 30
+    assert rows["/live/msckf/pose"] == 30 and rows["/live/msckf/covariance"] == 30
+    assert rows["/plots/msckf/backend_ms"] == 30
+    live = np.array([p for name, p in seen if name == "live/msckf"])
+    np.testing.assert_allclose(live, states[:, 1:4], atol=1e-6)  # trajectory.txt holds the same causal estimate
+    # The finished run is appended: aligned trajectory, ground truth, its per-frame pose and plots.
+    assert rows["/world/msckf/trajectory"] == 1 and rows["/world/groundtruth"] == 1 and rows["/world/msckf/pose"] == 30
+
+
+def test_run_view_without_a_display_records_beside_the_run(noisy_replay, tmp_path, monkeypatch, capsys):
+    rr = pytest.importorskip("rerun")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    run = tmp_path / "swf"
+    assert main(["run", str(noisy_replay), "--estimator", "swf", "--out", str(run), "--no-progress",
+                 "--max-frames", "12", "--view"]) == 0  # fmt: skip
+    assert f"no display: the view is recorded in {tmp_path / 'swf.rrd'}" in capsys.readouterr().err
+    assert _rows_per_entity(rr, tmp_path / "swf.rrd")["/live/swf/pose"] == 12
+
+
+def test_run_save_needs_an_rrd_name(noisy_replay, tmp_path, capsys):
+    assert main(["run", str(noisy_replay), "--estimator", "msckf", "--out", str(tmp_path / "r"), "--no-progress",
+                 "--save", str(tmp_path / "live.txt")]) != 0  # fmt: skip
+    assert "expected a rerun recording file name ending in .rrd" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

@@ -34,7 +34,11 @@ def register(subparsers):
     p.add_argument("--record-landmarks", action="store_true",
                    help="also write landmarks.csv: each track triangulated at its first stereo frame and placed with "
                         "the estimated pose (for slamlens view)")  # fmt: skip
-    p.add_argument("--view", action="store_true", help="show the finished run in the rerun viewer (slamlens view)")
+    p.add_argument("--view", action="store_true",
+                   help="stream the run to the rerun viewer as it goes (spawned if there is a display, else a "
+                        "recording OUT.rrd beside the run folder); GTSAM peers: the finished run")  # fmt: skip
+    p.add_argument("--save", default=None, metavar="FILE.rrd",
+                   help="write the live view (--view, implied) to FILE.rrd as the run goes, no viewer")  # fmt: skip
     p.add_argument("--format", choices=FORMATS, default="tum",
                    help="also write the trajectory as trajectory_euroc.csv or trajectory_kitti.txt (trajectory.txt, "
                         "TUM, is always written)")  # fmt: skip
@@ -60,8 +64,25 @@ def _stream_folder(args):
                      "bag (FILE.bag, or a folder with metadata.yaml)")
 
 
+def _live_view(args):
+    """The LiveView of ``--view`` / ``--save``, or None."""
+    if not (args.view or args.save):
+        return None
+    from slamlens.eval.viewer import LiveView, has_display
+
+    save = args.save
+    if save is None and not has_display():
+        save = Path(args.out).with_name(Path(args.out).name + ".rrd")
+        print(f"slamlens run: no display: the view is recorded in {save} (open it with: rerun {save})",
+              file=sys.stderr)  # fmt: skip
+    return LiveView(Path(args.out).name, save=save)
+
+
 def run(args):
+    if args.save is not None and Path(args.save).suffix != ".rrd":
+        raise ValueError(f"--save {args.save}: expected a rerun recording file name ending in .rrd")
     stream = _stream_folder(args)
+    view = _live_view(args)
     if args.estimator in PEERS:
         from slamlens.peers import PeerSettings, run_peer
         from slamlens.settings_overrides import parse_overrides
@@ -75,7 +96,7 @@ def run(args):
         for note in caveats(resolve(args.estimator, args.overrides)):
             print(f"slamlens run: note: {note}", file=sys.stderr)
         result = run_stream(stream, args.out, args.estimator, args.overrides, progress=not args.no_progress,
-                            max_frames=args.max_frames, seed=args.seed)  # fmt: skip
+                            max_frames=args.max_frames, seed=args.seed, on_frame=view)  # fmt: skip
         failure = result.failure
         if result.status == "degraded":
             print(f"slamlens run: warning: {result.message} (health.csv in {args.out} has every frame)",
@@ -84,6 +105,8 @@ def run(args):
         raise ValueError(f"unknown estimator '{args.estimator}': expected one of {', '.join((*PRESETS, *PEERS))}")
     if failure:
         print(f"slamlens run: estimator failed: {failure} (partial run written to {args.out})", file=sys.stderr)
+        if view is not None:
+            view.finish()
         return 3
     if args.record_landmarks:
         from slamlens.eval.run_landmarks import record_landmarks
@@ -96,8 +119,6 @@ def run(args):
         name = "trajectory_euroc.csv" if args.format == "euroc" else "trajectory_kitti.txt"
         write_trajectory(Path(args.out) / name, load_trajectory(args.out), args.format)
     print(f"wrote {args.out}")
-    if args.view:
-        from slamlens.eval.viewer import view_runs
-
-        view_runs([args.out])
+    if view is not None:
+        view.finish(args.out)
     return 0

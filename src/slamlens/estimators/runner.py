@@ -115,8 +115,12 @@ def step_engine(engine, stream, frame):
     return engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame)), None
 
 
-def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_frames=None, seed=None):
+def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_frames=None, seed=None, on_frame=None):
     """Run ``preset`` (with ``key=value`` overrides) on a stream folder and write the run folder ``out_dir``.
+
+    ``on_frame(frame, out)``, if given, is called after each processed frame with the stream's Frame and the
+    engine's FrameResult (the causal estimate: pose, covariance, back-end seconds), e.g. to stream the run to a
+    viewer as it goes.
 
     An estimator failure is written as a failed run (status and message in run.json, the states up to the
     failure kept) and returned in ``RunResult.failure``; it is not raised. An interruption (KeyboardInterrupt)
@@ -146,6 +150,8 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 result.reintegrations += out.reintegrations
                 writer.append(frame.t_ns, np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]),
                               out.covariance)  # fmt: skip
+                if on_frame is not None:
+                    on_frame(frame, out)
                 bar.update(1)
         except EstimatorFailure as exc:
             result.failure = str(exc)

@@ -8,9 +8,13 @@ Entities (timeline ``t``, seconds since the first frame of the first run):
   ``landmarks.csv``);
 - per frame ``world/<run>/pose`` (the current position) and ``world/<run>/covariance`` (the 3-sigma ellipsoid of
   the position block of the frame's covariance, rotated by the alignment);
-- per frame ``plots/<run>/ate_m``, ``plots/<run>/nees_position``, ``plots/<run>/ms_per_frame``.
+- per frame ``plots/<run>/ate_m``, ``plots/<run>/nees_position``, ``plots/<run>/ms_per_frame``;
+- while a run goes (``slamlens run --view``, :class:`LiveView`): per frame ``live/<run>/pose``,
+  ``live/<run>/covariance`` (as estimated, not aligned) and ``plots/<run>/backend_ms``.
 """
 
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -46,9 +50,22 @@ def read_landmarks(run_dir):
     return read_landmarks_csv(path) if path.is_file() else None
 
 
+def log_pose(recording, name, position, covariance=None, R=np.eye(3)):
+    """``name/pose`` (the position) and, given the frame's 15x15 covariance, ``name/covariance`` (its SIGMAS
+    ellipsoid, rotated by the alignment ``R``) at the recording's current time."""
+    from slamlens import lie
+
+    rr = _rerun()
+    recording.log(f"{name}/pose", rr.Points3D([position], radii=0.05))
+    if covariance is not None:
+        half, axes = position_ellipsoid(covariance, R)
+        q = lie.rot_to_quat(axes)  # w, x, y, z
+        recording.log(f"{name}/covariance", rr.Ellipsoids3D(centers=[position], half_sizes=[half],
+                      quaternions=[rr.Quaternion(xyzw=[q[1], q[2], q[3], q[0]])]))  # fmt: skip
+
+
 def log_runs(recording, runs):
     """Log RunSummary objects (:func:`slamlens.eval.report_html.summarize_run`) into a rerun RecordingStream."""
-    from slamlens import lie
     from slamlens.io.run_output import read_run_output
 
     rr = _rerun()
@@ -75,13 +92,7 @@ def log_runs(recording, runs):
         R_align = np.eye(3) if align is None else align.R
         for k, (t, position) in enumerate(zip(r.trajectory.t, p)):
             recording.set_time("t", duration=float(t - t0))
-            recording.log(f"{name}/pose", rr.Points3D([position], radii=0.05))
-            t_ns = int(round(t * 1e9))
-            if t_ns in covariance:
-                half, axes = position_ellipsoid(covariance[t_ns], R_align)
-                q = lie.rot_to_quat(axes)  # w, x, y, z
-                recording.log(f"{name}/covariance", rr.Ellipsoids3D(centers=[position], half_sizes=[half],
-                              quaternions=[rr.Quaternion(xyzw=[q[1], q[2], q[3], q[0]])]))  # fmt: skip
+            log_pose(recording, name, position, covariance.get(int(round(t * 1e9))), R_align)
             if round(float(t), 6) in errors:
                 recording.log(f"plots/{r.label}/ate_m", rr.Scalars(float(errors[round(float(t), 6)])))
             if nees_t0 is not None and round(float(t - nees_t0), 6) in nees:
@@ -90,21 +101,72 @@ def log_runs(recording, runs):
                 recording.log(f"plots/{r.label}/ms_per_frame", rr.Scalars(float(r.frame_ms[k])))
 
 
-def view_runs(run_dirs, save=None, spawn=True, application="slamlens"):
-    """Show run folders in the rerun viewer (``spawn``), or write the recording to ``save`` (an .rrd file)."""
+def has_display():
+    """Whether a viewer window can open here (an X11 or Wayland display on Linux; always on macOS and Windows)."""
+    if sys.platform in ("darwin", "win32"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def open_recording(save=None, spawn=True, application="slamlens"):
+    """A rerun RecordingStream writing to ``save`` (an .rrd file), else sent to a spawned viewer (``spawn``)."""
+    recording = _rerun().RecordingStream(application)
+    if save is not None:
+        recording.save(str(save))
+    elif spawn:
+        recording.spawn()
+    return recording
+
+
+def summarize_runs(run_dirs):
+    """RunSummary of each run folder, labels made unique (``swf``, ``swf_1``) for their entity paths."""
     from slamlens.eval.report_html import summarize_run
 
-    rr = _rerun()
     runs = [summarize_run(d) for d in run_dirs]
     labels = [r.label for r in runs]
     for k, r in enumerate(runs):
         if labels.count(r.label) > 1:
             r.label = f"{r.label}_{k}"
-    recording = rr.RecordingStream(application)
-    if save is not None:
-        recording.save(str(save))
-    elif spawn:
-        recording.spawn()
+    return runs
+
+
+def view_runs(run_dirs, save=None, spawn=True, application="slamlens"):
+    """Show run folders in the rerun viewer (``spawn``), or write the recording to ``save`` (an .rrd file)."""
+    runs = summarize_runs(run_dirs)
+    recording = open_recording(save, spawn, application)
     log_runs(recording, runs)
     recording.flush()
     return runs
+
+
+class LiveView:
+    """A run streamed to rerun as it goes: the per-frame hook of ``run_stream`` (``on_frame``).
+
+    Each processed frame logs, on the timeline ``t`` (seconds since the run's first frame), the causal estimate
+    as ``live/<label>/pose`` with its ``live/<label>/covariance`` ellipsoid (in the estimator's world frame: the
+    alignment to a ground truth needs the whole run) and ``plots/<label>/backend_ms`` (the C++ engine's time).
+    :meth:`finish` appends the finished run folder's full view (:func:`log_runs`: aligned trajectory, ground
+    truth, landmarks, ATE / NEES / timing plots) to the same recording."""
+
+    def __init__(self, label, save=None, spawn=True, application="slamlens"):
+        self.label = label
+        self.recording = open_recording(save, spawn, application)
+        self.frames = 0
+        self._t0_ns = None
+
+    def __call__(self, frame, out):
+        rr = _rerun()
+        if self._t0_ns is None:
+            self._t0_ns = frame.t_ns
+        self.recording.set_time("t", duration=(frame.t_ns - self._t0_ns) * 1e-9)
+        log_pose(self.recording, f"live/{self.label}", np.asarray(out.p, dtype=float), np.asarray(out.covariance))
+        self.recording.log(f"plots/{self.label}/backend_ms", rr.Scalars(1e3 * float(out.seconds)))
+        self.frames += 1
+
+    def finish(self, run_dir=None):
+        """Log the finished run folder ``run_dir`` (if given) and flush the recording."""
+        if run_dir is not None:
+            runs = summarize_runs([run_dir])
+            runs[0].label = self.label
+            log_runs(self.recording, runs)
+        self.recording.flush()
