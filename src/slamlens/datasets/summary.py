@@ -35,7 +35,7 @@ def calibration_summary(cameras, imu_noise, gravity=None, pixel_sigma=None):
     out = {"cameras": cams}
     if len(cameras) == 2:
         out["stereo_baseline_m"] = round(float(np.linalg.norm(cameras[1].T_BC[:3, 3] - cameras[0].T_BC[:3, 3])), 6)
-    out["imu"] = {k: float(v) for k, v in vars(imu_noise).items()}
+    out["imu"] = {k: float(v) for k, v in imu_noise.as_dict().items()}
     if gravity is not None:
         out["gravity"] = [float(g) for g in gravity]
     if pixel_sigma is not None:
@@ -96,10 +96,27 @@ def summarize_stream(path):
 def summarize_euroc(path, groundtruth=None):
     from slamlens.datasets.euroc import read_euroc
 
-    seq = read_euroc(path, groundtruth=groundtruth)
+    return summarize_sequence(read_euroc(path, groundtruth=groundtruth), "euroc")
+
+
+def summarize_bag(source):
+    """A ROS bag (a :class:`slamlens.datasets.inputs.SequenceInput`): its topics, and the sequence they make."""
+    from slamlens.io.rosbag import RosBag
+
+    if source.calibration is None:
+        with RosBag(source.path) as bag:
+            topics = {t.topic: {"type": t.msgtype, "messages": t.count} for t in bag.topics().values()}
+        return {"kind": "rosbag", "path": str(source.path), "topics": topics,
+                "note": "a bag carries no calibration: give --calibration to summarize its stereo frames"}  # fmt: skip
+    sequence = source.read()
+    topics = {t.topic: {"type": t.msgtype, "messages": t.count} for t in sequence.bag.topics().values()}
+    return {**summarize_sequence(sequence, "rosbag"), "topics_used": sequence.topics, "topics": topics}
+
+
+def summarize_sequence(seq, kind):
     t0 = int(min(seq.imu.t_ns[0], seq.images.t_ns[0])) if len(seq.images) else int(seq.imu.t_ns[0])
     return {
-        "kind": "euroc",
+        "kind": kind,
         "path": str(seq.root),
         "stereo_frames": len(seq.images),
         "unpaired_images": [{"camera": c, "t_ns": t, "reason": r} for c, t, r in seq.images.unpaired],

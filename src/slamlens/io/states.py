@@ -18,9 +18,11 @@ from slamlens.io.text import open_input
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 
 STATE_COLUMNS = tuple(columns("t_ns:int,px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz"))
-# 15 significant digits: at least the precision of both earlier writers (12 significant digits for run folders,
-# 1e-9 absolute for the stream's ground truth) for any |value| < 1e6.
+# 15 significant digits: better than 1e-9 absolute (the stream's ground truth needs nanometres and nano-units)
+# for any |value| < 1e6.
 STATE_FORMATS = ["%d"] + ["%.15g"] * 16
+# ASL pose files (TUM-VI's mocap0/data.csv, an EuRoC-format trajectory): t_ns, p(3), q(w,x,y,z).
+POSE_COLUMNS = STATE_COLUMNS[:8]
 _WIDTHS = (("p", 3), ("q_wxyz", 4), ("v", 3), ("b_g", 3), ("b_a", 3))
 
 
@@ -118,6 +120,16 @@ def read_states_csv(path, asl=False):
     )
 
 
+def read_pose_csv(path):
+    """Read an ASL pose CSV (``t_ns, p(3), q_wxyz``; any header names): NavStates with poses only."""
+    t = read_table(path, time_table_spec(POSE_COLUMNS, external=True))
+    if t["t_ns"].size == 0:
+        raise InputFileError(path, "no poses in file")
+    stack = lambda *names: np.column_stack([t[n] for n in names])  # noqa: E731
+    return NavStates(t_ns=t["t_ns"], p=stack("px", "py", "pz"),
+                     q_wxyz=_check_quaternions(path, stack("qw", "qx", "qy", "qz"), lines=t["_line"]))  # fmt: skip
+
+
 def write_states_csv(path, states):
     """Write full states (velocity and biases required) atomically, after :meth:`NavStates.validate`."""
     if not states.is_full:
@@ -138,12 +150,23 @@ def write_groundtruth_tum(path, states, header="timestamp tx ty tz qx qy qz qw (
     write_tum(path, states.trajectory(), header=header)
 
 
-def read_groundtruth(path):
-    """Read a TUM trajectory or an ASL states CSV, deciding by the field count of the first data row."""
-    path = Path(path)
+def _first_row(path):
     with open_input(path) as f:
-        first = next((line for line in f if line.strip() and not line.startswith("#")), "")
-    fields = first.replace(",", " ").split()
-    if len(fields) == len(STATE_COLUMNS) and "," in first:
-        return read_states_csv(path, asl=True)
+        return next((line for line in f if line.strip() and not line.startswith("#")), "")
+
+
+def read_asl_csv(path):
+    """An ASL CSV: pose rows (8 fields, :func:`read_pose_csv`) or state rows (17 fields, :func:`read_states_csv`;
+    any other count is reported against the 17)."""
+    if len(_first_row(path).split(",")) == len(POSE_COLUMNS):
+        return read_pose_csv(path)
+    return read_states_csv(path, asl=True)
+
+
+def read_groundtruth(path):
+    """Read a TUM trajectory, an ASL states CSV or an ASL pose CSV, deciding by the first data row's fields."""
+    path = Path(path)
+    first = _first_row(path)
+    if "," in first and len(first.split(",")) in (len(STATE_COLUMNS), len(POSE_COLUMNS)):
+        return read_asl_csv(path)
     return states_from_trajectory(read_tum(path))
