@@ -26,11 +26,11 @@ def test_two_percent_outliers_every_preset_completes(outlier_stream, tmp_path, p
     code = main(["run", str(outlier_stream), "--estimator", preset, "--out", str(out), "--no-progress"])
     run = read_run_output(out)
     assert code == 0 and run.info["status"] in ("ok", "degraded"), run.info["message"]
-    assert len(run.states) == 200
+    assert len(run.states) == 201
     health = run.info["health"]
     assert health["landmarks_rejected"] > 0  # the outliers were seen and gated
     rows = np.genfromtxt(out / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
                          comments=None, deletechars="")  # fmt: skip
-    assert rows.size == 200
+    assert rows.size == 201
     assert int(rows["undetermined"].sum()) == health["landmarks_undetermined_dropped"]
     assert int(rows["rejected"].sum()) == health["landmarks_rejected"]

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from slamlens.estimators import runner
-from slamlens.io.run_output import CovarianceSeries, RunInfo, read_run_output, write_run_output
+from slamlens.io.run_output import HEALTH_FILE, CovarianceSeries, RunInfo, read_run_output, write_run_output
 from slamlens.io.run_writer import RunFolderWriter
 from slamlens.io.states import NavStates, read_states_csv
 from slamlens.io.stream import Stream
@@ -55,7 +55,9 @@ def _run_recorded(monkeypatch, stream_dir, out_dir, preset, overrides=(), max_fr
 
 
 def _assert_same_folder(new, old):
-    names = sorted(p.name for p in new.iterdir())
+    """The same folder, but for health.csv, which run_stream writes beside what write_run_output writes."""
+    names = sorted(p.name for p in new.iterdir() if p.name != HEALTH_FILE)
+    assert (new / HEALTH_FILE).is_file()
     assert names == sorted(p.name for p in old.iterdir())
     assert not [n for n in names if n.endswith(".tmp")]
     for name in TEXT_FILES:
