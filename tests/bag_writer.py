@@ -28,7 +28,8 @@ def _header(store, t_ns, frame_id=""):
 def write_bag(path, mav0, ros2=False, frames=None, imu_until_ns=None, groundtruth=None, cam1_offset_ns=0,
               topics=("/cam0/image_raw", "/cam1/image_raw", "/imu0")):
     """A bag at ``path`` with the first ``frames`` stereo images of ``mav0``, its IMU up to ``imu_until_ns`` and
-    ``groundtruth`` (NavStates) as /vicon/firefly_sbx/firefly_sbx; cam1's stamps shifted by ``cam1_offset_ns``."""
+    ``groundtruth`` (NavStates) as /vicon/firefly_sbx/firefly_sbx (positions only, ``q_wxyz`` None: as
+    /leica/position, geometry_msgs/PointStamped, EuRoC's MH bags); cam1's stamps shifted by ``cam1_offset_ns``."""
     from rosbags.rosbag1 import Writer as Writer1
     from rosbags.rosbag2 import Writer as Writer2
 
@@ -64,7 +65,13 @@ def write_bag(path, mav0, ros2=False, frames=None, imu_until_ns=None, groundtrut
                                            linear_acceleration=Vector3(x=a[0], y=a[1], z=a[2]),
                                            linear_acceleration_covariance=zero9)  # fmt: skip
             writer.write(imu_conn, int(t_ns), serialize(msg, "sensor_msgs/msg/Imu"))
-        if groundtruth is not None:
+        if groundtruth is not None and groundtruth.q_wxyz is None:
+            conn = add("/leica/position", "geometry_msgs/msg/PointStamped")
+            for t_ns, p in zip(groundtruth.t_ns, groundtruth.p):
+                msg = T["geometry_msgs/msg/PointStamped"](header=_header(store, int(t_ns), "leica"),
+                                                          point=T["geometry_msgs/msg/Point"](x=p[0], y=p[1], z=p[2]))
+                writer.write(conn, int(t_ns), serialize(msg, "geometry_msgs/msg/PointStamped"))
+        elif groundtruth is not None:
             conn = add("/vicon/firefly_sbx/firefly_sbx", "geometry_msgs/msg/TransformStamped")
             for t_ns, p, q in zip(groundtruth.t_ns, groundtruth.p, groundtruth.q_wxyz):
                 msg = T["geometry_msgs/msg/TransformStamped"](

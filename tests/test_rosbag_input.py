@@ -10,7 +10,7 @@ from slamlens.cli.main import main
 from slamlens.datasets.inputs import SequenceInput
 from slamlens.frontend.run import run_frontend
 from slamlens.io.errors import InputFileError
-from slamlens.io.states import read_groundtruth
+from slamlens.io.states import NavStates, read_groundtruth
 from slamlens.io.stream import Stream
 
 FRAMES = 12  # the front end on 12 of the 95 pairs: every part of the reader, a few seconds per input
@@ -107,3 +107,44 @@ def test_info_summarizes_a_bag(head, bags, capsys):
     assert main(["info", str(bags["ros2"])]) == 0  # without calibration: the topics, and what is missing
     text = capsys.readouterr().out
     assert "/cam1/image_raw:" in text and "messages: 14" in text and "give --calibration" in text
+
+
+def test_leica_positions_give_the_ate_and_say_why_there_is_no_nees(head, bags, tmp_path, capsys):
+    """A bag whose ground truth is EuRoC's /leica/position (PointStamped): found without --topics, carried into
+    the stream and the run folder as positions only; the ATE of the positions equals the one against the full
+    poses (alignment uses positions only), the rotation error and NEES are skipped with the reason."""
+    import json
+
+    from slamlens.eval.report_html import summarize_run
+
+    mav0, gt_file = head
+    # V1_01's ground truth starts about 1 s after its images: 32 frames give 11 with ground truth.
+    frames = 32
+    times = [int(line.split(",")[0]) for line in (mav0 / "cam0" / "data.csv").read_text().splitlines()[1:]]
+    gt = read_groundtruth(gt_file)
+    gt = gt.select(gt.t_ns <= times[frames] + 1_000_000_000)
+    bag = write_bag(tmp_path / "leica.bag", mav0, frames=frames, imu_until_ns=int(gt.t_ns[-1]),
+                    groundtruth=NavStates(t_ns=gt.t_ns, p=gt.p, q_wxyz=None))  # fmt: skip
+    run = tmp_path / "run"
+    assert main(["run", str(bag), "--calibration", str(mav0.parent), "--estimator", "msckf", "--out", str(run),
+                 "--no-progress", "--cache", str(tmp_path / "cache")]) == 0  # fmt: skip
+    assert json.loads((run / "run.json").read_text())["groundtruth"] == "groundtruth_positions.csv"
+    capsys.readouterr()
+    assert main(["evaluate", "ate", "--est", str(run), "--json"]) == 0
+    own = json.loads(capsys.readouterr().out)
+    assert own["rotation_rmse_deg"] is None and "positions only" in own["rotation_skipped"]
+    assert main(["evaluate", "ate", "--est", str(run), "--ref", str(gt_file), "--json"]) == 0
+    full = json.loads(capsys.readouterr().out)
+    assert full["rotation_rmse_deg"] is not None and full["translation_rmse_m"] > 0
+    with_truth = int(np.sum(np.asarray(times[:frames]) >= gt.t_ns[0]))
+    assert own["pairs"] == full["pairs"] == with_truth > 5
+    assert own["translation_rmse_m"] == pytest.approx(full["translation_rmse_m"], rel=1e-6)
+    assert main(["evaluate", "ate", "--est", str(run)]) == 0
+    assert "no rotation error: the reference holds positions only" in capsys.readouterr().out
+    summary = summarize_run(run)
+    assert summary.ate is not None and summary.nees is None
+    assert any(n.startswith("no NEES: ") and "NEES needs the true orientation" in n for n in summary.notes)
+    assert main(["evaluate", "nees", str(run)]) != 0
+    assert "NEES needs the true orientation" in capsys.readouterr().err
+    assert main(["info", str(bag), "--calibration", str(mav0.parent), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["topics_used"]["groundtruth"] == "/leica/position"

@@ -110,9 +110,15 @@ def run_ate(args):
         from slamlens.eval.plots import plot_ate
 
         plot_ate(result, _plot_dir(args) / "ate.png")
-    lines = [f"ATE ({args.align} alignment, {result.errors.t.size} poses): "
-             f"translation RMSE {result.translation_rmse_m:.4f} m, rotation RMSE {result.rotation_rmse_deg:.3f} deg"]
     e = result.errors
+    if e.rotation_deg is None:
+        from slamlens.eval.ate import NO_ORIENTATION
+
+        lines = [f"ATE ({args.align} alignment of positions, {e.t.size} positions): translation RMSE "
+                 f"{result.translation_rmse_m:.4f} m; no rotation error: {NO_ORIENTATION}"]  # fmt: skip
+        return _emit(args, result.to_dict(), lines, ["t", "translation_m"], _columns_to_rows([e.t, e.translation_m]))
+    lines = [f"ATE ({args.align} alignment, {e.t.size} poses): "
+             f"translation RMSE {result.translation_rmse_m:.4f} m, rotation RMSE {result.rotation_rmse_deg:.3f} deg"]
     return _emit(args, result.to_dict(), lines, ["t", "translation_m", "rotation_deg"],
                  _columns_to_rows([e.t, e.translation_m, e.rotation_deg]))
 
@@ -153,8 +159,8 @@ def run_drift(args):
         samples = ", ".join(f"{d:.0f} m: {e:.3f}" for d, e in zip(r.distance_m, r.translation_m))
         lines.append(f"{label} drift [m] every {args.step:g} m ({args.align}): {samples}")
     summary = {label: r.to_dict() for label, r in results.items()}
-    rows = [[label, d, e, a] for label, r in results.items()
-            for d, e, a in zip(r.distance_m, r.translation_m, r.rotation_deg)]  # fmt: skip
+    rows = [[label, s["distance_m"], s["translation_m"], s["rotation_deg"]] for label, r in summary.items()
+            for s in r["samples"]]  # fmt: skip
     return _emit(args, summary, lines, ["estimate", "distance_m", "translation_m", "rotation_deg"], rows)
 
 

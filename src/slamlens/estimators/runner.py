@@ -187,7 +187,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                   "per_frame_seconds": [float(s) for s in seconds],
                   # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
                   "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
-        writer.finish(info, timing, stream.groundtruth_states_file)
+        writer.finish(info, timing, stream.run_groundtruth)
     if result.interrupted:
         raise interruption
     return result

@@ -41,7 +41,8 @@ def associate_indices(t_ref, t_est, max_diff=0.01):
 
 def subset(trajectory, indices):
     """The poses of ``trajectory`` at ``indices``, as a new Trajectory."""
-    return Trajectory(t=trajectory.t[indices], p=trajectory.p[indices], q_wxyz=trajectory.q_wxyz[indices])
+    q = None if trajectory.q_wxyz is None else trajectory.q_wxyz[indices]
+    return Trajectory(t=trajectory.t[indices], p=trajectory.p[indices], q_wxyz=q)
 
 
 def associate(ref, est, max_diff=0.01):

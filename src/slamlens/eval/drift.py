@@ -16,17 +16,18 @@ class DriftResult:
     distance_m: np.ndarray  # (K,) distance travelled along the reference at each sample
     t: np.ndarray  # (K,) timestamps of the samples
     translation_m: np.ndarray  # (K,) position error at each sample
-    rotation_deg: np.ndarray  # (K,) rotation error at each sample
+    rotation_deg: np.ndarray  # (K,) rotation error at each sample; None for a positions-only reference
     align: str
 
     def to_dict(self):
+        rotation = [None] * len(self.t) if self.rotation_deg is None else [float(r) for r in self.rotation_deg]
         return {
             "metric": "drift",
             "step_m": self.step_m,
             "align": self.align,
             "samples": [
-                {"distance_m": float(d), "t": float(t), "translation_m": float(e), "rotation_deg": float(r)}
-                for d, t, e, r in zip(self.distance_m, self.t, self.translation_m, self.rotation_deg)
+                {"distance_m": float(d), "t": float(t), "translation_m": float(e), "rotation_deg": r}
+                for d, t, e, r in zip(self.distance_m, self.t, self.translation_m, rotation)
             ],
         }
 
@@ -49,6 +50,6 @@ def drift_vs_distance(ref, est, step=5.0, align_method="se3", max_diff=0.01):
         distance_m=distance[idx],
         t=ate.errors.t[idx],
         translation_m=ate.errors.translation_m[idx],
-        rotation_deg=ate.errors.rotation_deg[idx],
+        rotation_deg=None if ate.errors.rotation_deg is None else ate.errors.rotation_deg[idx],
         align=align_method,
     )

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens.eval.association import associate_indices
+from slamlens.eval.ate import NO_ORIENTATION
 from slamlens.eval.nees import average_last, average_nees, nees_band, rmse_over_runs, rmse_per_axis
 from slamlens.io.run_output import COMPLETED, INFO_FILE, read_json_object, read_run_output
 from slamlens.eval.state_error import ACCEL_BIAS, GYRO_BIAS, ORIENTATION, POSE, POSITION, state_errors
@@ -51,6 +52,9 @@ def run_errors(run_dir, groundtruth=None, max_diff=0.01):
     truth = read_groundtruth(groundtruth) if groundtruth is not None else run.groundtruth
     if truth is None:
         raise InputFileError(run.directory, "run has no ground truth: pass one with --ref")
+    if not truth.has_orientation:
+        raise InputFileError(run.directory, f"NEES needs the true orientation, and {NO_ORIENTATION} (the ATE "
+                                            "of the positions is available: slamlens evaluate ate)")  # fmt: skip
     if isinstance(truth, Trajectory):  # a run folder's groundtruth.txt
         truth = states_from_trajectory(truth)
     if run.covariance is None or run.states is None:

@@ -26,8 +26,8 @@ def plot_ate(result, path):
     top.legend()
     t = result.errors.t - result.errors.t[0]
     err.plot(t, result.errors.translation_m, "b-")
-    err.set(xlabel="t [s]", ylabel="translation error [m]",
-            title=f"ATE RMSE {result.translation_rmse_m:.3f} m, {result.rotation_rmse_deg:.2f} deg")  # fmt: skip
+    rotation = "" if result.rotation_rmse_deg is None else f", {result.rotation_rmse_deg:.2f} deg"
+    err.set(xlabel="t [s]", ylabel="translation error [m]", title=f"ATE RMSE {result.translation_rmse_m:.3f} m{rotation}")
     return _save(fig, path)
 
 

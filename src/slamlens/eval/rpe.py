@@ -13,6 +13,7 @@ import numpy as np
 
 from slamlens.eval.alignment import align
 from slamlens.eval.association import associate
+from slamlens.eval.ate import NO_ORIENTATION
 from slamlens.eval.rotations import rotation_angles, rotations_from_quaternions
 from slamlens.eval.statistics import rmse, summary
 
@@ -88,6 +89,8 @@ class RpeResult:
 
 def relative_pose_error(ref, est, delta=1.0, align_method="none", max_diff=0.01):
     """RPE over segments of ``delta`` metres of the reference path (Trajectory objects)."""
+    if not ref.has_orientation:
+        raise ValueError(f"RPE compares relative poses: {NO_ORIENTATION}; use the ATE (translation error)")
     ref_a, est_a = associate(ref, est, max_diff)
     est_a = align(ref_a, est_a, align_method).apply(est_a)
     distance = path_lengths(ref_a.p)

@@ -3,7 +3,8 @@ with the ``rosbags`` library (no ROS installation).
 
 What slamlens takes from a bag: images (``sensor_msgs/Image`` or ``sensor_msgs/CompressedImage``) of the two
 stereo topics, the IMU (``sensor_msgs/Imu``) and, when present, a pose ground truth (``geometry_msgs/
-TransformStamped`` or ``PoseStamped``, as EuRoC's ``/vicon/firefly_sbx/firefly_sbx``). Every time is the message
+TransformStamped`` or ``PoseStamped``, as EuRoC's ``/vicon/firefly_sbx/firefly_sbx``) or a positions-only one
+(``geometry_msgs/PointStamped``, EuRoC's ``/leica/position`` in the MH bags). Every time is the message
 header's stamp (the sensor's clock, what EuRoC's ASL folders list), not the time the message was recorded.
 Images are decoded one at a time as the front end asks for them (:class:`BagImage`), so a bag never sits in
 memory as a whole.
@@ -25,6 +26,7 @@ POSITION_TYPE = "geometry_msgs/msg/PointStamped"
 # EuRoC's bags: stereo images, IMU, and the Vicon pose ground truth (V* sequences).
 EUROC_TOPICS = {"cam0": "/cam0/image_raw", "cam1": "/cam1/image_raw", "imu": "/imu0"}
 GROUNDTRUTH_TOPIC = "/vicon/firefly_sbx/firefly_sbx"
+POSITION_TOPIC = "/leica/position"  # EuRoC's MH bags: the Leica total station's prism positions
 TOPIC_ROLES = ("cam0", "cam1", "imu", "groundtruth")
 
 
@@ -174,25 +176,33 @@ class RosBag:
             yield topic, _stamp_ns(msg.header), msg
 
     def read_poses(self, topic):
-        """A pose topic (TransformStamped or PoseStamped) as NavStates (poses only), ordered by header stamp."""
-        found = [c for c in self._reader.connections if c.topic == topic]
-        if found and all(c.msgtype == POSITION_TYPE for c in found):
-            raise InputFileError(self.path, f"ground-truth topic '{topic}' holds positions only ({POSITION_TYPE}); "
-                                            "slamlens's ground truth needs orientations too: give --groundtruth "
-                                            "(a TUM file or ASL states CSV)")  # fmt: skip
+        """A ground-truth topic as NavStates ordered by header stamp: poses (TransformStamped, PoseStamped) or
+        positions only (PointStamped: ``q_wxyz`` None); repeated stamps refused."""
         t, p, q = [], [], []
-        for _topic, msg in self._messages(self.connections(topic, "ground-truth", POSE_TYPES)):
+        for _topic, msg in self._messages(self.connections(topic, "ground-truth", (*POSE_TYPES, POSITION_TYPE))):
             t.append(_stamp_ns(msg.header))
-            if hasattr(msg, "transform"):
+            if hasattr(msg, "point"):
+                position, rotation = msg.point, None
+            elif hasattr(msg, "transform"):
                 position, rotation = msg.transform.translation, msg.transform.rotation
             else:
                 position, rotation = msg.pose.position, msg.pose.orientation
             p.append((position.x, position.y, position.z))
-            q.append((rotation.w, rotation.x, rotation.y, rotation.z))
+            if rotation is not None:
+                q.append((rotation.w, rotation.x, rotation.y, rotation.z))
         if not t:
             raise InputFileError(self.path, f"ground-truth topic '{topic}' has no messages")
         t = np.asarray(t, dtype=np.int64)
         order = np.argsort(t, kind="stable")
+        repeated = np.flatnonzero(np.diff(t[order]) <= 0)
+        if repeated.size:
+            raise InputFileError(self.path, f"ground-truth topic '{topic}': two messages share the header stamp "
+                                            f"{int(t[order][repeated[0]])} ns")  # fmt: skip
+        if len(q) != len(t):
+            if q:
+                raise InputFileError(self.path, f"ground-truth topic '{topic}' mixes positions ({POSITION_TYPE}) "
+                                                "and poses")  # fmt: skip
+            return NavStates(t_ns=t[order], p=np.asarray(p, float)[order], q_wxyz=None)
         q = np.asarray(q, float)[order]
         norm = np.linalg.norm(q, axis=1)
         if np.any(np.abs(norm - 1.0) > 1e-3):
@@ -202,13 +212,16 @@ class RosBag:
         return NavStates(t_ns=t[order], p=np.asarray(p, float)[order], q_wxyz=q / norm[:, None])
 
     def groundtruth_topic(self):
-        """The bag's pose ground-truth topic by EuRoC's name (or any ``/vicon/...`` pose topic), else None.
-        Position-only topics (EuRoC's ``/leica/position``) are not taken (ask for one with --topics to be told
-        why)."""
-        poses = {t: info for t, info in self.topics().items() if info.msgtype in POSE_TYPES}
+        """The bag's ground-truth topic: the pose topic by EuRoC's name (or any ``/vicon/...`` pose topic), else
+        EuRoC's positions-only ``/leica/position``, else None."""
+        topics = self.topics()
+        poses = {t: info for t, info in topics.items() if info.msgtype in POSE_TYPES}
         if GROUNDTRUTH_TOPIC in poses:
             return GROUNDTRUTH_TOPIC
-        return next((t for t in poses if t.startswith("/vicon/")), None)
+        vicon = next((t for t in poses if t.startswith("/vicon/")), None)
+        if vicon is None and POSITION_TOPIC in topics and topics[POSITION_TOPIC].msgtype == POSITION_TYPE:
+            return POSITION_TOPIC
+        return vicon
 
 
 class BagImageCursor:

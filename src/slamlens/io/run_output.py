@@ -14,7 +14,8 @@ this one, never a mix):
                             flags`` (flags: the reasons the frame was flagged, ``;``-separated, empty if none);
 - ``timing.json``           a JSON object of timings, e.g. ``{"frames": N, "total_seconds": s,
                             "per_frame_seconds": [...]}`` (free keys; numbers must be finite);
-- ``groundtruth_states.csv`` or ``groundtruth.txt``: optional ground truth (full states, or TUM poses only);
+- ``groundtruth_states.csv``, ``groundtruth.txt`` or ``groundtruth_positions.csv``: optional ground truth (full
+  states, TUM poses, or ``#t_ns,px,py,pz`` positions only);
 - ``run.json``              ``format``, ``estimator``, ``settings``, ``input``, ``seed``, ``t0_ns`` (stream start),
                             ``covariance_chart``, ``groundtruth`` (file name or null), ``status`` ("ok",
                             "degraded", "failed" or "interrupted"), ``message``, ``health`` (the estimator's
@@ -33,7 +34,7 @@ import numpy as np
 from slamlens.io.atomic import atomic_write
 from slamlens.io.errors import InputFileError
 from slamlens.io.run_folder import RunFolderTransaction
-from slamlens.io.states import NavStates, read_states_csv, write_states_csv
+from slamlens.io.states import NavStates, read_position_csv, read_states_csv, write_position_csv, write_states_csv
 from slamlens.io.text import read_input_text
 from slamlens.io.tum import Trajectory, read_tum, write_tum
 from slamlens.manifold import CHART_KINDS
@@ -47,11 +48,12 @@ TIMING_FILE = "timing.json"
 INFO_FILE = "run.json"
 GROUNDTRUTH_STATES_FILE = "groundtruth_states.csv"
 GROUNDTRUTH_TUM_FILE = "groundtruth.txt"
+GROUNDTRUTH_POSITIONS_FILE = "groundtruth_positions.csv"
 HEALTH_FILE = "health.csv"
 STATUSES = ("ok", "degraded", "failed", "interrupted")
 COMPLETED = ("ok", "degraded")  # the statuses of a run that reached the end of its input
 OPTIONAL_FILES = (STATES_FILE, TRAJECTORY_FILE, COVARIANCE_FILE, GROUNDTRUTH_STATES_FILE, GROUNDTRUTH_TUM_FILE,
-                  HEALTH_FILE)
+                  GROUNDTRUTH_POSITIONS_FILE, HEALTH_FILE)
 # Written into a finished run folder by `slamlens run --record-landmarks / --format`: they describe that run
 # only, so a new run does not carry them over from the folder it replaces.
 DERIVED_FILES = ("landmarks.csv", "trajectory_euroc.csv", "trajectory_kitti.txt")
@@ -206,6 +208,9 @@ def finish_run_folder(folder, info, covariance_chart, timing, groundtruth):
         groundtruth_file = GROUNDTRUTH_STATES_FILE
         with open(groundtruth, "rb") as src, atomic_write(folder / groundtruth_file, "wb") as dst:
             shutil.copyfileobj(src, dst, 1 << 20)
+    elif isinstance(groundtruth, (NavStates, Trajectory)) and not groundtruth.has_orientation:
+        groundtruth_file = GROUNDTRUTH_POSITIONS_FILE
+        write_position_csv(folder / groundtruth_file, groundtruth)
     elif isinstance(groundtruth, NavStates) and groundtruth.is_full:
         groundtruth_file = GROUNDTRUTH_STATES_FILE
         write_states_csv(folder / groundtruth_file, groundtruth)
@@ -272,8 +277,11 @@ def read_covariance(path, chart):
 
 
 def _read_run_groundtruth(path):
-    """A run folder's ground truth: its states CSV (``.csv``: full states) or its TUM file (poses)."""
+    """A run folder's ground truth: its states CSV (full states), positions CSV (NavStates, positions only) or
+    TUM file (poses)."""
     path = Path(path)
+    if path.name == GROUNDTRUTH_POSITIONS_FILE:
+        return read_position_csv(path)
     return read_states_csv(path) if path.suffix.lower() == ".csv" else read_tum(path)
 
 

@@ -3,7 +3,8 @@
 ``t_ns, p(3), q(w,x,y,z), v(3), b_g(3), b_a(3)`` — int64 nanoseconds, comma-separated, ``#`` header. One type
 (:class:`NavStates`) and one reader/writer serve the stream's ``groundtruth_states.csv``, a run's ``states.csv``
 and ``groundtruth_states.csv``, and EuRoC's own ground-truth files (``asl=True``). TUM files carry poses only;
-:func:`read_groundtruth` tells the two apart by their first data row.
+positions CSVs (``t_ns, p(3)``, EuRoC's ``leica0/data.csv`` layout) positions only; :func:`read_groundtruth`
+tells them apart by their first data row.
 """
 
 from dataclasses import dataclass
@@ -23,6 +24,8 @@ STATE_COLUMNS = tuple(columns("t_ns:int,px,py,pz,qw,qx,qy,qz,vx,vy,vz,bgx,bgy,bg
 STATE_FORMATS = ["%d"] + ["%.15g"] * 16
 # ASL pose files (TUM-VI's mocap0/data.csv, an EuRoC-format trajectory): t_ns, p(3), q(w,x,y,z).
 POSE_COLUMNS = STATE_COLUMNS[:8]
+# ASL position CSVs (EuRoC's leica0/data.csv, a bag's /leica/position): t_ns, p(3).
+POSITION_COLUMNS = STATE_COLUMNS[:4]
 _WIDTHS = (("p", 3), ("q_wxyz", 4), ("v", 3), ("b_g", 3), ("b_a", 3))
 
 
@@ -30,7 +33,8 @@ _WIDTHS = (("p", 3), ("q_wxyz", 4), ("v", 3), ("b_g", 3), ("b_a", 3))
 class NavStates:
     """States T_WB (body = IMU) at increasing ``t_ns`` (N,) int64 ns: position ``p``, Hamilton quaternion
     ``q_wxyz`` of R_WB, velocity ``v``, gyro bias ``b_g``, accelerometer bias ``b_a``; the last three are None
-    when unknown (poses-only ground truth)."""
+    when unknown (poses-only ground truth), and ``q_wxyz`` too for a positions-only ground truth (EuRoC's
+    Leica)."""
 
     t_ns: np.ndarray
     p: np.ndarray
@@ -52,19 +56,24 @@ class NavStates:
         return self.v is not None
 
     @property
+    def has_orientation(self):
+        return self.q_wxyz is not None
+
+    @property
     def is_full(self):
         """True when velocity and both biases are known (what a states CSV holds)."""
         return self.v is not None and self.b_g is not None and self.b_a is not None
 
     def trajectory(self, t0_ns=0):
         """The poses as a TUM Trajectory (copies) with times in seconds relative to ``t0_ns``."""
-        return Trajectory(t=(self.t_ns - t0_ns) * 1e-9, p=self.p.copy(), q_wxyz=self.q_wxyz.copy())
+        q = None if self.q_wxyz is None else self.q_wxyz.copy()
+        return Trajectory(t=(self.t_ns - t0_ns) * 1e-9, p=self.p.copy(), q_wxyz=q)
 
     def select(self, mask_or_index):
         """The states at ``mask_or_index`` (unknown parts stay None)."""
         pick = lambda a: None if a is None else a[mask_or_index]  # noqa: E731
-        return NavStates(self.t_ns[mask_or_index], self.p[mask_or_index], self.q_wxyz[mask_or_index],
-                         pick(self.v), pick(self.b_g), pick(self.b_a))  # fmt: skip
+        return NavStates(self.t_ns[mask_or_index], self.p[mask_or_index], pick(self.q_wxyz), pick(self.v),
+                         pick(self.b_g), pick(self.b_a))  # fmt: skip
 
     def validate(self, where="state series"):
         """ValueError naming the first problem: shapes, non-finite values, non-increasing times, non-unit
@@ -81,6 +90,8 @@ class NavStates:
         not_increasing = np.diff(self.t_ns) <= 0
         if np.any(not_increasing):
             raise ValueError(f"{where}: timestamps do not increase at index {int(np.argmax(not_increasing)) + 1}")
+        if self.q_wxyz is None:
+            return
         off_unit = np.abs(np.linalg.norm(self.q_wxyz, axis=1) - 1.0) > 1e-6
         if np.any(off_unit):
             raise ValueError(f"{where}: quaternion {int(np.argmax(off_unit))} is not unit")
@@ -130,6 +141,22 @@ def read_pose_csv(path):
                      q_wxyz=_check_quaternions(path, stack("qw", "qx", "qy", "qz"), lines=t["_line"]))  # fmt: skip
 
 
+def read_position_csv(path):
+    """Read an ASL position CSV (``t_ns, p(3)``; any header names): NavStates with positions only."""
+    t = read_table(path, time_table_spec(POSITION_COLUMNS, external=True))
+    if t["t_ns"].size == 0:
+        raise InputFileError(path, "no positions in file")
+    return NavStates(t_ns=t["t_ns"], p=np.column_stack([t["px"], t["py"], t["pz"]]), q_wxyz=None)
+
+
+def write_position_csv(path, states):
+    """Write the positions of NavStates or a Trajectory (absolute seconds) as an ASL position CSV."""
+    t_ns = states.t_ns if isinstance(states, NavStates) else seconds_to_ns(states.t)
+    NavStates(t_ns=t_ns, p=states.p, q_wxyz=None).validate(str(path))
+    with atomic_write(path) as f:
+        write_table(f, [c.name for c in POSITION_COLUMNS], [t_ns, *states.p.T], STATE_FORMATS[:4])
+
+
 def write_states_csv(path, states):
     """Write full states (velocity and biases required) atomically, after :meth:`NavStates.validate`."""
     if not states.is_full:
@@ -156,17 +183,21 @@ def _first_row(path):
 
 
 def read_asl_csv(path):
-    """An ASL CSV: pose rows (8 fields, :func:`read_pose_csv`) or state rows (17 fields, :func:`read_states_csv`;
-    any other count is reported against the 17)."""
-    if len(_first_row(path).split(",")) == len(POSE_COLUMNS):
+    """An ASL CSV: position rows (4 fields, :func:`read_position_csv`), pose rows (8 fields,
+    :func:`read_pose_csv`) or state rows (17 fields, :func:`read_states_csv`; any other count is reported
+    against the 17)."""
+    fields = len(_first_row(path).split(","))
+    if fields == len(POSITION_COLUMNS):
+        return read_position_csv(path)
+    if fields == len(POSE_COLUMNS):
         return read_pose_csv(path)
     return read_states_csv(path, asl=True)
 
 
 def read_groundtruth(path):
-    """Read a TUM trajectory, an ASL states CSV or an ASL pose CSV, deciding by the first data row's fields."""
+    """Read a TUM trajectory, an ASL states, pose or position CSV, deciding by the first data row's fields."""
     path = Path(path)
     first = _first_row(path)
-    if "," in first and len(first.split(",")) in (len(STATE_COLUMNS), len(POSE_COLUMNS)):
+    if "," in first and len(first.split(",")) in (len(STATE_COLUMNS), len(POSE_COLUMNS), len(POSITION_COLUMNS)):
         return read_asl_csv(path)
     return states_from_trajectory(read_tum(path))

@@ -10,7 +10,8 @@ format" is the reference):
 - ``frames.csv``        ``#frame,t_ns``, frames numbered 0, 1, 2, ... (a frame may have no observations).
 - ``observations.csv``  ``#frame,landmark,u0,v0,u1,v1``, sorted by frame; ``u1,v1`` are ``nan`` when the
                         landmark is not seen (or there is no) right camera.
-- optional ``groundtruth.txt`` (TUM, T_WB), ``groundtruth_states.csv`` (ASL order t,p,q_wxyz,v,b_g,b_a),
+- optional ``groundtruth.txt`` (TUM, T_WB), ``groundtruth_states.csv`` (ASL order t,p,q_wxyz,v,b_g,b_a), or
+  ``groundtruth_positions.csv`` (``#t_ns,px,py,pz``: a positions-only ground truth, as EuRoC's Leica),
   ``initial_state.yaml`` (the prior an estimator starts from), ``landmarks.csv`` (``#landmark,x,y,z``, true
   world points of simulations).
 
@@ -33,7 +34,8 @@ from slamlens.io.errors import InputFileError
 from slamlens.io.imu import ImuSamples, read_imu_csv, write_imu_rows
 from slamlens.io.initial_state import read_initial_state, write_initial_state
 from slamlens.io.landmarks import read_landmarks_csv, write_landmarks_csv
-from slamlens.io.states import read_states_csv, write_groundtruth_tum, write_states_csv
+from slamlens.io.states import (read_position_csv, read_states_csv, states_from_trajectory, write_groundtruth_tum,
+                                write_position_csv, write_states_csv)  # fmt: skip
 from slamlens.io.stream_calibration import read_stream_calibration, write_stream_calibration
 from slamlens.io.tum import read_tum
 
@@ -43,6 +45,7 @@ FRAME_SPEC = TableSpec(tuple(columns("frame:int,t_ns:int")), order=(("frame", "s
 OBS_SPEC = TableSpec(tuple(columns("frame:int,landmark:int,u0,v0,u1:float_or_nan,v1:float_or_nan")),
                      order=(("frame", "nondecreasing"),))  # fmt: skip
 OBS_FORMATS = ["%d", "%d", "%.6f", "%.6f", "%.6f", "%.6f"]
+POSITIONS_FILE = "groundtruth_positions.csv"
 
 
 @dataclass
@@ -133,8 +136,11 @@ class Stream:
     # -- optional files ---------------------------------------------------------------------------------------
     @functools.cached_property
     def groundtruth(self):
-        """Poses T_WB as a TUM Trajectory with ``t`` in seconds since ``t0_ns``, or None."""
+        """Poses T_WB as a TUM Trajectory with ``t`` in seconds since ``t0_ns`` (positions only, ``q_wxyz``
+        None, from ``groundtruth_positions.csv``), or None."""
         path = self.path / "groundtruth.txt"
+        if (self.path / POSITIONS_FILE).is_file():
+            return read_position_csv(self.path / POSITIONS_FILE).trajectory(self.t0_ns)
         if not path.is_file():
             return None
         traj = read_tum(path)
@@ -148,6 +154,18 @@ class Stream:
         """The path of ``groundtruth_states.csv``, or None (to copy it without parsing it)."""
         path = self.path / "groundtruth_states.csv"
         return path if path.is_file() else None
+
+    @property
+    def run_groundtruth(self):
+        """What a run folder carries of this ground truth: the path of ``groundtruth_states.csv`` (copied as
+        is), else the poses or positions as NavStates (times on the input clock), else None."""
+        if self.groundtruth_states_file is not None:
+            return self.groundtruth_states_file
+        if (self.path / POSITIONS_FILE).is_file():
+            return read_position_csv(self.path / POSITIONS_FILE)
+        if (self.path / "groundtruth.txt").is_file():
+            return states_from_trajectory(read_tum(self.path / "groundtruth.txt"))
+        return None
 
     @functools.cached_property
     def groundtruth_states(self):
@@ -359,7 +377,11 @@ class StreamWriter:
         self.num_observations += ids.size
 
     def set_groundtruth(self, states):
-        """Write ``groundtruth.txt`` (TUM) and, when velocity and biases are known, ``groundtruth_states.csv``."""
+        """Write ``groundtruth.txt`` (TUM) and, when velocity and biases are known, ``groundtruth_states.csv``;
+        positions only (no orientation): ``groundtruth_positions.csv``."""
+        if not states.has_orientation:
+            write_position_csv(self.path / POSITIONS_FILE, states)
+            return
         write_groundtruth_tum(self.path / "groundtruth.txt", states)
         if states.is_full:
             write_states_csv(self.path / "groundtruth_states.csv", states)

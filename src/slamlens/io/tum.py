@@ -17,7 +17,8 @@ from slamlens.io.text import read_input_text
 
 @dataclass
 class Trajectory:
-    """Poses T_WB at timestamps: ``t`` (N,) seconds, ``p`` (N, 3), ``q_wxyz`` (N, 4) unit quaternions."""
+    """Poses T_WB at timestamps: ``t`` (N,) seconds, ``p`` (N, 3), ``q_wxyz`` (N, 4) unit quaternions, or None
+    for positions only (a ground truth such as EuRoC's Leica: no orientation)."""
 
     t: np.ndarray
     p: np.ndarray
@@ -25,6 +26,10 @@ class Trajectory:
 
     def __len__(self):
         return self.t.size
+
+    @property
+    def has_orientation(self):
+        return self.q_wxyz is not None
 
 
 def read_tum(path):

@@ -107,16 +107,6 @@ class _Recorder:
                 "cpu_seconds": dict(self.cpu), **self.timing}  # fmt: skip
 
 
-def _groundtruth(stream):
-    truth = stream.groundtruth_states
-    if truth is not None and truth.is_full:
-        return truth
-    trajectory = stream.groundtruth
-    if trajectory is not None:  # TUM poses; back on the input clock (absolute seconds)
-        trajectory.t = trajectory.t + stream.t0_ns * 1e-9
-    return trajectory
-
-
 def wants_covariance(settings, index, last):
     """Whether frame ``index`` (of frames 0..``last``) gets its marginal: every ``covariance_every``-th frame from
     frame 0, and the last frame, so a window ending at the stream's end ("last 10 s") ends at a sampled frame."""
@@ -197,7 +187,7 @@ def run_peer(name, stream_dir, out_dir, settings=None):
     )
     states = recorder.states()
     write_run_output(out_dir, info, states=states, covariance=recorder.covariance(),
-                     timing=recorder.timing_dict(name), groundtruth=_groundtruth(stream))  # fmt: skip
+                     timing=recorder.timing_dict(name), groundtruth=stream.run_groundtruth)  # fmt: skip
     return PeerResult(estimator=name, status=info.status, message=info.message, frames=len(recorder.rows),
                       failed_frame=failure.frame if failure else None, out_dir=Path(out_dir))  # fmt: skip
 
