@@ -1,6 +1,6 @@
 """The MSCKF's pose-only clones (P1 Alg. 2 / 9; clones=pose, the msckf/imsckf default) against clones that keep
-velocity and bias (clones=full): the same estimate up to relinearization, and a clear error where the chart
-does not split."""
+velocity and bias (clones=full): the same estimate up to relinearization, in the traditional and the
+right-invariant chart (SE(3) clones with a right-invariant error, cost/split_nav_state_residual.hpp)."""
 
 import pytest
 
@@ -25,10 +25,15 @@ def test_pose_only_clones_agree_with_full_clones(preset, noisy_replay, tmp_path)
     assert abs(pose - full) < 0.02 * full, (pose, full)
 
 
-def test_pose_only_clones_refuse_the_right_invariant_chart(noisy_replay, tmp_path):
-    with pytest.raises(ValueError, match="clones=pose needs a traditional chart"):
-        run_stream(noisy_replay, tmp_path / "ri", "msckf", ["chart=right_invariant"], progress=False)
+@pytest.mark.parametrize("preset", ["msckf", "imsckf"])
+def test_right_invariant_pose_clones_agree_with_full_clones(preset, noisy_replay, tmp_path):
+    ri = ["chart=right_invariant", "imu_jacobians=identity", "prior_jacobian=fixed"]
+    run_stream(noisy_replay, tmp_path / "pose", preset, [*ri, "clones=pose"], progress=False)
+    run_stream(noisy_replay, tmp_path / "full", preset, [*ri, "clones=full"], progress=False)
+    pose, full = run_ate(tmp_path / "pose")[0].translation_rmse_m, run_ate(tmp_path / "full")[0].translation_rmse_m
+    assert abs(pose - full) < 0.02 * full, (pose, full)
+
+
+def test_pose_only_clones_need_msckf_landmarks(noisy_replay, tmp_path):
     with pytest.raises(ValueError, match="clones=pose goes with landmarks=msckf"):
         run_stream(noisy_replay, tmp_path / "swf", "swf", ["clones=pose"], progress=False)
-    result = run_stream(noisy_replay, tmp_path / "ri_full", "msckf", ["chart=right_invariant", "clones=full"], progress=False)
-    assert result.failure == ""

@@ -1,7 +1,9 @@
 """Marginalizing part of a NavState (cost/split_nav_state_residual.hpp): a NavState re-expressed as Pose +
 Velocity leaves every residual, its Jacobians and the Gauss-Newton step unchanged (traditional charts), and
 marginalizing the velocity and bias of the split state is the Schur complement of the dense information --
-P1's pose-only MSCKF clones (Alg. 2 / 9)."""
+P1's pose-only MSCKF clones (Alg. 2 / 9). A right-invariant NavState splits into a right-invariant SE(3) pose and
+an additive velocity: the cost and the Jacobians stay exact, and marginalizing the velocity leaves exactly the
+marginal of the NavState's (xi_theta, xi_p): the pose clones of the decoupled right-invariant MSCKF."""
 
 import numpy as np
 import pytest
@@ -77,10 +79,11 @@ def composed(p):
 
 
 CHARTS = ["traditional_global", "traditional_local"]
+ALL_CHARTS = [*CHARTS, "right_invariant"]
 
 
 @pytest.mark.parametrize("anchored", [False, True])
-@pytest.mark.parametrize("chart", CHARTS)
+@pytest.mark.parametrize("chart", ALL_CHARTS)
 def test_split_residuals_have_exact_jacobians_and_the_same_cost(chart, anchored):
     p = build(0, chart, anchored)
     cost = p.cost()
@@ -114,7 +117,7 @@ def _dense(p):
     return ids, {i: np.arange(o, e) for i, o, e in zip(ids, offsets, ends)}, J.T @ J, J.T @ C
 
 
-@pytest.mark.parametrize("chart", CHARTS)
+@pytest.mark.parametrize("chart", ALL_CHARTS)
 def test_marginalizing_velocity_and_bias_of_a_split_state_is_the_schur_complement(chart):
     p = build(2, chart)
     p.split_nav_state(NAV0, POSE0, VEL0)
@@ -133,8 +136,20 @@ def test_marginalizing_velocity_and_bias_of_a_split_state_is_the_schur_complemen
     np.testing.assert_allclose(b_after, b_schur, atol=1e-9 * max(1.0, np.abs(b_schur).max()))
 
 
-def test_a_right_invariant_nav_state_is_not_split():
-    p = build(3, "right_invariant")
-    with pytest.raises(ValueError, match="right-invariant NavState cannot be split"):
-        p.split_nav_state(NAV0, POSE0, VEL0)
-    assert p.has_variable(NAV0) and not p.has_variable(POSE0)
+@pytest.mark.parametrize("chart", ALL_CHARTS)
+def test_a_pose_clone_holds_the_marginal_of_the_nav_states_rotation_and_position(chart):
+    """Marginalizing (Velocity_0, Bias_0) of the split problem leaves the same information on (Pose_0, NavState_1,
+    Bias_1) as marginalizing NavState_0's velocity columns and Bias_0 out of the unsplit problem's dense
+    information (its (dtheta, dp) columns standing for the pose's): the pose clone loses nothing and gains
+    nothing, in the right-invariant chart too (where the split velocity is another coordinate than xi_v)."""
+    whole, split = build(4, chart), build(4, chart)
+    ids, cols, H, _ = _dense(whole)
+    drop = np.concatenate([cols[NAV0][3:6], cols[BIAS0]])
+    keep = np.concatenate([cols[NAV0][[0, 1, 2, 6, 7, 8]], cols[NAV1], cols[BIAS1]])
+    H_expected = H[np.ix_(keep, keep)] - H[np.ix_(keep, drop)] @ np.linalg.solve(H[np.ix_(drop, drop)],
+                                                                                   H[np.ix_(drop, keep)])
+    split.split_nav_state(NAV0, POSE0, VEL0)
+    Solver().marginalize(split, [VEL0, BIAS0])
+    kept, kept_cols, H_after, _ = _dense(split)
+    order = np.concatenate([kept_cols[i] for i in (POSE0, NAV1, BIAS1)])
+    np.testing.assert_allclose(H_after[np.ix_(order, order)], H_expected, atol=1e-8 * np.abs(H_expected).max())

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "slamlens/lie/so3.hpp"
+
 namespace slamlens::cost {
 
 namespace {
@@ -25,15 +27,6 @@ void split_storage(const double* nav, double* pose, double* velocity) {
 
 // Tangent columns of the NavState (dtheta 0-2, dv 3-5, dp 6-8) in the split order: Pose (dtheta, dp), Velocity dv.
 constexpr std::array<int, 9> kSplitOrder{0, 1, 2, 6, 7, 8, 3, 4, 5};
-
-void require_traditional(manifold::ChartKind chart, const std::string& what) {
-  if (chart == manifold::ChartKind::RightInvariant) {
-    throw std::invalid_argument(
-        what + ": a right-invariant NavState cannot be split into a pose and a velocity (on SE_2(3) the velocity "
-               "turns with the rotation, v = Exp(xi_theta) v_bar + J_l xi_v, so the chart is not a product); "
-               "pose-only clones need a traditional chart");
-  }
-}
 
 }  // namespace
 
@@ -67,7 +60,6 @@ bool SplitNavStateResidual::uses_velocity(int k) const {
 
 bool SplitNavStateResidual::evaluate(const double* const* values, const manifold::ChartKind* charts, double* residual,
                                      double* const* jacobians) const {
-  require_traditional(charts[index_], "SplitNavStateResidual");
   const int n = inner_->num_variables();
   static constexpr double kUnusedVelocity[3] = {0.0, 0.0, 0.0};
   compose_nav_state(values[index_], with_velocity_ ? values[index_ + 1] : kUnusedVelocity, nav_.data());
@@ -94,6 +86,11 @@ bool SplitNavStateResidual::evaluate(const double* const* values, const manifold
       Eigen::Map<Eigen::MatrixXd> Jp(jacobians[index_], m, 6);
       Jp.leftCols<3>() = J.leftCols<3>();
       Jp.rightCols<3>() = J.rightCols<3>();
+      if (with_velocity_ && charts[index_] == manifold::ChartKind::RightInvariant) {
+        // Turning the pose by dtheta at a fixed velocity v moves the NavState's xi_v by hat(v) dtheta.
+        const Eigen::Map<const Eigen::Vector3d> v(values[index_ + 1]);
+        Jp.leftCols<3>() += J.middleCols<3>(3) * so3::hat(v);
+      }
     }
     if (with_velocity_ && jacobians[index_ + 1] != nullptr) {
       Eigen::Map<Eigen::MatrixXd>(jacobians[index_ + 1], m, 3) = J.middleCols<3>(3);
@@ -147,7 +144,6 @@ std::vector<ResidualId> split_nav_state(Problem& problem, VariableId nav, Variab
     throw std::invalid_argument("split_nav_state: variable " + std::to_string(nav) + " is a " + to_string(x.kind) +
                                 ", not a nav_state");
   }
-  require_traditional(x.chart, "split_nav_state (variable " + std::to_string(nav) + ")");
   double p[12], v[3];
   split_storage(x.value.data(), p, v);
   const manifold::ChartKind chart = x.chart;
@@ -169,7 +165,8 @@ std::vector<ResidualId> split_nav_state(Problem& problem, VariableId nav, Variab
     std::vector<VariableId> ids = r.variables;
     ids[k] = pose;
     std::unique_ptr<ResidualBlock> block;
-    if (const auto* prior = dynamic_cast<const LinearPriorResidual*>(r.block.get())) {
+    const auto* prior = dynamic_cast<const LinearPriorResidual*>(r.block.get());
+    if (prior != nullptr && chart != manifold::ChartKind::RightInvariant) {
       block = split_linear_prior(*prior, k);
     } else {
       block = std::make_unique<SplitNavStateResidual>(std::move(r.block), k);

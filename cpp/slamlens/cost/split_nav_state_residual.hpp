@@ -8,10 +8,16 @@
 // and likewise for [-]. So r(NavState, ...) equals r'(Pose, Velocity, ...) with the NavState composed from the two,
 // exactly, and the Jacobians are the NavState's columns permuted:
 //     J_Pose = [J_nav(:, dtheta) J_nav(:, dp)],   J_Velocity = J_nav(:, dv).
-// With the right-invariant chart X = exp(xi) X_bar on SE_2(3) the (R, p) part is SE(3)'s right-invariant pose
-// chart, but the velocity turns with the rotation, v = Exp(xi_theta) v_bar + J_l(xi_theta) xi_v: no chart of v
-// alone reproduces it, so the split is not a product and splitting a right-invariant NavState is refused with
-// std::invalid_argument.
+// With the right-invariant chart X = exp(xi) X_bar on SE_2(3) the (R, p) part is exactly SE(3)'s right-invariant
+// pose chart (both exponentials put J_l(xi_theta) xi_p in the translation), but the velocity turns with the
+// rotation, v = Exp(xi_theta) v_bar + J_l(xi_theta) xi_v: the Pose keeps the right-invariant chart, the Velocity
+// is additive, and the chain rule at the evaluation point (v fixed while the pose turns: xi_v = hat(v) dtheta)
+//     J_Pose = [J_nav(:, dtheta) + J_nav(:, dv) hat(v)   J_nav(:, dp)],   J_Velocity = J_nav(:, dv).
+// The residuals are still evaluated exactly, so the cost is unchanged; a Gauss-Newton step differs at second
+// order (the two parametrizations retract differently). Marginalizing the velocity then leaves the marginal of
+// the NavState's (xi_theta, xi_p): pose clones on SE(3) with a right-invariant error, the clones of Yang, Chen
+// and Huang's decoupled right-invariant MSCKF (RA-L 2022, "Decoupled Right Invariant Error States for Consistent
+// Visual-Inertial Navigation"), whose unobservable directions (yaw, translation) stay constant.
 #include <array>
 #include <memory>
 #include <vector>
@@ -59,8 +65,10 @@ std::unique_ptr<LinearPriorResidual> split_linear_prior(const LinearPriorResidua
 // Replaces the NavState variable `nav` of `problem` by Pose `pose` and Velocity `velocity` (same value, chart,
 // fixed flag and first estimate): every residual touching it is re-expressed (linear priors by
 // split_linear_prior, others through SplitNavStateResidual, on the Pose alone if they do not use the velocity)
-// and `nav` is removed. The cost and every Gauss-Newton
-// step are unchanged. Returns the new residual ids. Throws std::invalid_argument for a right-invariant NavState.
+// and `nav` is removed. The cost is unchanged, and with the traditional charts every Gauss-Newton step too. A
+// right-invariant NavState's linear priors are wrapped in SplitNavStateResidual (x [-] x* is not linear in the
+// split charts), exact but no longer LinearPriorResidual: split a state only to marginalize its velocity at once
+// (the pose clones), which folds them into a new prior. Returns the new residual ids.
 std::vector<ResidualId> split_nav_state(Problem& problem, VariableId nav, VariableId pose, VariableId velocity);
 
 }  // namespace slamlens::cost

@@ -48,10 +48,6 @@ void EngineSettings::validate() const {
   if (clones == CloneModel::Pose && landmarks != LandmarkPolicy::Msckf) {
     fail("clones=pose goes with landmarks=msckf (the other policies keep every state's velocity and bias)");
   }
-  if (clones == CloneModel::Pose && chart == manifold::ChartKind::RightInvariant) {
-    fail("clones=pose needs a traditional chart: with chart=right_invariant the NavState tangent does not split "
-         "into a pose and a velocity (on SE_2(3) the velocity turns with the rotation); use clones=full");
-  }
   if (!(reintegrate_gyro >= 0.0) || !(reintegrate_accel >= 0.0)) {
     fail("reintegrate_gyro and reintegrate_accel must be >= 0 (0 = never re-preintegrate)");
   }

@@ -13,7 +13,7 @@ from slamlens import __version__
 
 # Subcommand modules, in the order ``slamlens --help`` lists them.
 COMMAND_MODULES = ["demo", "run", "presets", "info", "simulate", "frontend", "evaluate", "export", "report", "view",
-                   "reproduce"]
+                   "reproduce", "compare"]
 
 
 def build_parser():

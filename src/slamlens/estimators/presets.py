@@ -25,7 +25,9 @@ class Settings:
     landmarks: str = "state"
     landmark_model: str = "world_point"  # world_point | inverse_depth (anchored in a camera, P2 eq. 42)
     marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
-    clones: str = "full"  # MSCKF clones: pose (P1 Alg. 2: velocity and bias marginalized) | full (NavState + Bias)
+    # MSCKF clones: pose (P1 Alg. 2: velocity and bias marginalized; with chart=right_invariant SE(3) poses with a
+    # right-invariant error, the decoupled RI-MSCKF's clones) | full (NavState + Bias)
+    clones: str = "full"
     gauss_newton: str = "one"  # one | converged
     max_iterations: int = 10  # cap for "converged"
     cost_tolerance: float = 1e-12  # "converged": stop when a step lowers the cost by at most this fraction

@@ -129,7 +129,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     settings = resolve(preset, overrides)
     stream = Stream.open(stream_dir)
     engine = _core.estimators.Engine(engine_settings(settings, stream.calibration))
-    seconds, backend = [], []
+    seconds, cpu, backend = [], [], []
     result = RunResult()
     frames = stream.frames()
     total = len(stream) if max_frames is None else min(len(stream), max_frames)
@@ -141,11 +141,12 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
             for frame in frames:
                 if max_frames is not None and frame.index >= max_frames:
                     break
-                wall = time.perf_counter()
+                wall, process = time.perf_counter(), time.process_time()
                 out, start = step_engine(engine, stream, frame)
                 if start is not None:
                     result.start_source = start.source
                 seconds.append(time.perf_counter() - wall)
+                cpu.append(time.process_time() - process)
                 backend.append(out.seconds)
                 result.reintegrations += out.reintegrations
                 writer.append(frame.t_ns, np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]),
@@ -185,6 +186,8 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                        status=status, message=message)  # fmt: skip
         timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
                   "per_frame_seconds": [float(s) for s in seconds],
+                  # CPU time of the same (not inflated by other processes on a shared machine)
+                  "per_frame_cpu_seconds": [float(s) for s in cpu],
                   # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
                   "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
         writer.finish(info, timing, stream.run_groundtruth)

@@ -57,3 +57,25 @@ def plot_rmse_per_axis(results, path, title):
         ax.set(xlabel="t [s]")
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_pareto(points, path, title):
+    """ATE against CPU per frame, one point per estimator: ``points`` = [(label, ate_m, ms_per_frame, consistent)].
+    Consistent estimators are filled, the others hollow; the line joins the Pareto front (no other point is both
+    faster and more accurate)."""
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    ax = fig.subplots()
+    for label, ate, ms, consistent in points:
+        ax.scatter(ms, ate, s=36, marker="o", facecolors="C0" if consistent else "none", edgecolors="C0")
+        ax.annotate(label, (ms, ate), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    front, best = [], np.inf
+    for label, ate, ms, _ in sorted(points, key=lambda p: (p[2], p[1])):
+        if ate < best:
+            front.append((ms, ate))
+            best = ate
+    ax.plot(*zip(*front), "-", color="0.6", lw=1, zorder=0, label="Pareto front")
+    ax.scatter([], [], marker="o", color="C0", label="NEES inside the 95 % band")
+    ax.scatter([], [], marker="o", facecolors="none", edgecolors="C0", label="NEES outside")
+    ax.set(xscale="log", yscale="log", xlabel="CPU per frame, median [ms]", ylabel="ATE mean [m]", title=title)
+    ax.legend(fontsize=8)
+    return _save(fig, path)

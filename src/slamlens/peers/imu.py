@@ -31,6 +31,10 @@ def combined_params(gtsam, calibration, settings):
     params.setBiasOmegaCovariance(sigma(imu.gyroscope_random_walk, settings.gyro_walk_if_zero))
     params.setBiasAccCovariance(sigma(imu.accelerometer_random_walk, settings.accel_walk_if_zero))
     params.setIntegrationCovariance(settings.integration_sigma**2 * np.eye(3))
+    if settings.bias_init_sigma is not None:
+        if not hasattr(params, "setBiasAccOmegaInit"):
+            raise ValueError("peer setting 'bias_init_sigma' needs GTSAM 4.2's biasAccOmegaInit (4.3 removed it)")
+        params.setBiasAccOmegaInit(settings.bias_init_sigma**2 * np.eye(6))
     return params
 
 

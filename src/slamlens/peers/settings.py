@@ -38,6 +38,10 @@ class PeerSettings:
     gyro_walk_if_zero: float = 1e-5  # rad/s^2/sqrt(Hz)
     accel_walk_if_zero: float = 1e-4  # m/s^3/sqrt(Hz)
     integration_sigma: float = 1e-4  # GTSAM IntegrationCovariance (position integration error)
+    # GTSAM 4.2's PreintegrationCombinedParams.biasAccOmegaInit, as sigma^2 I_6: the bias uncertainty each
+    # preintegration starts from (4.2's default: I_6, i.e. 1 rad/s and 1 m/s^2); None = GTSAM's own. GTSAM 4.3
+    # removed it (borglab/gtsam#2199: an initial bias covariance belongs in a prior on the first bias).
+    bias_init_sigma: float | None = None
     prior_sigma_if_zero: float = 1e-6  # replaces a zero sigma of initial_state.yaml
     groundtruth_prior_sigma: tuple = (1e-3, 0.05, 1e-3, 2e-3, 2e-2)  # (theta, v, p, b_g, b_a) when no prior file
     huber_px: float = 0.0  # Huber threshold on pixel residuals in sigmas; 0 = plain Gaussian
@@ -72,7 +76,7 @@ class PeerSettings:
             raise ValueError(f"peer setting 'landmarks' must be one of {', '.join(LANDMARK_MODELS)}, "
                              f"got {self.landmarks!r}")  # fmt: skip
         for name, value in asdict(self).items():
-            if name == "landmarks" or value is None and name == "relinearize_skip":
+            if name == "landmarks" or value is None and name in ("relinearize_skip", "bias_init_sigma"):
                 continue
             values = value if isinstance(value, tuple) else (value,)
             for x in values:
