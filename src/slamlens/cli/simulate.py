@@ -1,4 +1,5 @@
-"""``slamlens simulate torus|euroc-replay``: write a simulated measurement stream (see README, stream format)."""
+"""``slamlens simulate torus|euroc-replay``: write a simulated measurement stream (see README, stream format), or
+with ``euroc-replay --render`` a rendered EuRoC ASL folder (docs/rendered-replay.md)."""
 
 from slamlens.cli.ranges import DURATION, PROBABILITY, SEED, number_in
 
@@ -42,6 +43,11 @@ def register(subparsers):
     replay.add_argument("--landmarks-per-frame", type=number_in(1, 100000, kind=int), default=150,
                         help="tracked landmarks per frame")  # fmt: skip
     replay.add_argument("--no-imu-noise", action="store_true", help="synthetic IMU without noise or bias walk")
+    replay.add_argument("--render", action="store_true",
+                        help="render stereo images into a EuRoC ASL folder (mav0/cam0, cam1, imu0, ground truth) "
+                             "instead of a feature stream (docs/rendered-replay.md)")  # fmt: skip
+    replay.add_argument("--render-config", metavar="YAML",
+                        help="with --render: renderer settings (scene: ..., sensor: ..., png_compression: N)")
     replay.add_argument("--quiet", action="store_true", help="no progress bar")
     replay.set_defaults(func=run_replay)
 
@@ -72,6 +78,10 @@ def run_replay(args):
     config = ReplayConfig(imu=args.imu, camera=args.camera, mono=args.mono, start=args.start, duration=args.duration,
                           pixel_sigma=args.pixel_sigma, imu_noise=not args.no_imu_noise, p_loss=args.track_loss,
                           outlier_rate=args.outlier_rate, target_per_frame=args.landmarks_per_frame)  # fmt: skip
+    if args.render:
+        return run_render(args, config)
+    if args.render_config:
+        raise ValueError("--render-config needs --render")
     if args.builtin:
         counts = simulate_builtin_replay(args.out, seed=args.seed, duration=args.duration or 30.0, config=config,
                                          progress=not args.quiet)  # fmt: skip
@@ -79,4 +89,20 @@ def run_replay(args):
         counts = simulate_euroc_replay(args.out, args.groundtruth, seed=args.seed, config=config,
                                        imu_file=args.imu_file, progress=not args.quiet)  # fmt: skip
     _report(args.out, counts)
+    return 0
+
+
+def run_render(args, replay_config):
+    from slamlens.sim.euroc_replay import builtin_trajectory
+    from slamlens.sim.image_replay import render_config_from_yaml, render_euroc_replay, render_euroc_replay_file
+
+    config = render_config_from_yaml(args.render_config, replay_config)
+    if args.builtin:
+        summary = render_euroc_replay(args.out, builtin_trajectory(args.duration or 30.0), seed=args.seed,
+                                      config=config, progress=not args.quiet, meta={"groundtruth_file": "builtin"})
+    else:
+        summary = render_euroc_replay_file(args.out, args.groundtruth, seed=args.seed, config=config,
+                                           imu_file=args.imu_file, progress=not args.quiet)  # fmt: skip
+    print(f"wrote {args.out}: {summary['frames']} stereo frames ({summary['duration_s']:.1f} s), "
+          f"{summary['subframes_mean']:.1f} sub-frames per image on average; `slamlens info {args.out}`")
     return 0

@@ -93,13 +93,23 @@ def _interpolate(t_query, t, values):
     return np.column_stack([np.interp(t_query, t, values[:, j]) for j in range(values.shape[1])])
 
 
-def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source="", progress=True, meta=None):
-    """Replay ground truth ``groundtruth`` (NavStates, T_WB at int64 ns) into the stream directory ``out``.
+@dataclass
+class ReplaySignals:
+    """What a replay senses: the fitted trajectory, the IMU samples (measured) and the true states at their
+    times, the IMU noise model, and whether the initial biases were drawn (the ground truth has none)."""
 
-    ``real_imu`` (ImuSamples) is required for ``config.imu == "real"``. Returns the result counts.
-    """
-    c = config or ReplayConfig()
-    rng = np.random.default_rng(seed)
+    spline: SplineTrajectory
+    t_ns: np.ndarray
+    omega: np.ndarray
+    accel: np.ndarray
+    truth: NavStates
+    kinematics: object
+    noise: object
+    biases_drawn: bool
+
+
+def replay_signals(groundtruth, c, rng, real_imu=None):
+    """Fit the spline to ``groundtruth`` and make the IMU samples and true states of the window in ``c``."""
     t_gt = (groundtruth.t_ns - groundtruth.t_ns[0]) * 1e-9
     spline = SplineTrajectory(t_gt, groundtruth.p, groundtruth.q_wxyz, c.knot_spacing)
     t_start = c.start
@@ -144,12 +154,24 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
         noise.rate_hz = c.imu_rate
     else:
         raise ValueError(f"imu must be 'synthetic' or 'real', got {c.imu!r}")
-    cameras = rig_cameras()[: 1 if c.mono else 2]
     if c.imu == "synthetic" and not c.imu_noise:
         noise = type(noise)(0.0, 0.0, 0.0, 0.0, noise.rate_hz)
+    truth = NavStates(t_ns=t_ns, p=kin.p, q_wxyz=spline.quaternions(t), v=v, b_g=b_g, b_a=b_a)
+    return ReplaySignals(spline, t_ns, omega_m, accel_m, truth, kin, noise, biases_drawn)
+
+
+def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source="", progress=True, meta=None):
+    """Replay ground truth ``groundtruth`` (NavStates, T_WB at int64 ns) into the stream directory ``out``.
+
+    ``real_imu`` (ImuSamples) is required for ``config.imu == "real"``. Returns the result counts.
+    """
+    c = config or ReplayConfig()
+    rng = np.random.default_rng(seed)
+    signals = replay_signals(groundtruth, c, rng, real_imu)
+    spline, t_ns, kin, truth, noise = signals.spline, signals.t_ns, signals.kinematics, signals.truth, signals.noise
+    b_g, biases_drawn = truth.b_g, signals.biases_drawn
+    cameras = RIGS[c.camera][0]()[: 1 if c.mono else 2]
     calibration = StreamCalibration(cameras=cameras, imu=noise, pixel_sigma=c.pixel_sigma)
-    q = spline.quaternions(t)
-    truth = NavStates(t_ns=t_ns, p=kin.p, q_wxyz=q, v=v, b_g=b_g, b_a=b_a)
     views = [CameraView(cam) for cam in cameras]
     lo, hi = room_box(groundtruth.p, c)  # the whole flight's room, whatever the replayed window
     frame_samples = np.arange(0, len(t_ns), c.frame_every)
@@ -162,7 +184,7 @@ def simulate_replay(out, groundtruth, seed=0, config=None, real_imu=None, source
             "spline_position_rms_m": spline.position_rms, "spline_rotation_rms_rad": spline.rotation_rms,
             "room": [lo.tolist(), hi.tolist()], "landmark_density_per_m2": density,
             "landmark_points": int(points.shape[0]), "biases_known": b_g is not None, **(meta or {})}  # fmt: skip
-    return write_simulated_stream(out, calibration, imu_samples(t_ns, omega_m, accel_m), truth, frame_samples,
+    return write_simulated_stream(out, calibration, imu_samples(t_ns, signals.omega, signals.accel), truth, frame_samples,
                                   views, points, tracker, rng, outlier_rate=c.outlier_rate, source=source,
                                   meta=info, prior=prior, progress=progress)  # fmt: skip
 
