@@ -117,24 +117,24 @@ def test_ungated_degenerate_tracks_are_reported_as_a_failure(name, tmp_path):
     assert len(run.states) == 1 and np.all(np.isfinite(run.states.p))
 
 
-def test_prior_falls_back_to_groundtruth_and_says_so(exact_stream, tmp_path):
+def test_without_initial_state_a_peer_starts_like_the_presets_never_from_groundtruth(exact_stream, tmp_path):
+    """No initial_state.yaml (a front-end stream): static initialization from the IMU, as our presets do; this
+    simulated stream starts in motion, so the peer refuses with the static check's reason although the stream
+    holds the ground truth."""
     import shutil
 
     stream = tmp_path / "no-prior"
     shutil.copytree(exact_stream, stream)
     (stream / "initial_state.yaml").unlink()
-    result = run_peer("gtsam-isam2", stream, tmp_path / "run")
-    assert result.ok, result.message
-    assert read_run_output(tmp_path / "run").info["settings"]["prior_source"].startswith("groundtruth_states.csv")
-    (stream / "groundtruth_states.csv").unlink()
-    with pytest.raises(PriorUnavailableError, match="no initial_state.yaml and no groundtruth_states.csv"):
-        run_peer("gtsam-isam2", stream, tmp_path / "run2")
+    assert (stream / "groundtruth_states.csv").is_file()
+    with pytest.raises(PriorUnavailableError, match="no initial_state.yaml, and static initialization"):
+        run_peer("gtsam-isam2", stream, tmp_path / "run")
 
 
 def test_settings_round_trip_through_json():
     from slamlens.peers import PeerSettings
 
-    settings = PeerSettings.from_dict({"groundtruth_prior_sigma": [1e-3, 0.1, 1e-3, 1e-3, 1e-2], "lag_s": 2.0})
+    settings = PeerSettings.from_dict({"huber_px": 1.5, "lag_s": 2.0})
     assert PeerSettings.from_dict(json.loads(json.dumps(settings.to_dict()))) == settings
 
 

@@ -4,6 +4,7 @@
     slamlens evaluate rpe   --ref GT --est EST [--delta M] [--align ...]
     slamlens evaluate drift --ref GT --est EST... [--step 5] [--align ...]
     slamlens evaluate nees  RUN_DIR... [--ref GT] [--max-final-error 100] [--last 10]
+    slamlens evaluate tracking STREAM [--rendered EUROC_DIR] [--outlier-px 3]
 
 Every metric takes ``--json`` (machine-readable summary on stdout), ``--plot DIR`` (PNG figures) and
 ``--save_results DIR`` (Markdown summary and CSV series). GT and EST are TUM files, states CSVs or run folders
@@ -48,6 +49,16 @@ def register(subparsers):
     nees.add_argument("--last", type=float, default=10.0, help="average the series over the last S seconds")
     _output_arguments(nees)
     nees.set_defaults(func=run_nees)
+
+    tracking = metrics.add_parser("tracking", help="front-end tracking statistics of a stream (and its pixel "
+                                  "errors against the truth when it came from a rendered folder)")  # fmt: skip
+    tracking.add_argument("stream", help="measurement stream written by `slamlens frontend`")
+    tracking.add_argument("--rendered", metavar="EUROC_DIR",
+                          help="the rendered EuRoC folder the stream came from (render.yaml): true projections")
+    tracking.add_argument("--outlier-px", type=float, default=3.0, help="error above which an observation is "
+                          "an outlier [px]")  # fmt: skip
+    tracking.add_argument("--json", action="store_true", help="print the statistics as JSON")
+    tracking.set_defaults(func=run_tracking)
 
 
 def _trajectory_arguments(parser, default_align, many=False):
@@ -190,3 +201,15 @@ def run_nees(args):
     header = ["t"] + [f"nees_{k}" for k in result.nees] + [f"rmse_{k}" for k in rmse]
     columns = [result.t, *result.nees.values(), *rmse.values()]
     return _emit(args, summary, lines, header, _columns_to_rows(columns))
+
+
+def run_tracking(args):
+    from slamlens.eval.track_accuracy import tracking_statistics
+
+    stats = tracking_statistics(args.stream, args.rendered, outlier_px=args.outlier_px)
+    if args.json:
+        print(json.dumps(stats, indent=2))
+    else:
+        for key, value in stats.items():
+            print(f"{key:28s} {value:.3f}" if isinstance(value, float) else f"{key:28s} {value}")
+    return 0

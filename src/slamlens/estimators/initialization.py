@@ -75,3 +75,12 @@ def start_static(imu_t, gyro, accel, t_first_frame, window_s=1.0, max_gyro_std=0
     return EngineStart(R=gravity_aligned_rotation(a_mean), v=np.zeros(3), p=np.zeros(3),
                        bias=np.concatenate([g_mean, np.zeros(3)]), covariance=np.diag(STATIC_PRIOR_SIGMA**2),
                        source=f"static initialization over {int(pick.sum())} IMU samples")  # fmt: skip
+
+
+def start_for_stream(stream, t_first_frame):
+    """How every estimator on a stream starts: its ``initial_state.yaml`` when it has one (simulations), else
+    static initialization from its IMU (front-end streams of real or rendered images). Never the ground truth."""
+    if stream.initial_state is not None:
+        return start_from_prior(stream.initial_state)
+    imu = stream.imu
+    return start_static(stream.seconds(imu.t_ns), imu.omega, imu.accel, t_first_frame)

@@ -9,7 +9,7 @@ import numpy as np
 from tqdm import tqdm
 
 from slamlens import _core, lie
-from slamlens.estimators.initialization import start_from_prior, start_static
+from slamlens.estimators.initialization import start_for_stream
 from slamlens.estimators.presets import as_dict, resolve
 from slamlens.io.run_output import RunInfo
 from slamlens.io.run_writer import RunFolderWriter
@@ -90,13 +90,6 @@ def _observations(frame):
     return ids, np.ascontiguousarray(frame.uv_left, dtype=float), np.ascontiguousarray(frame.uv_right, dtype=float)
 
 
-def _engine_start(stream, first_frame):
-    if stream.initial_state is not None:
-        return start_from_prior(stream.initial_state)
-    imu = stream.imu
-    return start_static(stream.seconds(imu.t_ns), imu.omega, imu.accel, first_frame.t)
-
-
 def engine_for(stream, preset, overrides=()):
     """A C++ engine configured by ``preset`` (with ``key=value`` overrides) for an open stream (what run_stream
     builds, for callers that step the engine themselves)."""
@@ -108,7 +101,7 @@ def step_engine(engine, stream, frame):
     stream's prior, or a static segment of its IMU), every later frame is processed. Returns the FrameResult and,
     for frame 0, the start it used (else None)."""
     if frame.index == 0:
-        start = _engine_start(stream, frame)
+        start = start_for_stream(stream, frame.t)
         out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
                                 _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
         return out, start

@@ -1,5 +1,7 @@
-"""The state a peer starts from: the stream's ``initial_state.yaml`` or, when there is none, the ground truth's
-state at the first frame with the fixed sigmas of ``PeerSettings.groundtruth_prior_sigma`` (run.json says which).
+"""The state a peer starts from, the same as our presets': the stream's ``initial_state.yaml``, or when there is
+none (a front-end stream of real or rendered images) static initialization from the stream's IMU
+(:func:`slamlens.estimators.initialization.start_for_stream`; run.json's ``prior_source`` says which). Never the
+ground truth.
 """
 
 import numpy as np
@@ -23,15 +25,17 @@ def initial_prior(stream, settings):
     if prior is not None:
         source = "initial_state.yaml"
     else:
-        truth = stream.groundtruth_states
-        if truth is None:
-            raise PriorUnavailableError(f"{stream.path}: no initial_state.yaml and no groundtruth_states.csv to "
-                                        "start from")  # fmt: skip
-        k = int(np.argmin(np.abs(truth.t_ns - t_first)))
-        sigma = np.repeat(np.asarray(settings.groundtruth_prior_sigma, dtype=float), 3)
-        prior = InitialState(t_ns=int(truth.t_ns[k]), p=truth.p[k], q_wxyz=truth.q_wxyz[k], v=truth.v[k],
-                             b_g=truth.b_g[k], b_a=truth.b_a[k], sigma=sigma)  # fmt: skip
-        source = "groundtruth_states.csv (the stream has no initial_state.yaml)"
+        from slamlens import lie
+        from slamlens.estimators.initialization import start_for_stream
+
+        try:
+            start = start_for_stream(stream, stream.seconds(t_first))
+        except ValueError as exc:
+            raise PriorUnavailableError(f"{stream.path}: no initial_state.yaml, and {exc}") from exc
+        b = np.asarray(start.bias, float)
+        prior = InitialState(t_ns=t_first, p=start.p, q_wxyz=lie.rot_to_quat(start.R), v=start.v, b_g=b[:3],
+                             b_a=b[3:], sigma=np.sqrt(np.diag(start.covariance)))  # fmt: skip
+        source = start.source
     offset = prior.t_ns - t_first
     if abs(offset) > MAX_PRIOR_OFFSET_NS:
         raise PriorUnavailableError(f"{stream.path}: the initial state is at t_ns={prior.t_ns}, "

@@ -43,7 +43,6 @@ class PeerSettings:
     # removed it (borglab/gtsam#2199: an initial bias covariance belongs in a prior on the first bias).
     bias_init_sigma: float | None = None
     prior_sigma_if_zero: float = 1e-6  # replaces a zero sigma of initial_state.yaml
-    groundtruth_prior_sigma: tuple = (1e-3, 0.05, 1e-3, 2e-3, 2e-2)  # (theta, v, p, b_g, b_a) when no prior file
     huber_px: float = 0.0  # Huber threshold on pixel residuals in sigmas; 0 = plain Gaussian
     # iSAM2 (also inside the incremental FLS). relinearize_skip None = per peer: 10 (GTSAM's default) for
     # gtsam-isam2, 1 for gtsam-inc-fls. Measured on a 300 s torus: iSAM2 116 s with 10 vs 456 s with 1 for the same
@@ -65,8 +64,6 @@ class PeerSettings:
         unknown = sorted(set(overrides) - set(known))
         if unknown:
             raise ValueError(f"unknown peer setting(s) {', '.join(unknown)}; known: {', '.join(known)}")
-        if isinstance(overrides.get("groundtruth_prior_sigma"), list):  # JSON (run specs) has no tuples
-            overrides["groundtruth_prior_sigma"] = tuple(overrides["groundtruth_prior_sigma"])
         settings = cls(**overrides)
         settings._validate()
         return settings
@@ -84,8 +81,6 @@ class PeerSettings:
                     continue
                 if not isinstance(x, (int, float)) or not math.isfinite(x) or x < 0:
                     raise ValueError(f"peer setting '{name}' must be a finite non-negative number, got {value!r}")
-        if len(self.groundtruth_prior_sigma) != 5:
-            raise ValueError("peer setting 'groundtruth_prior_sigma' needs 5 values (theta, v, p, b_g, b_a)")
         zeros = [n for n, v in asdict(self).items() if n.endswith("_if_zero") and not v > 0]
         if zeros:
             raise ValueError(f"peer setting '{zeros[0]}' must be positive")

@@ -88,7 +88,7 @@ def world_rays(rays, R_WC):
     return [R[i, 0] * x + R[i, 1] * y + R[i, 2] * z for i in range(3)]
 
 
-def _room_exit(origin, d, lo, hi):
+def room_exit(origin, d, lo, hi):
     """Distance to the room's inner faces along rays ``d`` from ``origin`` inside it, and the face hit."""
     t, face = None, None
     for axis in range(3):
@@ -106,7 +106,7 @@ def _room_exit(origin, d, lo, hi):
     return t, face
 
 
-def _box_entry(origin, d, lo, hi):
+def box_entry(origin, d, lo, hi):
     """Entry distance into a solid box along rays ``d`` (inf where missed) and the face entered (low face 0)."""
     near, far, face = None, None, None
     for axis in range(3):
@@ -150,14 +150,14 @@ def cast(scene, rays, R_WC, origin):
     """Nearest hit of every pixel's ray: distance (H, W), face id (H, W) and world ray planes."""
     origin = np.asarray(origin, float)
     d = world_rays(rays, R_WC)
-    t, face = _room_exit(origin, d, scene.room_lo, scene.room_hi)
+    t, face = room_exit(origin, d, scene.room_lo, scene.room_hi)
     for b in range(len(scene.boxes_lo)):
         lo, hi = scene.boxes_lo[b], scene.boxes_hi[b]
         rect = _cone_rectangle(rays, R_WC, origin, lo, hi)
         if rect is None:
             continue
         win = np.s_[rect[0]:rect[1], rect[2]:rect[3]]
-        t_box, face_box = _box_entry(origin, [plane[win] for plane in d], lo, hi)
+        t_box, face_box = box_entry(origin, [plane[win] for plane in d], lo, hi)
         closer = t_box < t[win]
         t[win][closer] = t_box[closer]
         face[win][closer] = 6 + 6 * b + face_box[closer]
