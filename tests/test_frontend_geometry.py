@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from slamlens.frontend.brisk_tracker import BriskTracker
-from slamlens.frontend.descriptor_matching import hamming_matrix, mutual_best
+from slamlens.frontend.descriptor_matching import mutual_best
 from slamlens.frontend.landmark_map import LandmarkMap
 from slamlens.frontend.motion_check import check_motion, reprojection_errors_px
 from slamlens.frontend.settings import FrontendSettings
@@ -90,23 +90,26 @@ def test_zero_baseline_rig_is_refused():
         StereoRig(rig.left, rig.left)
 
 
-def test_hamming_matrix_counts_differing_bits(rng):
-    a = rng.integers(0, 256, (7, 64), dtype=np.uint8)
-    b = rng.integers(0, 256, (5, 64), dtype=np.uint8)
-    expected = np.array([[np.unpackbits(x ^ y).sum() for y in b] for x in a])
-    np.testing.assert_array_equal(hamming_matrix(a, b), expected)
-    assert hamming_matrix(a, b[:0]).shape == (7, 0)
+def _reference_mutual_best(a, b, max_distance, allowed=None):
+    d = np.array([[np.unpackbits(x ^ y).sum() for y in b] for x in a], dtype=float)
+    if allowed is not None:
+        d[~allowed] = np.inf
+    best_b, best_a = d.argmin(axis=1), d.argmin(axis=0)
+    return {(i, int(best_b[i])) for i in range(len(a)) if best_a[best_b[i]] == i and d[i, best_b[i]] <= max_distance}
 
 
-def test_mutual_best_keeps_only_mutual_pairs_within_distance():
-    d = np.array([[1, 5, 9], [2, 6, 9], [9, 9, 50]])
-    i, j = mutual_best(d, max_distance=10)
-    # Row 1 prefers column 0, but column 0 prefers row 0; row 2's best (col 0/1) are not mutual either.
-    assert list(zip(i, j)) == [(0, 0)]
-    allowed = np.array([[False, True, True], [True, True, True], [True, True, True]])
-    i, j = mutual_best(d, max_distance=10, allowed=allowed)
-    assert list(zip(i, j)) == [(0, 1), (1, 0)]
-    assert mutual_best(d, max_distance=0)[0].size == 0
+def test_mutual_best_matches_a_brute_force_reference(rng):
+    a = rng.integers(0, 256, (30, 64), dtype=np.uint8)
+    picked = rng.permutation(30)[:20]
+    b = np.vstack([flip_bits(a[k:k + 1], rng, int(c)) for k, c in zip(picked, rng.integers(0, 120, 20))]
+                  + [rng.integers(0, 256, (10, 64), dtype=np.uint8)])
+    for max_distance in (90, 40, 0):
+        i, j = mutual_best(a, b, max_distance)
+        assert set(zip(i.tolist(), j.tolist())) == _reference_mutual_best(a, b, max_distance)
+    allowed = rng.random((30, 30)) < 0.7
+    i, j = mutual_best(a, b, 90, allowed)
+    assert set(zip(i.tolist(), j.tolist())) == _reference_mutual_best(a, b, 90, allowed)
+    assert len(i) > 5 and mutual_best(a, b[:0], 90)[0].size == 0
 
 
 def flip_bits(desc, rng, count):

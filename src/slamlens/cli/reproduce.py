@@ -34,6 +34,10 @@ def register(subparsers):
     p.add_argument("--sequences", nargs="+", default=[], metavar="SEQ",
                    help="EuRoC sequences to replay (names or prefixes, e.g. V1_01 MH_01; default: all, or the "
                         "quick subset)")  # fmt: skip
+    p.add_argument("--vision", choices=("simulated", "images"), default="simulated",
+                   help="table1: simulated feature observations (default), or images rendered along each "
+                        "trajectory and run through the front end (docs/rendered-replay.md)")  # fmt: skip
+    p.add_argument("--tracker", choices=("klt", "brisk"), default="klt", help="front end for --vision images")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 
@@ -47,6 +51,8 @@ def command(args):
             words += [f"--{name}", str(value)]
     if args.sequences:
         words += ["--sequences", *args.sequences]
+    if getattr(args, "vision", "simulated") != "simulated":
+        words += ["--vision", args.vision, "--tracker", args.tracker]
     if args.quick:
         words.append("--quick")
     return shlex.join(words)
@@ -64,7 +70,10 @@ def run(args):
         raise ValueError(f"--duration must be positive, got {args.duration}")
     options = Options(out=Path(args.out), runs=args.runs, jobs=args.jobs, quick=args.quick, backend=args.backend,
                       scheduler=args.scheduler, progress=not args.no_progress, duration=args.duration,
-                      landmarks=args.landmarks, sequences=list(args.sequences), command=command(args))  # fmt: skip
+                      landmarks=args.landmarks, sequences=list(args.sequences), command=command(args),
+                      vision=args.vision, tracker=args.tracker)  # fmt: skip
+    if args.vision != "simulated" and args.experiment != "table1":
+        raise ValueError("--vision images is implemented for table1 only")
     for path in reproduce(args.experiment, options):
         print(path)
     return 0

@@ -79,9 +79,13 @@ def _live_view(args):
 
 
 def run(args):
+    import time
+
     if args.save is not None and Path(args.save).suffix != ".rrd":
         raise ValueError(f"--save {args.save}: expected a rerun recording file name ending in .rrd")
+    cpu_start = time.process_time()
     stream = _stream_folder(args)
+    cpu_frontend = time.process_time() - cpu_start
     view = _live_view(args)
     if args.estimator in PEERS:
         from slamlens.peers import PeerSettings, run_peer
@@ -119,6 +123,20 @@ def run(args):
         name = "trajectory_euroc.csv" if args.format == "euroc" else "trajectory_kitti.txt"
         write_trajectory(Path(args.out) / name, load_trajectory(args.out), args.format)
     print(f"wrote {args.out}")
+    if not (Path(args.input) / "stream.yaml").exists():
+        _print_real_time_factor(stream, cpu_frontend, time.process_time() - cpu_start - cpu_frontend)
     if view is not None:
         view.finish(args.out)
     return 0
+
+
+def _print_real_time_factor(stream_dir, cpu_frontend, cpu_backend):
+    """For image input: seconds of recording per CPU second of this command (front end, from its cache when
+    it was already run, plus back end)."""
+    from slamlens.io.stream import Stream
+
+    times = Stream.open(stream_dir).frame_times_ns
+    duration = (int(times[-1]) - int(times[0])) * 1e-9 if len(times) > 1 else 0.0
+    total = cpu_frontend + cpu_backend
+    print(f"{duration:.1f} s of images in {total:.1f} CPU s (front end {cpu_frontend:.1f}, back end "
+          f"{cpu_backend:.1f}): real-time factor {duration / max(total, 1e-9):.2f}")

@@ -20,6 +20,8 @@ class Options:
     landmarks: int | None = None  # target landmarks observed per frame
     sequences: list = field(default_factory=list)  # subset of EuRoC sequences (names or prefixes, e.g. V1_01)
     command: str | None = None  # recorded in the tables; default: this process's command line
+    vision: str = "simulated"  # table1: simulated feature observations, or "images" (rendered + front end)
+    tracker: str = "klt"  # the front end on rendered images (vision="images")
 
     def sizes(self, full, quick):
         """An experiment's sizes: its ``quick`` or ``full`` defaults (dicts with any of runs, duration,

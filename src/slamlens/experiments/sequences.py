@@ -108,3 +108,13 @@ def flight_window(groundtruth_file):
     if end - start < 1.0:
         raise ValueError(f"{groundtruth_file}: no flight between stand-stills (moving {start:.1f}-{end:.1f} s)")
     return start, end - start
+
+
+def rest_before_takeoff(groundtruth_file):
+    """Seconds after the first pose at which the last stand-still before take-off begins (the one the flight
+    window starts after): where a rendered image stream starts, so static initialization sees the vehicle at
+    rest (EuRoC's Machine Hall sequences are shaken by hand first). 0 when the sequence starts standing."""
+    states = read_groundtruth(groundtruth_file)
+    t = (states.t_ns - states.t_ns[0]) * 1e-9
+    rests = [b for b, f in still_intervals(t, states.p) if f - b >= MIN_STAND_STILL_S and b < 0.5 * t[-1]]
+    return float(rests[-1]) if rests else 0.0

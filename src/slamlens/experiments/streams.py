@@ -10,7 +10,7 @@ from pathlib import Path
 
 from slamlens.experiments.run_spec import RunSpec
 
-STREAM_KINDS = ("torus", "euroc-replay")
+STREAM_KINDS = ("torus", "euroc-replay", "euroc-render")
 
 
 def torus_spec(seed, **config):
@@ -22,6 +22,12 @@ def replay_spec(groundtruth_file, seed, imu_file=None, **config):
     """A replay of a EuRoC ground truth with ReplayConfig fields ``config``; ``imu_file`` for the real IMU."""
     settings = {"config": dict(config), "imu_file": None if imu_file is None else str(imu_file)}
     return RunSpec("euroc-replay", str(groundtruth_file), seed, settings)
+
+
+def render_spec(groundtruth_file, seed, tracker, **config):
+    """A rendered EuRoC folder of a ground truth (ReplayConfig fields ``config``) run through the ``tracker``
+    front end: the stream is the front end's."""
+    return RunSpec("euroc-render", str(groundtruth_file), seed, {"config": dict(config), "tracker": tracker})
 
 
 def make_stream(spec, run_dir):
@@ -37,4 +43,28 @@ def make_stream(spec, run_dir):
         config = ReplayConfig(**spec.settings["config"])
         return simulate_euroc_replay(Path(run_dir), spec.input, seed=spec.seed, config=config,
                                      imu_file=spec.settings.get("imu_file"), progress=False)  # fmt: skip
+    if spec.estimator == "euroc-render":
+        return _rendered_stream(spec, Path(run_dir))
     raise ValueError(f"unknown stream kind '{spec.estimator}': expected one of {', '.join(STREAM_KINDS)}")
+
+
+def _rendered_stream(spec, run_dir):
+    """Render the images beside ``run_dir``, run the front end into it, then delete the images (disk: a flight
+    is ~1.2 GB of PNGs; the stream is a few MB). Returns the render summary and the front end's."""
+    import shutil
+
+    from slamlens.frontend import run_frontend
+    from slamlens.sim.euroc_replay import ReplayConfig
+    from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file
+
+    images = run_dir.parent / f".{run_dir.name}-images"
+    shutil.rmtree(images, ignore_errors=True)
+    try:
+        config = RenderConfig(replay=ReplayConfig(**spec.settings["config"]))
+        rendered = render_euroc_replay_file(images, spec.input, seed=spec.seed, config=config, progress=False)
+        fe = run_frontend(images, run_dir, tracker=spec.settings["tracker"],
+                          meta={"rendered_from": spec.input, "render": rendered})  # fmt: skip
+    finally:
+        shutil.rmtree(images, ignore_errors=True)
+    return {"frames": len(fe.stats), "skipped": len(fe.skipped), **{k: v for k, v in fe.summary.items()
+                                                                     if isinstance(v, (int, float))}}

@@ -14,8 +14,9 @@ from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.figures import plot_drift_curves
 from slamlens.experiments.metrics import count_text, mean_or_none, run_ate, run_drift
 from slamlens.experiments.report import made_by, size_notes
-from slamlens.experiments.sequences import REAL_IMU_SEQUENCE, euroc_sequences, real_imu_file, select
-from slamlens.experiments.streams import replay_spec
+from slamlens.experiments.sequences import (REAL_IMU_SEQUENCE, euroc_sequences, flight_window, real_imu_file,
+                                            rest_before_takeoff, select)  # fmt: skip
+from slamlens.experiments.streams import render_spec, replay_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
 
 # P1 Table I's columns, in its order.
@@ -31,7 +32,15 @@ ESTIMATORS = [
     preset("iEKF", "iekf"),
 ]
 FIG1_SEQUENCE = "V2_01"
+VISION_NOTES = {
+    "simulated": "replayed EuRoC trajectories (simulated stereo observations, synthetic ADIS16448 IMU), and V1_01 "
+                 "with its real IMU; P1 ran on the real images",
+    "images": "RENDERED images (slamlens simulate euroc-replay --render: textured room, EuRoC's calibration, "
+              "synthetic ADIS16448 IMU) along the real trajectories, from each sequence's stand-still before "
+              "take-off (static initialization), through the {tracker} front end; not EuRoC's real images, which "
+              "P1 ran on"}
 ALIGN = "se3"
+REST_LEAD_S = 2.5  # seconds of the stand-still before take-off a rendered image stream starts with
 
 FULL = {"runs": 1, "start": 0.0, "duration": None, "landmarks": 150, "sequences": [], "drift_step": 5.0}
 # Quick: 4 s from 15 s in, when the MAV flies (V1_01 sits on the floor for its first seconds, and the alignment
@@ -40,11 +49,29 @@ QUICK = {"runs": 1, "start": 15.0, "duration": 4.0, "landmarks": 30, "sequences"
 
 
 def _streams(options, sizes):
-    """(sequence label, imu, stream spec) of every replay: synthetic IMU per sequence, real IMU for V1_01."""
+    """(sequence label, imu, stream spec) of every replay: synthetic IMU per sequence, real IMU for V1_01.
+
+    ``vision="images"``: each sequence rendered into images (synthetic IMU) from the start of its stand-still
+    before take-off, so the estimators start by static initialization, and run through ``options.tracker``."""
     config = {"target_per_frame": sizes["landmarks"], "start": float(sizes["start"])}
     if sizes["duration"] is not None:
         config["duration"] = float(sizes["duration"])
     out = []
+    if options.vision == "images":
+        for sequence in select(euroc_sequences(), sizes["sequences"]):
+            # The last REST_LEAD_S of the stand-still (static initialization takes its first second), then the
+            # flight; --duration counts seconds of flight after take-off.
+            takeoff = flight_window(sequence.groundtruth)[0]
+            start = max(rest_before_takeoff(sequence.groundtruth), takeoff - REST_LEAD_S)
+            rendered = {"start": start}
+            if sizes["duration"] is not None:
+                rendered["duration"] = takeoff - start + float(sizes["duration"])
+            for seed in range(sizes["runs"]):
+                out.append((sequence, "synthetic", render_spec(sequence.groundtruth, seed, options.tracker,
+                                                               **rendered)))  # fmt: skip
+        return out
+    if options.vision != "simulated":
+        raise ValueError(f"--vision must be 'simulated' or 'images', got {options.vision!r}")
     for sequence in select(euroc_sequences(), sizes["sequences"]):
         for seed in range(sizes["runs"]):
             out.append((sequence, "synthetic", replay_spec(sequence.groundtruth, seed, **config)))
@@ -113,11 +140,12 @@ def reproduce(options):
                             landmarks_per_frame=sizes["landmarks"],
                             sequences=", ".join(sorted({s.short for s, _, _ in streams}))) + [
         f"ATE after Umeyama {ALIGN.upper()} alignment, mean over the successful runs; '-' = no successful run",
-        "replayed EuRoC trajectories (simulated stereo observations, synthetic ADIS16448 IMU), and V1_01 with "
-        "its real IMU; P1 ran on the real images"]  # fmt: skip
+        VISION_NOTES[options.vision].format(tracker=options.tracker)]  # fmt: skip
     table = with_published(ours, read_published("p1_table1_ate"), ["sequence", "estimator"])
     seeds = [spec.seed for _, _, spec in streams]
     title = "P1 Table I: RMSE of translation [m] and rotation [deg] on EuRoC" + (" (QUICK)" if options.quick else "")
+    if options.vision == "images":
+        title += f", rendered images, {options.tracker} front end"
     provenance = made_by(options, seeds, flat)
     written = list(write_table(options.out, "table1", title, table, provenance))
     written += write_table(options.out, "table1_layout", title + ", in the paper's layout", _layout(table),

@@ -12,7 +12,7 @@ import time
 import cv2
 import numpy as np
 
-from slamlens.frontend.descriptor_matching import hamming_matrix, mutual_best
+from slamlens.frontend.descriptor_matching import mutual_best
 from slamlens.frontend.frame_stats import FrameStats
 from slamlens.frontend.images import FrameSkipped
 from slamlens.frontend.stereo_check import check_stereo_pairs
@@ -39,7 +39,7 @@ class BriskTracker(StereoFrontend):
         uv_l, d_l = self.detect(left)
         uv_r, d_r = self.detect(right)
         stats.keypoints_left, stats.keypoints_right = len(uv_l), len(uv_r)
-        i, j = mutual_best(hamming_matrix(d_l, d_r), self.settings.max_hamming)
+        i, j = mutual_best(d_l, d_r, self.settings.max_hamming)
         check = check_stereo_pairs(self.rig, uv_l[i], uv_r[j], self.settings)
         stats.stereo_candidates = int(i.size)
         stats.epipolar_inliers = int(check.epipolar_inlier.sum())
@@ -53,10 +53,13 @@ class BriskTracker(StereoFrontend):
         radius = self.settings.max_track_motion_px
 
         def near(a, b):
-            return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2) <= radius
+            a, b = a.astype(np.float32), b.astype(np.float32)
+            du = a[:, None, 0] - b[None, :, 0]
+            dv = a[:, None, 1] - b[None, :, 1]
+            return du * du + dv * dv <= np.float32(radius * radius)
 
-        kl, ml = mutual_best(hamming_matrix(prev_dl, d_l), self.settings.max_hamming, near(prev_l, uv_l))
-        kr, mr = mutual_best(hamming_matrix(prev_dr, d_r), self.settings.max_hamming, near(prev_r, uv_r))
+        kl, ml = mutual_best(prev_dl, d_l, self.settings.max_hamming, near(prev_l, uv_l))
+        kr, mr = mutual_best(prev_dr, d_r, self.settings.max_hamming, near(prev_r, uv_r))
         left_match = dict(zip(kl.tolist(), ml.tolist()))
         pairs = [(k, m) for k, m in zip(kr.tolist(), mr.tolist()) if left_match.get(k) == m]
         pairs = np.array(pairs, dtype=np.int64).reshape(-1, 2)

@@ -92,6 +92,27 @@ def summarize(stats, track_lengths):
     }
 
 
+LOW_FEATURE_COUNT = 30  # stereo features below which a frame is reported as weakly constrained
+
+
+def low_feature_stretches(stats, t0_ns, threshold=LOW_FEATURE_COUNT):
+    """Consecutive frames with fewer than ``threshold`` observations: ``[{start_s, end_s, frames, min_features}]``
+    (seconds after ``t0_ns``), for the stream's meta and the run's run.json."""
+    stretches, current = [], None
+    for s in stats:
+        if s.observations < threshold:
+            if current is None:
+                current = {"start_s": (s.t_ns - t0_ns) * 1e-9, "frames": 0, "min_features": s.observations}
+            current.update(end_s=(s.t_ns - t0_ns) * 1e-9, frames=current["frames"] + 1,
+                           min_features=min(current["min_features"], s.observations))  # fmt: skip
+        elif current is not None:
+            stretches.append(current)
+            current = None
+    if current is not None:
+        stretches.append(current)
+    return [{k: round(v, 3) if isinstance(v, float) else v for k, v in c.items()} for c in stretches]
+
+
 def format_summary(summary):
     return "\n".join(f"{k:28s} {v:.3f}" if isinstance(v, float) else f"{k:28s} {v}" for k, v in summary.items())
 

@@ -82,9 +82,10 @@ class KltTracker(StereoFrontend):
             ids, uv = prev_ids[ok], uv[ok]
         else:
             ids, uv = np.empty(0, dtype=np.int64), np.empty((0, 2))
-        uv_right = self.stereo(left, right, uv, stats)
         new_left = self.detect(left, uv, self.settings.klt_target_features - len(uv))
-        new_right = self.stereo(left, right, new_left, stats)
+        # One left -> right flow for the tracked and the new corners together.
+        both_right = self.stereo(left, right, np.vstack([uv, new_left]), stats)
+        uv_right, new_right = both_right[:len(uv)], both_right[len(uv):]
         stereo_new = np.isfinite(new_right[:, 0])
         stats.keypoints_left = len(uv) + len(new_left)
         stats.keypoints_right = stats.stereo_candidates

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens.frontend.brisk_tracker import BriskTracker
-from slamlens.frontend.frame_stats import STATS_FIELDS, summarize
+from slamlens.frontend.frame_stats import LOW_FEATURE_COUNT, STATS_FIELDS, low_feature_stretches, summarize
 from slamlens.frontend.images import FrameSkipped, load_stereo_pair
 from slamlens.frontend.klt_tracker import KltTracker
 from slamlens.frontend.settings import TRACKERS, FrontendSettings
@@ -101,7 +101,12 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
         w.add_imu(imu.t_ns, imu.omega, imu.accel)
         if sequence.groundtruth is not None:
             w.set_groundtruth(sequence.groundtruth)
+        weak = low_feature_stretches(stats, stats[0].t_ns)
+        for stretch in weak:
+            log(f"warning: {stretch['frames']} frames from t = {stretch['start_s']:.2f} s to {stretch['end_s']:.2f} s "
+                f"have fewer than {LOW_FEATURE_COUNT} features (min {stretch['min_features']})")
         w.meta.update({"tracker": tracker, "frames_used": len(stats), "frames_listed": count,
+                       "low_feature_stretches": weak,
                        "skipped": [{"t_ns": t, "reason": r} for t, r in skipped], "settings": asdict(settings),
                        **(meta or {})})  # fmt: skip
     lengths = frontend.map.track_lengths()

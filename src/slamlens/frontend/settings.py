@@ -5,7 +5,7 @@ from dataclasses import dataclass, fields, replace
 
 TRACKERS = ("brisk", "klt")
 # Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
-FRONTEND_VERSION = 1
+FRONTEND_VERSION = 2
 
 
 @dataclass(frozen=True)

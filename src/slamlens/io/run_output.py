@@ -104,6 +104,7 @@ class RunInfo:
     status: str = "ok"
     message: str = ""
     health: dict | None = None
+    input_notes: dict = field(default_factory=dict)  # e.g. the front end's low_feature_stretches
 
     def to_dict(self, covariance_chart, groundtruth_file):
         extra = {} if self.health is None else {"health": self.health}
@@ -118,6 +119,7 @@ class RunInfo:
             "groundtruth": groundtruth_file,
             "status": self.status,
             "message": self.message,
+            **({"input_notes": self.input_notes} if self.input_notes else {}),
             "slamlens_version": __version__,
             "slamlens_git": git_commit(),
             **extra,

@@ -1,0 +1,91 @@
+"""The front end over rendered flights beside the real frames: stereo matches, track lengths, pixel errors.
+
+For each ``--sequences`` ground truth: render ``--duration`` s from ``--start`` s into ``WORK/rendered/<seq>`` (kept, reused when present), run the BRISK and KLT front ends,
+and compute ``slamlens.eval.track_accuracy.tracking_statistics`` (errors against the true projections); then the
+same front ends and statistics (no truth) on the 95 real V1_01_easy_head frames. Writes
+``OUT/frontend_tracking.md`` / ``.csv`` with the CPU seconds of each step (``time.process_time``).
+With ``--drop-images`` each rendered flight's PNGs are deleted once its statistics are written (disk).
+
+Run: ``.venv/bin/python benchmarks/frontend_tracking.py --out results/frontend_tracking --work /tmp/fe_work
+--sequences V1_01_easy V1_02_medium --start 15 --duration 10``
+"""
+
+import bench_common  # noqa: F401  (pins BLAS to one thread first)
+
+import shutil  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from bench_common import cell, script_parser, write_table  # noqa: E402
+
+from slamlens.datasets.paths import shared_data_dir  # noqa: E402
+from slamlens.eval.track_accuracy import tracking_statistics  # noqa: E402
+from slamlens.frontend import run_frontend  # noqa: E402
+from slamlens.sim.euroc_replay import ReplayConfig  # noqa: E402
+from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file  # noqa: E402
+
+COLUMNS = [("stereo_matches_mean", "stereo/frame", 0), ("stereo_matches_min", "min", 0),
+           ("track_length_median", "track len median", 1), ("track_length_p90", "p90", 1),
+           ("tracks_ge_10", "tracks >= 10", 0), ("epipolar_px_median", "epipolar px median", 3),
+           ("left_error_px_median", "left err px median", 3), ("left_outlier_rate", "outliers (> 3 px)", 4),
+           ("left_sigma_px", "sigma px (inliers)", 3), ("right_error_px_median", "right err px median", 3),
+           ("right_outlier_rate", "right outliers", 4)]  # fmt: skip
+
+
+def groundtruth_file(data, name):
+    folder = data / "euroc" / "groundtruth"
+    states = folder / f"{name}_states.csv"
+    return states if states.is_file() else folder / f"{name}.txt"
+
+
+def main():
+    parser = script_parser(__doc__, "result folder (table, rendered flights, front-end streams)")
+    parser.add_argument("--sequences", nargs="+", default=["V1_01_easy", "V1_02_medium"])
+    parser.add_argument("--start", type=float, default=15.0)
+    parser.add_argument("--duration", type=float, default=10.0)
+    parser.add_argument("--trackers", nargs="+", default=["klt", "brisk"])
+    parser.add_argument("--drop-images", action="store_true")
+    parser.add_argument("--work", type=Path, required=True, help="folder for the rendered flights and streams")
+    args = parser.parse_args()
+    data = shared_data_dir()
+    rows = []
+    for name in args.sequences:
+        folder = args.work / "rendered" / name
+        render_cpu = 0.0
+        if not (folder / "render.yaml").is_file():
+            t0 = time.process_time()
+            config = RenderConfig(replay=ReplayConfig(start=args.start, duration=args.duration))
+            render_euroc_replay_file(folder, groundtruth_file(data, name), seed=0, config=config)
+            render_cpu = time.process_time() - t0
+        for tracker in args.trackers:
+            t0 = time.process_time()
+            fe = run_frontend(folder, args.work / "streams" / f"{name}-{tracker}", tracker=tracker, progress=True)
+            fe_cpu = time.process_time() - t0
+            stats = tracking_statistics(fe.stream_path, folder)
+            rows.append([f"{name} rendered {args.start:g}-{args.start + args.duration:g} s", tracker,
+                         stats["frames"], *(cell(stats.get(k), d) for k, _, d in COLUMNS),
+                         cell(fe_cpu / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
+            render_cpu = 0.0
+        if args.drop_images:
+            for cam in ("cam0", "cam1"):
+                shutil.rmtree(folder / "mav0" / cam / "data", ignore_errors=True)
+    real = data / "euroc" / "V1_01_easy_head"
+    for tracker in args.trackers:
+        t0 = time.process_time()
+        fe = run_frontend(real, args.work / "streams" / f"V1_01_real-{tracker}", tracker=tracker, progress=True)
+        fe_cpu = time.process_time() - t0
+        stats = tracking_statistics(fe.stream_path)
+        rows.append(["V1_01_easy_head real (static, rotors on)", tracker, stats["frames"],
+                     *(cell(stats.get(k), d) for k, _, d in COLUMNS), cell(fe_cpu / stats["frames"] * 1e3, 1),
+                     None])  # fmt: skip
+    header = ["input", "tracker", "frames", *(h for _, h, _ in COLUMNS), "front end CPU ms/frame", "render CPU s"]
+    comments = ["Front end on rendered flights (slamlens simulate euroc-replay --render, seed 0) and on the real "
+                "frames. Errors are against the true projection of the scene point each track's first left pixel "
+                "sees (drift and mismatches relative to the first detection); real frames have no scene truth.",
+                f"Command: python benchmarks/frontend_tracking.py --out {args.out} --work WORK --sequences "
+                f"{' '.join(args.sequences)} --start {args.start:g} --duration {args.duration:g}"]  # fmt: skip
+    print(write_table(args.out, "frontend_tracking", header, rows, comments))
+
+
+if __name__ == "__main__":
+    main()
