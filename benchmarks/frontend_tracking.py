@@ -49,6 +49,15 @@ def main():
     args = parser.parse_args()
     data = shared_data_dir()
     rows = []
+    real = data / "euroc" / "V1_01_easy_head"
+    for tracker in args.trackers:
+        t0 = time.process_time()
+        fe = run_frontend(real, args.work / "streams" / f"V1_01_real-{tracker}", tracker=tracker, progress=True)
+        fe_cpu = time.process_time() - t0
+        stats = tracking_statistics(fe.stream_path)
+        rows.append(["V1_01_easy_head real (static, rotors on)", tracker, stats["frames"],
+                     *(cell(stats.get(k), d) for k, _, d in COLUMNS), cell(fe_cpu / stats["frames"] * 1e3, 1),
+                     None])  # fmt: skip
     for name in args.sequences:
         folder = args.work / "rendered" / name
         render_cpu = 0.0
@@ -69,22 +78,18 @@ def main():
         if args.drop_images:
             for cam in ("cam0", "cam1"):
                 shutil.rmtree(folder / "mav0" / cam / "data", ignore_errors=True)
-    real = data / "euroc" / "V1_01_easy_head"
-    for tracker in args.trackers:
-        t0 = time.process_time()
-        fe = run_frontend(real, args.work / "streams" / f"V1_01_real-{tracker}", tracker=tracker, progress=True)
-        fe_cpu = time.process_time() - t0
-        stats = tracking_statistics(fe.stream_path)
-        rows.append(["V1_01_easy_head real (static, rotors on)", tracker, stats["frames"],
-                     *(cell(stats.get(k), d) for k, _, d in COLUMNS), cell(fe_cpu / stats["frames"] * 1e3, 1),
-                     None])  # fmt: skip
+        _write(args, rows)
+    print(_write(args, rows))
+
+
+def _write(args, rows):
     header = ["input", "tracker", "frames", *(h for _, h, _ in COLUMNS), "front end CPU ms/frame", "render CPU s"]
     comments = ["Front end on rendered flights (slamlens simulate euroc-replay --render, seed 0) and on the real "
                 "frames. Errors are against the true projection of the scene point each track's first left pixel "
                 "sees (drift and mismatches relative to the first detection); real frames have no scene truth.",
                 f"Command: python benchmarks/frontend_tracking.py --out {args.out} --work WORK --sequences "
                 f"{' '.join(args.sequences)} --start {args.start:g} --duration {args.duration:g}"]  # fmt: skip
-    print(write_table(args.out, "frontend_tracking", header, rows, comments))
+    return write_table(args.out, "frontend_tracking", header, rows, comments)
 
 
 if __name__ == "__main__":
