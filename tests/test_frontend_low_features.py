@@ -13,11 +13,10 @@ def test_low_feature_stretches_are_reported_with_their_times():
     assert low_feature_stretches(stats[:1], 1_000_000_000) == []
 
 
-def test_run_json_carries_the_stream_notes(tmp_path):
-    from slamlens.estimators.runner import input_notes
+def test_run_json_carries_the_stream_notes():
+    from slamlens.frontend.frame_stats import stream_notes
 
-    class FakeStream:
-        meta = {"low_feature_stretches": [{"start_s": 1.0, "end_s": 2.0, "frames": 21, "min_features": 4}],
-                "skipped": [], "tracker": "klt"}
-
-    assert input_notes(FakeStream()) == {"low_feature_stretches": FakeStream.meta["low_feature_stretches"]}
+    meta = {"low_feature_stretches": [{"start_s": 1.0, "end_s": 2.0, "frames": 21, "min_features": 4}], "skipped": [],
+            "tracker": "klt"}
+    assert stream_notes(meta) == {"low_feature_stretches": meta["low_feature_stretches"]}
+    assert stream_notes(None) == {}

@@ -9,7 +9,8 @@ import numpy as np
 from tqdm import tqdm
 
 from slamlens import _core, lie
-from slamlens.estimators.initialization import start_for_stream
+from slamlens.frontend.frame_stats import stream_notes
+from slamlens.frontend.initialization import start_for_stream
 from slamlens.estimators.presets import as_dict, resolve
 from slamlens.io.run_output import RunInfo
 from slamlens.io.run_writer import RunFolderWriter
@@ -108,13 +109,6 @@ def step_engine(engine, stream, frame):
     return engine.process_frame(frame.t, _imu_rows(stream, frame), *_observations(frame)), None
 
 
-def input_notes(stream):
-    """What the stream's producer reported about its input, for run.json: the front end's stretches with too few
-    features and its skipped frames."""
-    meta = stream.meta or {}
-    return {key: meta[key] for key in ("low_feature_stretches", "skipped") if meta.get(key)}
-
-
 def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_frames=None, seed=None, on_frame=None):
     """Run ``preset`` (with ``key=value`` overrides) on a stream folder and write the run folder ``out_dir``.
 
@@ -183,7 +177,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         result.status, result.message = status, message
         info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
                        input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
-                       status=status, message=message, input_notes=input_notes(stream))  # fmt: skip
+                       status=status, message=message, input_notes=stream_notes(stream.meta))  # fmt: skip
         timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
                   "per_frame_seconds": [float(s) for s in seconds],
                   # CPU time of the same (not inflated by other processes on a shared machine)

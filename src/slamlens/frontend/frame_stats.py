@@ -113,6 +113,13 @@ def low_feature_stretches(stats, t0_ns, threshold=LOW_FEATURE_COUNT):
     return [{k: round(v, 3) if isinstance(v, float) else v for k, v in c.items()} for c in stretches]
 
 
+def stream_notes(meta):
+    """What a front end reported about its input (a stream's meta), for run.json: the stretches with too few
+    features and the skipped frames."""
+    meta = meta or {}
+    return {key: meta[key] for key in ("low_feature_stretches", "skipped") if meta.get(key)}
+
+
 def format_summary(summary):
     return "\n".join(f"{k:28s} {v:.3f}" if isinstance(v, float) else f"{k:28s} {v}" for k, v in summary.items())
 

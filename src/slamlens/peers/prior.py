@@ -1,6 +1,6 @@
 """The state a peer starts from, the same as our presets': the stream's ``initial_state.yaml``, or when there is
 none (a front-end stream of real or rendered images) static initialization from the stream's IMU
-(:func:`slamlens.estimators.initialization.start_for_stream`; run.json's ``prior_source`` says which). Never the
+(:func:`slamlens.frontend.initialization.start_for_stream`; run.json's ``prior_source`` says which). Never the
 ground truth.
 """
 
@@ -26,7 +26,7 @@ def initial_prior(stream, settings):
         source = "initial_state.yaml"
     else:
         from slamlens import lie
-        from slamlens.estimators.initialization import start_for_stream
+        from slamlens.frontend.initialization import start_for_stream
 
         try:
             start = start_for_stream(stream, stream.seconds(t_first))

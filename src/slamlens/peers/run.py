@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import lie
+from slamlens.frontend.frame_stats import stream_notes
 from slamlens.io.run_output import CovarianceSeries, RunInfo, write_run_output
-from slamlens.estimators.runner import input_notes
 from slamlens.io.states import NavStates
 from slamlens.io.stream import Stream
 from slamlens.peers.covariance import CHART, covariance_to_slamlens
@@ -184,7 +184,7 @@ def run_peer(name, stream_dir, out_dir, settings=None):
                   "landmarks_inserted": factors.landmarks.num_landmarks,
                   "camera_factors_added": factors.landmarks.num_factors},  # fmt: skip
         input=str(Path(stream_dir).resolve()),
-        input_notes=input_notes(stream),
+        input_notes=stream_notes(stream.meta),
         seed=stream.meta.get("seed"),
         t0_ns=stream.t0_ns,
         status="failed" if failure else "ok",

@@ -1,4 +1,5 @@
-"""Initial state for the engine: the stream's prior (simulations, P2), or a static segment of real IMU data.
+"""Initial state of a stream: its prior (simulations, P2), or a static segment of the IMU of a recording (real or
+rendered images through the front end). One start for every back end: the presets and the GTSAM peers.
 
 Static initialization (what a VIO system does on the ground): over the first ``window_s`` seconds the mean
 specific force points opposite to gravity, which fixes roll and pitch (yaw is unobservable and set to 0), and
