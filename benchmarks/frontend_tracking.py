@@ -60,7 +60,7 @@ def main():
                      None])  # fmt: skip
     for name in args.sequences:
         folder = args.work / "rendered" / name
-        render_cpu = 0.0
+        render_cpu = None  # the rendered folder of an earlier run is reused
         if not (folder / "render.yaml").is_file():
             t0 = time.process_time()
             config = RenderConfig(replay=ReplayConfig(start=args.start, duration=args.duration))
@@ -74,7 +74,7 @@ def main():
             rows.append([f"{name} rendered {args.start:g}-{args.start + args.duration:g} s", tracker,
                          stats["frames"], *(cell(stats.get(k), d) for k, _, d in COLUMNS),
                          cell(fe_cpu / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
-            render_cpu = 0.0
+            render_cpu = None
         if args.drop_images:
             for cam in ("cam0", "cam1"):
                 shutil.rmtree(folder / "mav0" / cam / "data", ignore_errors=True)
