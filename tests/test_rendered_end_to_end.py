@@ -28,9 +28,9 @@ def rendered_takeoff(tmp_path_factory):
 def test_rendered_flight_through_frontend_and_msckf(rendered_takeoff, tmp_path):
     from slamlens.estimators.runner import run_stream
     from slamlens.eval.ate import absolute_trajectory_error
-    from slamlens.eval.run_output import read_run_output
     from slamlens.eval.track_accuracy import tracking_statistics
     from slamlens.frontend import run_frontend
+    from slamlens.io.run_output import read_run_output
     from slamlens.io.stream import Stream
 
     fe = run_frontend(rendered_takeoff, tmp_path / "stream", tracker="klt")
