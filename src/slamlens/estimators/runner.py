@@ -10,7 +10,8 @@ from tqdm import tqdm
 
 from slamlens import _core, lie
 from slamlens.estimators.health import HEALTH_COLUMNS, HealthMonitor, health_row
-from slamlens.estimators.initialization import start_from_prior, start_static
+from slamlens.frontend.frame_stats import stream_notes
+from slamlens.frontend.initialization import start_for_stream
 from slamlens.estimators.presets import as_dict, resolve
 from slamlens.io.run_output import HEALTH_FILE, RunInfo
 from slamlens.io.run_writer import RunFolderWriter
@@ -91,13 +92,6 @@ def _observations(frame):
     return ids, np.ascontiguousarray(frame.uv_left, dtype=float), np.ascontiguousarray(frame.uv_right, dtype=float)
 
 
-def _engine_start(stream, first_frame):
-    if stream.initial_state is not None:
-        return start_from_prior(stream.initial_state)
-    imu = stream.imu
-    return start_static(stream.seconds(imu.t_ns), imu.omega, imu.accel, first_frame.t)
-
-
 def engine_for(stream, preset, overrides=()):
     """A C++ engine configured by ``preset`` (with ``key=value`` overrides) for an open stream (what run_stream
     builds, for callers that step the engine themselves)."""
@@ -109,7 +103,7 @@ def step_engine(engine, stream, frame):
     stream's prior, or a static segment of its IMU), every later frame is processed. Returns the FrameResult and,
     for frame 0, the start it used (else None)."""
     if frame.index == 0:
-        start = _engine_start(stream, frame)
+        start = start_for_stream(stream, frame.t)
         out = engine.initialize(frame.t, start.R, start.v, start.p, start.bias, start.covariance,
                                 _imu_rows(stream, frame), *_observations(frame))  # fmt: skip
         return out, start
@@ -188,7 +182,8 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         result.status, result.message = status, message
         info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
                        input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
-                       status=status, message=message, health=monitor.summary(result.failure))  # fmt: skip
+                       status=status, message=message, input_notes=stream_notes(stream.meta),
+                       health=monitor.summary(result.failure))  # fmt: skip
         timing = {"frames": len(seconds), "total_seconds": float(np.sum(seconds)) if seconds else 0.0,
                   "per_frame_seconds": [float(s) for s in seconds],
                   # CPU time of the same (not inflated by other processes on a shared machine)

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import lie
+from slamlens.frontend.frame_stats import stream_notes
 from slamlens.io.run_output import CovarianceSeries, RunInfo, write_run_output
 from slamlens.io.states import NavStates
 from slamlens.io.stream import Stream
@@ -183,6 +184,7 @@ def run_peer(name, stream_dir, out_dir, settings=None):
                   "landmarks_inserted": factors.landmarks.num_landmarks,
                   "camera_factors_added": factors.landmarks.num_factors},  # fmt: skip
         input=str(Path(stream_dir).resolve()),
+        input_notes=stream_notes(stream.meta),
         seed=stream.meta.get("seed"),
         t0_ns=stream.t0_ns,
         status="failed" if failure else "ok",
