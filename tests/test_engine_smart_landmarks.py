@@ -120,7 +120,7 @@ def test_the_chi_square_gate_rejects_a_wrong_match(mono_torus, tmp_path):
     outlier = with_an_outlier(mono_torus, tmp_path / "stream", frame)
     n = frame + 1
     clean, gated = frame_results(mono_torus, SMART, n), frame_results(outlier, SMART, n)
-    ungate = SMART + ["gating_chi2=1e9"]
+    ungate = SMART + ["gating_chi2=1e9", "robust_loss=none"]  # neither the gate nor the loss: least squares
     clean_ungated, ungated = frame_results(mono_torus, ungate, n), frame_results(outlier, ungate, n)
     # The 25 px match extends a 3-frame track: triangulation still succeeds (the reprojection bound applies to new
     # tracks only), the update runs with it, and the gate on the new view (error >> 5.99) removes it.
@@ -128,7 +128,8 @@ def test_the_chi_square_gate_rejects_a_wrong_match(mono_torus, tmp_path):
     assert gated[frame].landmarks_used == clean[frame].landmarks_used - 1
     assert ungated[frame].landmarks_rejected == clean_ungated[frame].landmarks_rejected
     # Removed and re-solved, the estimate is close to that with the correct view (measured 0.35 mm apart; losing
-    # one of 32 views costs that much); kept, the wrong view moves it by centimetres (measured 3.8 cm).
+    # one of 32 views costs that much); kept in plain least squares, the wrong view moves it by centimetres
+    # (measured 3.8 cm; the default Huber loss alone bounds that to millimetres).
     gated_error = np.linalg.norm(gated[frame].p - clean[frame].p)
     ungated_error = np.linalg.norm(ungated[frame].p - clean_ungated[frame].p)
     assert gated_error < 2e-3, gated_error
