@@ -58,7 +58,7 @@ def with_right_camera(src, out):
             p_C = np.array([T_CW[:3, :3] @ points[int(i)] + T_CW[:3, 3] for i in frame.landmark_ids]).reshape(-1, 3)
             uv, valid = camera.project(p_C)
             uv[~np.asarray(valid, bool)] = np.nan
-            writer.add_frame(frame.t_ns, frame.landmark_ids, frame.uv_left, uv)
+            writer.add_frame(frame.t_ns, frame.landmark_ids, frame.uv[:, 0], uv)
         writer.set_groundtruth(gt)
         writer.set_initial_state(stream.initial_state)
         writer.set_landmarks(ids, xyz)
@@ -96,7 +96,7 @@ def without_observations(src, out, frames):
         writer.add_imu(stream.imu.t_ns, stream.imu.omega, stream.imu.accel)
         for frame in stream:
             keep = slice(0, 0) if frame.index in frames else slice(None)
-            writer.add_frame(frame.t_ns, frame.landmark_ids[keep], frame.uv_left[keep], frame.uv_right[keep])
+            writer.add_frame(frame.t_ns, frame.landmark_ids[keep], frame.uv[keep])
         writer.set_groundtruth(stream.groundtruth_states)
         writer.set_initial_state(stream.initial_state)
     return out

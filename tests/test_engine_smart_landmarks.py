@@ -61,7 +61,7 @@ def with_a_point_at_infinity(source, folder, landmark_id=10**9):
         frame = None if row is None else int(row.split(",", 1)[0])
         if last is not None and frame != last and last in extra:
             u, v = extra[last]
-            out.append(f"{last},{landmark_id},{u:.6f},{v:.6f},nan,nan\n")
+            out.append(f"{last},{landmark_id},0,{u:.6f},{v:.6f}\n")
         if row is not None:
             out.append(row)
         last = frame
@@ -108,9 +108,9 @@ def with_an_outlier(source, folder, frame, shift_px=25.0):
         seen.setdefault(lm, set()).add(f)
     landmark = min(lm for lm, frames in seen.items() if {frame - 3, frame - 2, frame - 1, frame} <= frames)
     for i, row in enumerate(lines[1:], start=1):
-        f, lm, u, rest = row.split(",", 3)
-        if int(f) == frame and int(lm) == landmark:
-            lines[i] = f"{f},{lm},{float(u) + shift_px:.6f},{rest}"
+        f, lm, camera, u, rest = row.split(",", 4)
+        if int(f) == frame and int(lm) == landmark and camera == "0":
+            lines[i] = f"{f},{lm},{camera},{float(u) + shift_px:.6f},{rest}"
     (folder / "observations.csv").write_text("".join(lines))
     return folder
 

@@ -37,3 +37,27 @@ def test_right_invariant_pose_clones_agree_with_full_clones(preset, noisy_replay
 def test_pose_only_clones_need_msckf_landmarks(noisy_replay, tmp_path):
     with pytest.raises(ValueError, match="clones=pose goes with landmarks=msckf"):
         run_stream(noisy_replay, tmp_path / "swf", "swf", ["clones=pose"], progress=False)
+
+
+def test_sliding_clones_leave_one_per_frame(noisy_replay):
+    """marginalize=msckf_sliding (OpenVINS's): the window fills up to max_window clones and then holds exactly
+    that many after every frame (msckf_third drops a third at once, so its count saws between n - 2 and n)."""
+    import itertools
+
+    from slamlens.estimators.runner import engine_for, step_engine
+    from slamlens.io.stream import Stream
+
+    stream = Stream.open(noisy_replay)
+    counts = {}
+    for policy in ("msckf_sliding", "msckf_third"):
+        engine = engine_for(stream, "msckf", [f"marginalize={policy}", "window=6", "max_window=6"])
+        counts[policy] = [step_engine(engine, stream, f)[0].states_in_window for f in itertools.islice(stream, 30)]
+    assert counts["msckf_sliding"] == [min(k + 1, 6) for k in range(30)]
+    assert min(counts["msckf_third"][10:]) < 6
+
+
+def test_the_sliding_msckf_is_as_accurate_as_the_msckf(noisy_replay, tmp_path):
+    run_stream(noisy_replay, tmp_path / "sliding", "fej-msckf", progress=False)
+    run_stream(noisy_replay, tmp_path / "third", "msckf", progress=False)
+    sliding, third = (run_ate(tmp_path / k)[0].translation_rmse_m for k in ("sliding", "third"))
+    assert sliding < 0.06 and sliding < 1.5 * third, (sliding, third)

@@ -16,7 +16,7 @@ from slamlens.io.run_output import read_run_output
 # EKF, FLS, batch, and the MSCKF with either clone model), 1.5e-3 m (OKVIS: it drops non-keyframe visual terms)
 # over 3 s. The MSCKF bound keeps the 5e-3 m of an earlier engine that measured 2.2e-3 m. A wrong Jacobian,
 # chart or time alignment gives centimetres to metres here.
-CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "okvis": 4e-3}
+CLEAN_BOUND_M = {"msckf": 5e-3, "imsckf": 5e-3, "fej-msckf": 5e-3, "okvis": 4e-3}
 
 
 # fls and ri-fls re-anchor their landmarks by default (a wrong re-anchored value or a residual re-added on the
@@ -34,7 +34,7 @@ def test_every_preset_recovers_a_noise_free_trajectory(preset, overrides, clean_
 
 # With 1 px noise and the ADIS16448 IMU over 3 s (about 4 m travelled), measured translation RMSE (seed 3):
 # 2-6 mm for the smoothers and SWF, 1-3 cm for the filters; the bound leaves a factor ~3 for other seeds.
-NOISY_BOUND_M = {"ekf": 0.06, "iekf": 0.06, "msckf": 0.06, "imsckf": 0.06}
+NOISY_BOUND_M = {"ekf": 0.06, "iekf": 0.06, "msckf": 0.06, "imsckf": 0.06, "fej-msckf": 0.06}
 
 
 @pytest.mark.parametrize("preset", list(PRESETS))
@@ -67,7 +67,8 @@ def test_bad_settings_are_clear_errors(clean_replay, tmp_path):
 # RMSE 2.7 cm (msckf), 3.2-3.9 cm (swf, okvis, fls, ri-fls), 2.9 cm (batch). The window-of-one filters (ekf, iekf)
 # are refused on mono streams (tests/test_estimators_mono_window_of_one.py; P1 runs its EKF on stereo EuRoC).
 # fls and ri-fls re-anchor landmarks by default (tests/test_engine_reanchor.py).
-@pytest.mark.parametrize("preset", ["msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "fej-fls", "batch"])
+@pytest.mark.parametrize("preset", ["msckf", "imsckf", "fej-msckf", "swf", "okvis", "fls", "ri-fls", "fej-fls",
+                                    "batch"])
 def test_presets_run_on_the_monocular_torus(preset, mono_torus, tmp_path):
     result = run_stream(mono_torus, tmp_path / preset, preset, progress=False)
     assert result.failure == ""

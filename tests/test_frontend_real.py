@@ -65,9 +65,9 @@ def test_stereo_matches_and_epipolar_residuals(real_run):
     rig = StereoRig(*stream.calibration.cameras)
     residuals = []
     for f in stream:
-        m = f.stereo_mask
-        residuals.append(rig.epipolar_error_px(rig.rays_left(f.uv_left[m]), rig.rays_right(f.uv_right[m])))
-        assert np.all((f.uv_left >= 0) & (f.uv_left <= [751, 479]))
+        m = f.seen.all(axis=1)
+        residuals.append(rig.epipolar_error_px(rig.rays_left(f.uv[m, 0]), rig.rays_right(f.uv[m, 1])))
+        assert np.all((f.uv[:, 0] >= 0) & (f.uv[:, 0] <= [751, 479]))
     residuals = np.concatenate(residuals)
     assert residuals.max() <= settings.max_epipolar_px + 1e-6  # written at 1e-6 px precision
     assert np.median(residuals) < 0.5

@@ -8,7 +8,7 @@ from slamlens.cli.main import main
 from slamlens.estimators.presets import PRESETS, caveats, resolve
 
 P1_P2_ESTIMATORS = {"ekf", "iekf", "msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"}
-OURS = {"fej-fls"}  # compared beside the papers' estimators
+OURS = {"fej-fls", "fej-msckf"}  # compared beside the papers' estimators
 
 
 def test_every_named_estimator_is_a_preset():
@@ -33,6 +33,14 @@ def test_fej_fls_differs_from_fls_only_in_fej_and_the_imu_error():
     differing = {k for k in fls.__dataclass_fields__ if getattr(fls, k) != getattr(fej, k)}
     assert differing == {"fej", "imu_error"}
     assert (fej.fej, fej.imu_error) == (True, "body")
+
+
+def test_fej_msckf_is_the_msckf_with_sliding_clones_and_first_estimates():
+    msckf, fej = resolve("msckf"), resolve("fej-msckf")
+    differing = {k for k in msckf.__dataclass_fields__ if getattr(msckf, k) != getattr(fej, k)}
+    assert differing == {"window", "max_window", "marginalize", "fej", "imu_error", "max_triangulation_px"}
+    assert (fej.max_window, fej.marginalize, fej.fej) == (11, "msckf_sliding", True)
+    assert not caveats(fej)
 
 
 def test_fej_with_a_non_invariant_imu_error_is_flagged():

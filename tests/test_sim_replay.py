@@ -65,7 +65,7 @@ def reprojection_check(stream):
     for frame in stream:
         k = index[frame.t_ns]
         R_WB = lie.quat_to_rot(gt.q_wxyz[k])
-        for cam, uv_obs in zip(cams, (frame.uv_left, frame.uv_right), strict=False):
+        for cam, uv_obs in zip(cams, np.moveaxis(frame.uv, 1, 0), strict=True):
             p_C = ((xyz[frame.landmark_ids] - gt.p[k]) @ R_WB - cam.T_BC[:3, 3]) @ cam.T_BC[:3, :3]
             uv, valid = cam.camera().project(p_C)
             seen = np.isfinite(uv_obs[:, 0])
@@ -73,7 +73,7 @@ def reprojection_check(stream):
             # Pixels are written with 6 decimals and landmarks with 9 (poses with 15 digits), so the reprojection agrees
             # to about 1e-6 px.
             np.testing.assert_allclose(uv_obs[seen], uv[seen], atol=1e-5)
-        stereo_seen += int(frame.stereo_mask.sum())
+        stereo_seen += int(frame.seen.all(axis=1).sum())
     return stereo_seen
 
 
@@ -125,7 +125,7 @@ def test_mono_outliers_and_determinism(tmp_path):
     simulate_builtin_replay(tmp_path / "b", seed=3, duration=2.0, config=config, progress=False)
     assert (tmp_path / "a" / "observations.csv").read_bytes() == (tmp_path / "b" / "observations.csv").read_bytes()
     stream = Stream.open(tmp_path / "a")
-    assert not stream.calibration.stereo and all(np.isnan(f.uv_right).all() for f in stream)
+    assert not stream.calibration.stereo and all(f.uv.shape[1] == 1 for f in stream)
     assert counts["outliers"] / counts["observations"] == pytest.approx(0.1, abs=0.02)
 
 

@@ -51,7 +51,7 @@ def test_noise_free_pixels_reproject_exactly(noise_free):
         assert valid.all()
         # Pixels are written with 6 decimals (5e-7 px), poses with 15 significant digits and landmarks with 9 decimals
         # (1e-9 m at >= 1 m depth * 460 px ~ 5e-7 px).
-        np.testing.assert_allclose(frame.uv_left, uv, atol=2e-6)
+        np.testing.assert_allclose(frame.uv[:, 0], uv, atol=2e-6)
         checked += len(frame)
     assert checked > 3000
 
@@ -110,10 +110,10 @@ def test_stereo_torus_right_pixels_reproject_exactly(tmp_path):
     checked = 0
     for frame in stream:
         k = index[frame.t_ns]
-        seen = np.isfinite(frame.uv_right[:, 0])
+        seen = frame.seen[:, 1]
         p_C = ((xyz[frame.landmark_ids[seen]] - gt.p[k]) @ lie.quat_to_rot(gt.q_wxyz[k]) - p_BC) @ R_BC
         uv, valid = camera.project(p_C)
         assert valid.all()
-        np.testing.assert_allclose(frame.uv_right[seen], uv, atol=2e-6)
+        np.testing.assert_allclose(frame.uv[seen, 1], uv, atol=2e-6)
         checked += int(seen.sum())
     assert checked > 500

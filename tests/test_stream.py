@@ -57,9 +57,10 @@ def test_round_trip_frame_by_frame(tmp_path):
     for frame, (t, ids, left, right) in zip(stream.frames(block_rows=5), written, strict=True):
         assert frame.t_ns == t and frame.t == pytest.approx((t - T0) * 1e-9, abs=1e-12)
         np.testing.assert_array_equal(frame.landmark_ids, ids)
-        np.testing.assert_allclose(frame.uv_left, left, atol=5e-7)  # written with 6 decimals
-        np.testing.assert_allclose(frame.uv_right, right, atol=5e-7)
-        np.testing.assert_array_equal(frame.stereo_mask, ids % 2 == 0)
+        np.testing.assert_allclose(frame.uv[:, 0], left, atol=5e-7)  # written with 6 decimals
+        np.testing.assert_allclose(frame.uv[:, 1], right, atol=5e-7)
+        np.testing.assert_array_equal(frame.seen[:, 1], ids % 2 == 0)
+        assert frame.num_pixels == ids.size + int(np.sum(ids % 2 == 0))
         assert np.all(frame.imu.t_ns <= t) and (frame.index == 0 or frame.imu.t_ns[0] > written[frame.index - 1][0])
         imu_seen += len(frame.imu)
     assert imu_seen == np.searchsorted(stream.imu.t_ns, written[-1][0], side="right")
@@ -79,7 +80,7 @@ def test_mono_stream_has_nan_right_pixels(tmp_path):
         w.add_frame(T0 + 2, [], np.empty((0, 2)))
     frames = list(Stream.open(tmp_path))
     assert not Stream.open(tmp_path).calibration.stereo
-    assert np.isnan(frames[0].uv_right).all() and len(frames[1]) == 0
+    assert frames[0].uv.shape == (2, 1, 2) and len(frames[1]) == 0
 
 
 def test_writer_rejects_bad_input_and_leaves_no_stream(tmp_path):
@@ -123,10 +124,12 @@ def replace_line(n, text):
         ("imu.csv", replace_line(6, "1403715273287142976,1,2,x,4,5,6\n"), r"imu.csv:6: column 'wz' is not a number"),
         ("frames.csv", replace_line(3, "0,1403715273314142976\n"), r"frames.csv:3: column 'frame' repeats"),
         ("frames.csv", replace_line(3, "1,1403715273264142976\n"), r"frames.csv:3: column 't_ns' repeats"),
-        ("observations.csv", replace_line(3, "0,0,1,2,3,nan\n"), r"observations.csv:3: u1 and v1"),
-        ("observations.csv", replace_line(3, "0,0,1,2,nan,nan\n"), r"observations.csv:3: landmark 0 observed twice"),
-        ("observations.csv", lambda s: s.rsplit("\n", 2)[0] + "\n99,1,1,1,1,1\n", r"observations.csv:\d+: frame 99 is not in frames"),
-        ("observations.csv", replace_line(2, "0,0,nan,1,1,1\n"), r"observations.csv:2: column 'u0' is nan"),
+        ("observations.csv", replace_line(3, "0,0,0,1,2\n"), r"observations.csv:3: landmark 0 observed twice by camera 0 in frame 0"),
+        ("observations.csv", replace_line(3, "0,0,2,1,2\n"), r"observations.csv:3: camera 2 of landmark 0 is not in calibration.yaml \(cameras 0..1\)"),
+        ("observations.csv", lambda s: s.rsplit("\n", 2)[0] + "\n99,1,0,1,1\n", r"observations.csv:\d+: frame 99 is not in frames"),
+        ("observations.csv", replace_line(2, "0,0,0,nan,1\n"), r"observations.csv:2: column 'u' is nan"),
+        ("observations.csv", replace_line(1, "#frame,landmark,u0,v0,u1,v1\n"), r"observations.csv:1: header has 6 columns, expected 5"),
+        ("stream.yaml", lambda s: s.replace("version: 2", "version: 3"), r"format version 3 is not supported \(this slamlens reads versions 1, 2\)"),
         ("calibration.yaml", lambda s: s.replace("intrinsics:", "intrinsix:", 1), r"missing field 'cameras\[0\]\.intrinsics'"),
         ("calibration.yaml", lambda s: s.replace("gyroscope_random_walk", "gyro_rw"), r"missing field 'imu\.gyroscope_random_walk'"),
         ("calibration.yaml", lambda s: s.replace("pixel_sigma", "px_sigma"), r"missing field 'pixel_sigma'"),
@@ -163,3 +166,59 @@ def test_files_get_normal_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert (tmp_path / "imu.csv").stat().st_mode & 0o777 == 0o666 & ~mask  # as open() would make it, not 0600
+
+
+def test_right_only_and_three_camera_observations_round_trip(tmp_path):
+    cal = calibration()
+    cal.cameras.append(cal.cameras[1])
+    with StreamWriter(tmp_path, cal) as w:
+        w.add_imu([T0], [[0, 0, 0]], [[0, 0, 9.81]])
+        nan = [np.nan, np.nan]
+        # landmark 7: right camera only; 8: cameras 0 and 2; 9: all three.
+        w.add_frame(T0 + 1, [7, 8, 9], [nan, [1, 2], [3, 4]], [[5, 6], nan, [7, 8]], [nan, [9, 10], [11, 12]])
+        w.add_frame(T0 + 2, [7], None, [[13, 14]])
+    assert (tmp_path / "observations.csv").read_text().splitlines()[:3] == [
+        "#frame,landmark,camera,u,v", "0,7,1,5.000000,6.000000", "0,8,0,1.000000,2.000000"]
+    stream = Stream.open(tmp_path)
+    assert stream.num_cameras == 3 and stream.header["observations"] == 7
+    first, second = list(stream)
+    np.testing.assert_array_equal(first.landmark_ids, [7, 8, 9])
+    np.testing.assert_array_equal(first.seen, [[False, True, False], [True, False, True], [True, True, True]])
+    np.testing.assert_array_equal(first.uv[2], [[3, 4], [7, 8], [11, 12]])
+    np.testing.assert_array_equal(second.uv[0, 1], [13, 14])
+    assert first.num_pixels == 6 and second.num_pixels == 1
+
+
+def test_writer_rejects_a_landmark_without_any_pixel(tmp_path):
+    w = StreamWriter(tmp_path, calibration())
+    with pytest.raises(ValueError, match="landmark 4 of frame 0 has no pixel in any camera"):
+        w.add_frame(T0, [3, 4], [[1, 1], [np.nan, np.nan]], [[2, 2], [np.nan, np.nan]])
+    with pytest.raises(ValueError, match="pixels of 3 cameras, the calibration has 2"):
+        w.add_frame(T0, [3], [[1, 1]], [[1, 1]], [[1, 1]])
+
+
+def as_version_1(path):
+    """Rewrite a stream written by StreamWriter (stereo, every landmark seen by the left camera) in format 1."""
+    frames = list(Stream.open(path))
+    lines = ["#frame,landmark,u0,v0,u1,v1\n"]
+    for f in frames:
+        for lid, (left, right) in zip(f.landmark_ids, f.uv, strict=True):
+            lines.append(f"{f.index},{lid},{left[0]:.6f},{left[1]:.6f},{right[0]:.6f},{right[1]:.6f}\n")
+    (path / "observations.csv").write_text("".join(lines))
+    header = (path / "stream.yaml").read_text()
+    (path / "stream.yaml").write_text(header.replace("version: 2", "version: 1"))
+    return frames
+
+
+def test_version_1_streams_are_read_as_per_camera_rows(tmp_path):
+    write_example(tmp_path)
+    expected = as_version_1(tmp_path)
+    assert "u0,v0,u1,v1" in (tmp_path / "observations.csv").read_text().splitlines()[0]
+    stream = Stream.open(tmp_path)
+    assert stream.version == 1
+    for frame, want in zip(stream, expected, strict=True):
+        np.testing.assert_array_equal(frame.landmark_ids, want.landmark_ids)
+        np.testing.assert_allclose(frame.uv, want.uv, atol=1e-12, equal_nan=True)
+    corrupt(tmp_path, "observations.csv", replace_line(3, "0,1,1,2,3,nan\n"))
+    with pytest.raises(InputFileError, match=r"observations.csv:3: u1 and v1 must both be numbers"):
+        list(Stream.open(tmp_path))

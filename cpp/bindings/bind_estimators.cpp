@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "bindings.hpp"
 #include "slamlens/estimators/engine.hpp"
@@ -18,12 +19,13 @@ namespace slamlens::bindings {
 using estimators::Engine;
 using estimators::EngineSettings;
 using RowMatrixX7 = Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>;
-using RowMatrixX2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using IdVector = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
 
 namespace {
 
-// One frame's arrays -> engine inputs. imu: N x 7 (t, wx, wy, wz, ax, ay, az); uv_right NaN where not seen.
+// One frame's arrays -> engine inputs. imu: N x 7 (t, wx, wy, wz, ax, ay, az); uv: N x 2C, landmark i's pixel
+// in camera c at columns (2c, 2c + 1), NaN where camera c does not see it (a Frame's (N, C, 2) uv, reshaped).
 std::vector<estimators::TimedImuSample> imu_samples(const RowMatrixX7& imu) {
   std::vector<estimators::TimedImuSample> out(imu.rows());
   for (Eigen::Index i = 0; i < imu.rows(); ++i) {
@@ -32,16 +34,24 @@ std::vector<estimators::TimedImuSample> imu_samples(const RowMatrixX7& imu) {
   return out;
 }
 
-std::vector<estimators::FrameObservation> observations(const IdVector& ids, const RowMatrixX2& left,
-                                                       const RowMatrixX2& right) {
-  if (left.rows() != ids.rows() || right.rows() != ids.rows()) {
-    throw std::invalid_argument("observations: landmark ids, left and right pixels differ in length");
+std::vector<estimators::FrameObservation> observations(const IdVector& ids, const RowMatrixXd& uv) {
+  if (uv.rows() != ids.rows()) {
+    throw std::invalid_argument("observations: " + std::to_string(ids.rows()) + " landmark ids but " +
+                                std::to_string(uv.rows()) + " pixel rows");
+  }
+  if (uv.cols() % 2 != 0 || uv.cols() / 2 > models::kMaxCameras) {
+    throw std::invalid_argument("observations: pixel rows have " + std::to_string(uv.cols()) +
+                                " columns, expected (u, v) of 1 to " + std::to_string(models::kMaxCameras) +
+                                " cameras");
   }
   std::vector<estimators::FrameObservation> out(ids.rows());
   for (Eigen::Index i = 0; i < ids.rows(); ++i) {
     out[i].landmark = ids(i);
-    out[i].uv = {left.row(i).transpose(), right.row(i).transpose()};
-    out[i].seen = {left.row(i).allFinite(), right.row(i).allFinite()};
+    for (Eigen::Index c = 0; c < uv.cols() / 2; ++c) {
+      const Vec2 z = uv.row(i).segment<2>(2 * c).transpose();
+      out[i].uv[c] = z;
+      out[i].seen[c] = z.allFinite();
+    }
   }
   return out;
 }
@@ -180,17 +190,18 @@ void bind_estimators(nb::module_& m) {
       .def(
           "initialize",
           [](Engine& e, double t, const Mat3& R, const Vec3& v, const Vec3& p, const Vec6& bias, const Mat15& P0,
-             const RowMatrixX7& imu, const IdVector& ids, const RowMatrixX2& left, const RowMatrixX2& right) {
-            return e.initialize(t, {R, v, p}, bias, P0, imu_samples(imu), observations(ids, left, right));
+             const RowMatrixX7& imu, const IdVector& ids, const RowMatrixXd& uv) {
+            return e.initialize(t, {R, v, p}, bias, P0, imu_samples(imu), observations(ids, uv));
           },
-          "t"_a, "R"_a, "v"_a, "p"_a, "bias"_a, "P0"_a, "imu"_a, "ids"_a, "uv_left"_a, "uv_right"_a)
+          "t"_a, "R"_a, "v"_a, "p"_a, "bias"_a, "P0"_a, "imu"_a, "ids"_a, "uv"_a)
       .def(
           "process_frame",
-          [](Engine& e, double t, const RowMatrixX7& imu, const IdVector& ids, const RowMatrixX2& left,
-             const RowMatrixX2& right) { return e.process_frame(t, imu_samples(imu), observations(ids, left, right)); },
-          "t"_a, "imu"_a, "ids"_a, "uv_left"_a, "uv_right"_a,
-          "One frame: IMU rows (t, w, a) since the previous frame; landmark ids with left/right pixels (NaN = not "
-          "seen). Raises EstimatorFailure with the frame and reason.")
+          [](Engine& e, double t, const RowMatrixX7& imu, const IdVector& ids, const RowMatrixXd& uv) {
+            return e.process_frame(t, imu_samples(imu), observations(ids, uv));
+          },
+          "t"_a, "imu"_a, "ids"_a, "uv"_a,
+          "One frame: IMU rows (t, w, a) since the previous frame; landmark ids with their pixels, N x 2C (u, v per "
+          "camera, NaN = not seen). Raises EstimatorFailure with the frame and reason.")
       .def_prop_ro("reintegrations", &Engine::reintegrations, "IMU intervals re-preintegrated so far")
       .def("finalize", &Engine::finalize, "Gauss-Newton until converged on the window (batch: the whole run).")
       .def("window_states", [](const Engine& e) {

@@ -136,6 +136,13 @@ double Engine::add_state(double t, const std::vector<TimedImuSample>& imu) {
   return gap;
 }
 
+bool Engine::uses_any_camera(const FrameObservation& o) const {
+  for (int c = 0; c < models::kMaxCameras; ++c) {
+    if (o.seen[c] && uses_camera(c)) return true;
+  }
+  return false;
+}
+
 void Engine::record_observations(const std::vector<FrameObservation>& observations) {
   std::size_t shared_with_keyframes = 0;
   std::set<std::int64_t> keyframes;
@@ -143,7 +150,7 @@ void Engine::record_observations(const std::vector<FrameObservation>& observatio
     if (w.keyframe && w.frame != frame_) keyframes.insert(w.frame);
   }
   for (const FrameObservation& o : observations) {
-    if (!o.seen[0] && !o.seen[1]) continue;
+    if (!uses_any_camera(o)) continue;
     Track& track = tracks_[o.landmark];
     for (const TrackObservation& prev : track.observations) {
       if (keyframes.count(prev.frame)) {
@@ -160,10 +167,10 @@ void Engine::record_observations(const std::vector<FrameObservation>& observatio
 }
 
 cost::ResidualId Engine::add_reprojection(std::int64_t landmark, const Track& track, TrackObservation& obs) {
-  models::CameraObservation cams[2];
+  models::CameraObservation cams[models::kMaxCameras];
   int n = 0;
   for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
-    if (!obs.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
+    if (!obs.pixels.seen[c] || !uses_camera(c)) continue;
     cams[n++] = {settings_.cameras[c].camera, settings_.cameras[c].T_BC, obs.pixels.uv[c]};
   }
   if (n == 0) return -1;
@@ -198,7 +205,7 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
     if (!in_window(o.frame)) continue;
     const manifold::Pose x = body_pose(o.frame);
     for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
-      if (!o.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
+      if (!o.pixels.seen[c] || !uses_camera(c)) continue;
       const manifold::Pose& T_BC = settings_.cameras[c].T_BC;
       views.push_back({&settings_.cameras[c].camera, {x.R * T_BC.R, x.R * T_BC.p + x.p}, o.pixels.uv[c]});
     }
@@ -655,7 +662,10 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
       if (settings_.clones == CloneModel::Pose) make_pose_clone(frame_ - 1);
       // The clones to drop are chosen once: the update and the landmark marginalization leave the window as is.
       std::vector<std::int64_t> dropped;
-      for (std::size_t i : msckf_clones_to_drop(window_.size(), static_cast<std::size_t>(settings_.max_window))) {
+      const std::size_t max_clones = static_cast<std::size_t>(settings_.max_window);
+      for (std::size_t i : settings_.marginalize == MarginalizationPolicy::MsckfSliding
+                               ? sliding_clones_to_drop(window_.size(), max_clones)
+                               : msckf_clones_to_drop(window_.size(), max_clones)) {
         dropped.push_back(window_[i].frame);
       }
       const std::vector<std::int64_t> used = add_msckf_tracks(dropped, result);

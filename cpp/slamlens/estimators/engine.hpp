@@ -36,11 +36,12 @@
 
 namespace slamlens::estimators {
 
-// One landmark seen in a frame: pixel in the left (0) and/or right (1) camera.
+// One landmark seen in a frame: its pixel in each camera that sees it (0 = left, 1 = right, ...; any subset,
+// e.g. the right camera only), the cameras in EngineSettings::cameras order.
 struct FrameObservation {
   std::int64_t landmark = 0;
-  std::array<Vec2, 2> uv{Vec2::Zero(), Vec2::Zero()};
-  std::array<bool, 2> seen{false, false};
+  std::array<Vec2, models::kMaxCameras> uv{};
+  std::array<bool, models::kMaxCameras> seen{};
 };
 
 struct StateEstimate {
@@ -145,6 +146,9 @@ class Engine {
   manifold::NavState nav_value(std::int64_t frame) const;
   Vec6 bias_value(std::int64_t frame) const;
   bool in_window(std::int64_t frame) const;
+  // Whether the estimator uses camera c's pixels (all cameras, or only camera 0 with settings.stereo off).
+  bool uses_camera(int c) const { return c < static_cast<int>(settings_.cameras.size()) && (c == 0 || settings_.stereo); }
+  bool uses_any_camera(const FrameObservation& o) const;
 
   double add_state(double t, const std::vector<TimedImuSample>& imu);  // returns the interval's longest gap
   void record_observations(const std::vector<FrameObservation>& observations);

@@ -1,6 +1,7 @@
 #include "slamlens/estimators/engine_settings.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace slamlens::estimators {
 
@@ -26,24 +27,31 @@ LandmarkParameterization parse_landmark_parameterization(const std::string& name
 MarginalizationPolicy parse_marginalization_policy(const std::string& name) {
   if (name == "oldest") return MarginalizationPolicy::Oldest;
   if (name == "msckf_third") return MarginalizationPolicy::MsckfThird;
+  if (name == "msckf_sliding") return MarginalizationPolicy::MsckfSliding;
   if (name == "okvis") return MarginalizationPolicy::Okvis;
   if (name == "none") return MarginalizationPolicy::None;
   throw std::invalid_argument("unknown marginalization policy '" + name +
-                              "': expected oldest, msckf_third, okvis or none");
+                              "': expected oldest, msckf_third, msckf_sliding, okvis or none");
 }
 
 void EngineSettings::validate() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("engine settings: " + what); };
-  if (cameras.empty() || cameras.size() > 2) fail("cameras: expected 1 (mono) or 2 (stereo) cameras");
+  if (cameras.empty() || cameras.size() > static_cast<std::size_t>(models::kMaxCameras)) {
+    fail("cameras: expected 1 (mono) to " + std::to_string(models::kMaxCameras) + " cameras, got " +
+         std::to_string(cameras.size()));
+  }
   if (marginalize == MarginalizationPolicy::Oldest && window < 1 && !(horizon_s > 0.0)) {
     fail("marginalize=oldest needs window >= 1 or horizon_s > 0");
   }
   if (marginalize == MarginalizationPolicy::MsckfThird && max_window < 3) fail("msckf_third needs max_window >= 3");
+  if (marginalize == MarginalizationPolicy::MsckfSliding && max_window < 2) fail("msckf_sliding needs max_window >= 2");
   if (marginalize == MarginalizationPolicy::Okvis && (window < 1 || keyframes < 1)) {
     fail("okvis needs window >= 1 (IMU window) and keyframes >= 1");
   }
-  if (landmarks == LandmarkPolicy::Msckf && marginalize != MarginalizationPolicy::MsckfThird) {
-    fail("landmarks=msckf goes with marginalize=msckf_third");
+  const bool msckf_policy =
+      marginalize == MarginalizationPolicy::MsckfThird || marginalize == MarginalizationPolicy::MsckfSliding;
+  if ((landmarks == LandmarkPolicy::Msckf) != msckf_policy) {
+    fail("landmarks=msckf goes with marginalize=msckf_third or msckf_sliding (and those only with landmarks=msckf)");
   }
   if (clones == CloneModel::Pose && landmarks != LandmarkPolicy::Msckf) {
     fail("clones=pose goes with landmarks=msckf (the other policies keep every state's velocity and bias)");

@@ -31,6 +31,7 @@ enum class LandmarkParameterization {
 enum class MarginalizationPolicy {
   Oldest,      // states beyond `window` (or older than `horizon_s`) are marginalized, oldest first
   MsckfThird,  // when the clones reach max_window, every third clone from the second oldest is marginalized
+  MsckfSliding,  // OpenVINS's: once more than max_window clones are held, the oldest one leaves, one per frame
   Okvis,       // IMU window + keyframe window (Leutenegger et al. 2015)
   None,        // batch: nothing leaves
 };
@@ -103,7 +104,7 @@ struct EngineSettings {
   bool drop_shared_observations = false;
   bool stereo = true;
   cost::LossFunction loss;
-  double gating_chi2 = 5.991;  // per 2-dof observation; 4-dof stereo observations use the 4-dof quantile
+  double gating_chi2 = 5.991;  // per 2-dof observation; a 2n-row one (n cameras) uses the 2n-dof quantile
   // An IMU interval is re-preintegrated from its raw samples when the bias estimate of its first state has moved
   // more than this from the preintegration's linearization point (|db_g| rad/s, |db_a| m/s^2); 0 = never.
   // The presets' values and their justification: presets.py.
@@ -111,7 +112,7 @@ struct EngineSettings {
   double reintegrate_accel = 0.0;
 
   // Sensors.
-  std::vector<CameraSetup> cameras;  // 1 (mono) or 2 (stereo: left, right)
+  std::vector<CameraSetup> cameras;  // 1 (mono) to models::kMaxCameras (stereo: left, right, ...)
   models::ImuNoise imu_noise;
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);
   double pixel_sigma = 1.0;
@@ -124,8 +125,14 @@ struct EngineSettings {
   void validate() const;  // throws std::invalid_argument naming the offending setting
 
   // Chi-square gate of one observation with `rows` whitened rows: gating_chi2 is given for a 2-dof (mono)
-  // observation; a stereo one (4 rows) is scaled by the ratio of the 95 % quantiles, 9.488 / 5.991.
-  double observation_gate(int rows) const { return rows == 4 ? gating_chi2 * (9.488 / 5.991) : gating_chi2; }
+  // observation; one seen by n cameras (2n rows) is scaled by the ratio of the 95 % quantiles (stereo:
+  // 9.488 / 5.991).
+  double observation_gate(int rows) const {
+    static constexpr double kChi2_95[] = {5.991, 9.488, 12.592, 15.507};  // 2, 4, 6, 8 dof
+    static_assert(sizeof(kChi2_95) / sizeof(double) >= models::kMaxCameras);
+    const int n = rows / 2;
+    return n <= 1 ? gating_chi2 : gating_chi2 * (kChi2_95[n - 1] / kChi2_95[0]);
+  }
 };
 
 }  // namespace slamlens::estimators

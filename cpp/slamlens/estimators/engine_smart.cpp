@@ -68,7 +68,7 @@ bool Engine::rebuild_smart_residual(Track& track, bool extends) {
     models::SmartView view;
     view.num_cameras = 0;
     for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
-      if (!o.pixels.seen[c] || (c == 1 && !settings_.stereo)) continue;
+      if (!o.pixels.seen[c] || !uses_camera(c)) continue;
       view.cameras[view.num_cameras++] = {settings_.cameras[c].camera, settings_.cameras[c].T_BC, o.pixels.uv[c]};
     }
     if (view.num_cameras == 0) continue;
@@ -95,7 +95,7 @@ void Engine::add_smart_residuals(const std::vector<FrameObservation>& observatio
     if (it == tracks_.end()) continue;
     Track& track = it->second;
     const TrackObservation& newest = track.observations.back();
-    if (newest.frame != frame_ || !(newest.pixels.seen[0] || (settings_.stereo && newest.pixels.seen[1]))) continue;
+    if (newest.frame != frame_ || !uses_any_camera(newest.pixels)) continue;
     const bool extends = track.smart >= 0;
     if (rebuild_smart_residual(track, extends)) {
       smart_extended_.push_back(o.landmark);

@@ -9,6 +9,11 @@ std::vector<std::size_t> msckf_clones_to_drop(std::size_t num_clones, std::size_
   return drop;
 }
 
+std::vector<std::size_t> sliding_clones_to_drop(std::size_t num_clones, std::size_t max_clones) {
+  if (num_clones <= max_clones) return {};
+  return {0};
+}
+
 bool is_new_keyframe(std::size_t landmarks_in_frame, std::size_t landmarks_shared_with_keyframes,
                      double overlap_threshold) {
   if (landmarks_in_frame == 0) return false;

@@ -14,6 +14,10 @@ enum class Distortion { None, RadialTangential, Equidistant };
 Distortion parse_distortion(const std::string& name);  // "none", "radial-tangential" / "radtan", "equidistant"
 const char* to_string(Distortion d);
 
+// The most cameras one body carries that the estimators handle (a landmark's views from one body pose are one
+// residual with up to this many 2-row blocks); the stream format itself has no limit.
+inline constexpr int kMaxCameras = 4;
+
 class Camera {
  public:
   Camera() = default;

@@ -53,7 +53,7 @@ ReprojectionResidual::ReprojectionResidual(LandmarkModel model, cost::VariableKi
     }
   }
   if (num_observations < 1 || num_observations > kMaxObservations) {
-    throw std::invalid_argument("ReprojectionResidual: expected 1 (mono) or 2 (stereo) observations");
+    throw std::invalid_argument("ReprojectionResidual: expected 1 to " + std::to_string(kMaxObservations) + " observations (one per camera)");
   }
   if (!(sigma_px > 0.0)) throw std::invalid_argument("ReprojectionResidual: sigma_px must be > 0");
   inv_sigma_ = 1.0 / sigma_px;

@@ -1,5 +1,6 @@
 #pragma once
-// Reprojection residuals, mono (2 rows) or stereo (4 rows: left u v, right u v), whitened by 1 / sigma_px.
+// Reprojection residuals: 2 rows (u, v) per observing camera of one body pose (mono 2, stereo 4: left u v,
+// right u v; up to kMaxCameras), whitened by 1 / sigma_px.
 //
 // The landmark enters as a homogeneous world point h = (w, rho) so that both parameterizations share one path:
 //   WorldPoint:            variables (body, Point3 p_W);              h = (p_W, 1)
@@ -33,9 +34,9 @@ struct CameraObservation {
 
 class ReprojectionResidual final : public cost::ResidualBlock {
  public:
-  static constexpr int kMaxObservations = 2;
+  static constexpr int kMaxObservations = kMaxCameras;
 
-  // One (mono) or two (stereo) observations of the landmark from the same body pose. body_kind is NavState or
+  // One to kMaxObservations observations of the landmark (one per camera) from the same body pose. body_kind is NavState or
   // Pose; anchor_kind likewise (default: body_kind; an MSCKF's current NavState sees landmarks anchored in
   // pose-only clones); T_B_anchor is the anchor camera's extrinsics (ignored for WorldPoint).
   ReprojectionResidual(LandmarkModel model, cost::VariableKind body_kind, const CameraObservation* observations,

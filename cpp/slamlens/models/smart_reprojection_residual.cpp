@@ -2,6 +2,7 @@
 
 #include <Eigen/Householder>
 #include <algorithm>
+#include <string>
 #include <stdexcept>
 
 #include "slamlens/cost/storage.hpp"
@@ -19,7 +20,7 @@ SmartReprojectionResidual::SmartReprojectionResidual(cost::VariableKind body_kin
   view_blocks_.reserve(views_.size());
   for (const SmartView& v : views_) {
     if (v.num_cameras < 1 || v.num_cameras > ReprojectionResidual::kMaxObservations) {
-      throw std::invalid_argument("SmartReprojectionResidual: a view has 1 (mono) or 2 (stereo) cameras");
+      throw std::invalid_argument("SmartReprojectionResidual: a view has 1 to " + std::to_string(ReprojectionResidual::kMaxObservations) + " cameras");
     }
     view_blocks_.emplace_back(LandmarkModel::WorldPoint, body_kind, v.cameras.data(), v.num_cameras, sigma_px);
     rows_ += 2 * v.num_cameras;

@@ -57,7 +57,7 @@ def summarize_stream(path):
     per_frame, stereo, ids = [], [], []
     for frame in stream:
         per_frame.append(len(frame))
-        stereo.append(int(frame.stereo_mask.sum()))
+        stereo.append(int(frame.seen[:, :2].all(axis=1).sum()) if frame.uv.shape[1] > 1 else 0)
         ids.append(frame.landmark_ids)
     # Track length = observations per landmark id (P2's "average feature track length").
     track_lengths = np.unique(np.concatenate(ids), return_counts=True)[1] if ids else np.empty(0)

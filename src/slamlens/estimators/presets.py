@@ -24,7 +24,7 @@ class Settings:
     # eliminated at every linearization, Forster et al. 2017; with marginalize=oldest or none)
     landmarks: str = "state"
     landmark_model: str = "world_point"  # world_point | inverse_depth (anchored in a camera, P2 eq. 42)
-    marginalize: str = "oldest"  # oldest | msckf_third | okvis | none
+    marginalize: str = "oldest"  # oldest | msckf_third | msckf_sliding | okvis | none
     # MSCKF clones: pose (P1 Alg. 2: velocity and bias marginalized; with chart=right_invariant SE(3) poses with a
     # right-invariant error, the decoupled RI-MSCKF's clones) | full (NavState + Bias)
     clones: str = "full"
@@ -90,7 +90,7 @@ class Settings:
 CHOICES = {
     "landmarks": ("state", "msckf", "smart"),
     "landmark_model": ("world_point", "inverse_depth"),
-    "marginalize": ("oldest", "msckf_third", "okvis", "none"),
+    "marginalize": ("oldest", "msckf_third", "msckf_sliding", "okvis", "none"),
     "clones": ("pose", "full"),
     "gauss_newton": ("one", "converged"),
     "solver": ("gn", "lm"),
@@ -118,6 +118,13 @@ PRESETS = {
                       gauss_newton="one"),  # fmt: skip
     "imsckf": Settings(window=5, max_window=5, landmarks="msckf", marginalize="msckf_third", clones="pose",
                        gauss_newton="converged"),  # fmt: skip
+    # OpenVINS's MSCKF (Geneva et al. 2020) as settings: 11 clones sliding one per frame (a track is used when it
+    # is lost or reaches the oldest clone), first-estimate Jacobians with Forster's body-frame IMU error (FEJ
+    # evaluates the IMU residual away from zero; the world-frame error then gains yaw information), and the
+    # triangulation gate of long tracks at 5 px (3 px rejects about a quarter of the tracks seen by 12 stereo
+    # clones at 1 px noise: the largest of 24 pixel errors). Measured on OpenVINS's seed-5 stream: docs/msckf.md.
+    "fej-msckf": Settings(window=11, max_window=11, landmarks="msckf", marginalize="msckf_sliding", clones="pose",
+                          gauss_newton="one", fej=True, imu_error="body", max_triangulation_px=5.0),  # fmt: skip
     "swf": Settings(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
     "okvis": Settings(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
                       **SMOOTHER_CONVERGENCE),  # fmt: skip
@@ -159,6 +166,8 @@ DESCRIPTIONS = {
     "iekf": "iterated EKF: the EKF with GN until convergence",
     "msckf": "MSCKF: IMU state + pose-only clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
     "imsckf": "iterated MSCKF: the MSCKF with GN until convergence",
+    "fej-msckf": "OpenVINS-class MSCKF: 11 pose clones sliding one per frame, tracks used when lost or at the "
+                 "oldest clone, first-estimate Jacobians (not in P1's tables)",
     "swf": "sliding-window filter: n states with their landmarks; the oldest state is marginalized",
     "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",
     "fls": "fixed-lag smoother: 1 s horizon, LM until converged, traditional chart, anchored landmarks",

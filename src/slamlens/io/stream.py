@@ -8,8 +8,11 @@ format" is the reference):
 - ``calibration.yaml``  cameras, IMU noise, gravity, pixel sigma (:mod:`slamlens.io.stream_calibration`).
 - ``imu.csv``           ``#t_ns,wx,wy,wz,ax,ay,az``.
 - ``frames.csv``        ``#frame,t_ns``, frames numbered 0, 1, 2, ... (a frame may have no observations).
-- ``observations.csv``  ``#frame,landmark,u0,v0,u1,v1``, sorted by frame; ``u1,v1`` are ``nan`` when the
-                        landmark is not seen (or there is no) right camera.
+- ``observations.csv``  ``#frame,landmark,camera,u,v``: one row per pixel, sorted by frame; ``camera`` indexes
+                        ``calibration.yaml``'s cameras (0 = left, 1 = right, ...). A landmark may be seen by any
+                        subset of the cameras (a right-only observation is a single row with camera 1), at most
+                        once per camera and frame. Version 1 streams (``#frame,landmark,u0,v0,u1,v1``, a left
+                        pixel in every row) are still read, as the same per-camera rows.
 - optional ``groundtruth.txt`` (TUM, T_WB), ``groundtruth_states.csv`` (ASL order t,p,q_wxyz,v,b_g,b_a), or
   ``groundtruth_positions.csv`` (``#t_ns,px,py,pz``: a positions-only ground truth, as EuRoC's Leica),
   ``initial_state.yaml`` (the prior an estimator starts from), ``landmarks.csv`` (``#landmark,x,y,z``, true
@@ -40,11 +43,14 @@ from slamlens.io.stream_calibration import read_stream_calibration, write_stream
 from slamlens.io.tum import read_tum
 
 FORMAT_NAME = "slamlens-stream"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 FRAME_SPEC = TableSpec(tuple(columns("frame:int,t_ns:int")), order=(("frame", "strict"), ("t_ns", "strict")))
-OBS_SPEC = TableSpec(tuple(columns("frame:int,landmark:int,u0,v0,u1:float_or_nan,v1:float_or_nan")),
-                     order=(("frame", "nondecreasing"),))  # fmt: skip
-OBS_FORMATS = ["%d", "%d", "%.6f", "%.6f", "%.6f", "%.6f"]
+OBS_SPEC = TableSpec(tuple(columns("frame:int,landmark:int,camera:int,u,v")), order=(("frame", "nondecreasing"),))
+OBS_FORMATS = ["%d", "%d", "%d", "%.6f", "%.6f"]
+# Version 1: one row per landmark with the left pixel and the right one or nan (no right-only observation).
+OBS_SPEC_V1 = TableSpec(tuple(columns("frame:int,landmark:int,u0,v0,u1:float_or_nan,v1:float_or_nan")),
+                        order=(("frame", "nondecreasing"),))  # fmt: skip
 POSITIONS_FILE = "groundtruth_positions.csv"
 
 
@@ -52,26 +58,31 @@ POSITIONS_FILE = "groundtruth_positions.csv"
 class Frame:
     """One camera frame: observations and the IMU samples since the previous frame.
 
-    ``landmark_ids`` (N,) int64; ``uv_left``, ``uv_right`` (N, 2) pixels (``uv_right`` NaN rows where the right
-    camera does not see the landmark; all NaN for mono). ``imu``: samples with previous frame time < t <= this
-    frame's time (for frame 0: all samples up to it). ``t`` is seconds since the stream start ``t0_ns``.
+    ``landmark_ids`` (N,) int64, the landmarks seen in this frame, each once; ``uv`` (N, C, 2) their pixels in
+    each of the stream's C cameras, NaN where that camera does not see the landmark (every landmark is seen by
+    at least one camera). ``imu``: samples with previous frame time < t <= this frame's time (for frame 0: all
+    samples up to it). ``t`` is seconds since the stream start ``t0_ns``.
     """
 
     index: int
     t_ns: int
     t: float
     landmark_ids: np.ndarray
-    uv_left: np.ndarray
-    uv_right: np.ndarray
+    uv: np.ndarray
     imu: ImuSamples
 
     def __len__(self):
         return self.landmark_ids.size
 
     @property
-    def stereo_mask(self):
-        """Observations that have a right-camera pixel."""
-        return np.isfinite(self.uv_right[:, 0])
+    def seen(self):
+        """(N, C) bool: which cameras see each landmark."""
+        return np.isfinite(self.uv[:, :, 0])
+
+    @property
+    def num_pixels(self):
+        """Pixel observations in this frame (rows of observations.csv)."""
+        return int(self.seen.sum())
 
 
 class Stream:
@@ -96,8 +107,9 @@ class Stream:
         if yaml_field(header, "format", header_path) != FORMAT_NAME:
             raise InputFileError(header_path, f"field 'format' must be '{FORMAT_NAME}'")
         version = yaml_field(header, "version", header_path)
-        if version != FORMAT_VERSION:
-            raise InputFileError(header_path, f"format version {version!r} is not supported (expected 1)")
+        if version not in READABLE_VERSIONS:
+            raise InputFileError(header_path, f"format version {version!r} is not supported (this slamlens reads "
+                                              f"versions {', '.join(map(str, READABLE_VERSIONS))})")  # fmt: skip
         t0 = yaml_field(header, "t0_ns", header_path)
         if not isinstance(t0, int):
             raise InputFileError(header_path, f"field 't0_ns' must be an integer, got {t0!r}")
@@ -120,6 +132,14 @@ class Stream:
     @property
     def num_frames(self):
         return len(self)
+
+    @property
+    def version(self):
+        return int(self.header["version"])
+
+    @property
+    def num_cameras(self):
+        return len(self.calibration.cameras)
 
     @property
     def source(self):
@@ -194,16 +214,17 @@ class Stream:
     def frames(self, block_rows=BLOCK_ROWS):
         """Yield :class:`Frame` objects in order; observations are read ``block_rows`` lines at a time."""
         obs_path = self.path / "observations.csv"
-        blocks = _ObservationBuffer(obs_path, iter_table(obs_path, OBS_SPEC, block_rows=block_rows), len(self))
+        spec = OBS_SPEC if self.version == 2 else OBS_SPEC_V1
+        blocks = _ObservationBuffer(obs_path, spec, iter_table(obs_path, spec, block_rows=block_rows), len(self))
+        to_pixels = _pixels_v2 if self.version == 2 else _pixels_v1
         imu_bounds = np.searchsorted(self.imu.t_ns, self.frame_times_ns, side="right")
         previous = 0
         for k, t_ns in enumerate(self.frame_times_ns):
-            obs = blocks.take(k)
+            ids, uv = to_pixels(blocks.take(k), self.num_cameras, obs_path, k)
             imu = self.imu.slice(previous, imu_bounds[k])
             previous = imu_bounds[k]
-            yield Frame(index=k, t_ns=int(t_ns), t=(int(t_ns) - self.t0_ns) * 1e-9, landmark_ids=obs["landmark"],
-                        uv_left=np.column_stack([obs["u0"], obs["v0"]]),
-                        uv_right=np.column_stack([obs["u1"], obs["v1"]]), imu=imu)  # fmt: skip
+            yield Frame(index=k, t_ns=int(t_ns), t=(int(t_ns) - self.t0_ns) * 1e-9, landmark_ids=ids, uv=uv,
+                        imu=imu)  # fmt: skip
         blocks.finish()
 
 
@@ -234,11 +255,58 @@ def _check_counts(header_path, header, actual):
                                  f"field '{key}' is {declared!r} (a truncated or edited stream?)")  # fmt: skip
 
 
+def _pixels_v2(rows, num_cameras, path, k):
+    """One frame's per-camera rows -> (landmark ids in order of first appearance, (N, C, 2) pixels)."""
+    cams = rows["camera"]
+    bad = (cams < 0) | (cams >= num_cameras)
+    if bad.any():
+        j = int(np.argmax(bad))
+        raise InputFileError(path, f"camera {cams[j]} of landmark {rows['landmark'][j]} is not in calibration.yaml "
+                                   f"(cameras 0..{num_cameras - 1})", line=int(rows["_line"][j]))  # fmt: skip
+    unique, first, inverse = np.unique(rows["landmark"], return_index=True, return_inverse=True)
+    rank = np.empty(unique.size, dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(unique.size)
+    slot = rank[inverse]
+    key = slot * num_cameras + cams
+    if np.unique(key).size != key.size:
+        order = np.argsort(key, kind="stable")
+        j = order[1:][key[order[1:]] == key[order[:-1]]][0]
+        raise InputFileError(path, f"landmark {rows['landmark'][j]} observed twice by camera {cams[j]} in frame {k}",
+                             line=int(rows["_line"][j]))  # fmt: skip
+    uv = np.full((unique.size, num_cameras, 2), np.nan)
+    uv[slot, cams, 0] = rows["u"]
+    uv[slot, cams, 1] = rows["v"]
+    return unique[np.argsort(first, kind="stable")].astype(np.int64), uv
+
+
+def _pixels_v1(rows, num_cameras, path, k):
+    """A version-1 frame (left pixel, right pixel or nan per row) -> the same arrays as :func:`_pixels_v2`."""
+    half = np.isnan(rows["u1"]) != np.isnan(rows["v1"])
+    if half.any():
+        j = int(np.argmax(half))
+        raise InputFileError(path, "u1 and v1 must both be numbers or both be nan", line=int(rows["_line"][j]))
+    ids = rows["landmark"]
+    if np.unique(ids).size != ids.size:
+        order = np.argsort(ids, kind="stable")
+        j = order[1:][ids[order[1:]] == ids[order[:-1]]][0]
+        raise InputFileError(path, f"landmark {ids[j]} observed twice in frame {k}", line=int(rows["_line"][j]))
+    if num_cameras < 2 and np.isfinite(rows["u1"]).any():
+        j = int(np.argmax(np.isfinite(rows["u1"])))
+        raise InputFileError(path, "a right pixel in a stream whose calibration.yaml has one camera",
+                             line=int(rows["_line"][j]))  # fmt: skip
+    uv = np.full((ids.size, num_cameras, 2), np.nan)
+    uv[:, 0] = np.column_stack([rows["u0"], rows["v0"]])
+    if num_cameras > 1:
+        uv[:, 1] = np.column_stack([rows["u1"], rows["v1"]])
+    return ids.astype(np.int64), uv
+
+
 class _ObservationBuffer:
     """Hands out the observation rows of frame k, pulling parsed blocks as needed, and validates them."""
 
-    def __init__(self, path, blocks, num_frames):
+    def __init__(self, path, spec, blocks, num_frames):
         self.path = path
+        self.spec = spec
         self.blocks = blocks
         self.num_frames = num_frames
         self.buffer = None
@@ -255,33 +323,22 @@ class _ObservationBuffer:
             k = int(np.argmax(bad | (block["frame"] < 0)))
             raise InputFileError(self.path, f"frame {block['frame'][k]} is not in frames.csv "
                                             f"(0..{self.num_frames - 1})", line=int(block["_line"][k]))  # fmt: skip
-        half = np.isnan(block["u1"]) != np.isnan(block["v1"])
-        if half.any():
-            k = int(np.argmax(half))
-            raise InputFileError(self.path, "u1 and v1 must both be numbers or both be nan",
-                                 line=int(block["_line"][k]))  # fmt: skip
         if self.buffer is None or self.buffer["frame"].size == 0:
             self.buffer = block
         else:
             self.buffer = {key: np.concatenate([self.buffer[key], block[key]]) for key in block}
 
     def take(self, k):
-        """Rows of frame k (the buffer holds frames >= k because the file is sorted by frame)."""
+        """Rows of frame k as column arrays (the buffer holds frames >= k: the file is sorted by frame)."""
         while not self.exhausted and (self.buffer is None or self.buffer["frame"].size == 0
                                       or self.buffer["frame"][-1] <= k):  # fmt: skip
             self._pull()
         if self.buffer is None:
-            return {key: np.empty(0) for key in ("landmark", "u0", "v0", "u1", "v1")}
+            empty = {c.name: np.empty(0, dtype=np.int64 if c.kind == "int" else float) for c in self.spec.columns}
+            return {"_line": np.empty(0, dtype=np.int64), **empty}
         n = int(np.searchsorted(self.buffer["frame"], k, side="right"))
         rows = {key: values[:n] for key, values in self.buffer.items()}
         self.buffer = {key: values[n:] for key, values in self.buffer.items()}
-        ids = rows["landmark"]
-        if np.unique(ids).size != ids.size:
-            order = np.argsort(ids, kind="stable")
-            dup = order[1:][ids[order[1:]] == ids[order[:-1]]][0]
-            raise InputFileError(self.path, f"landmark {ids[dup]} observed twice in frame {k}",
-                                 line=int(rows["_line"][dup]))  # fmt: skip
-        rows["landmark"] = ids.astype(np.int64)
         return rows
 
     def finish(self):
@@ -350,31 +407,50 @@ class StreamWriter:
         self._last_imu_ns = int(t_ns[-1])
         self.num_imu += t_ns.size
 
-    def add_frame(self, t_ns, landmark_ids, uv_left, uv_right=None):
-        """Append a frame: ids (N,), left pixels (N, 2), right pixels (N, 2) with NaN rows, or None (mono)."""
+    def add_frame(self, t_ns, landmark_ids, *uv):
+        """Append a frame: ids (N,) and one (N, 2) pixel array per camera, in calibration order (left, right,
+        ...), NaN rows where that camera does not see the landmark; a camera left out (or None) sees none.
+        Every landmark must be seen by at least one camera. ``add_frame(t, ids, frame.uv)`` with an (N, C, 2)
+        array (a :class:`Frame`'s) works too."""
         t_ns = int(t_ns)
         ids = np.asarray(landmark_ids, dtype=np.int64).reshape(-1)
-        uv_left = np.asarray(uv_left, dtype=float).reshape(-1, 2)
-        uv_right = np.full_like(uv_left, np.nan) if uv_right is None else np.asarray(uv_right, float).reshape(-1, 2)
-        if not (ids.size == uv_left.shape[0] == uv_right.shape[0]):
-            raise ValueError("add_frame: ids and pixel arrays differ in length")
+        pixels = self._per_camera_pixels(ids.size, uv)
         if self._last_frame_ns is not None and t_ns <= self._last_frame_ns:
             raise ValueError(f"add_frame: frame time {t_ns} does not increase (previous {self._last_frame_ns})")
         if np.unique(ids).size != ids.size:
             raise ValueError(f"add_frame: a landmark id repeats in frame {self.num_frames}")
-        if not np.isfinite(uv_left).all():
-            raise ValueError("add_frame: NaN or infinite left pixel")
-        if (np.isnan(uv_right[:, 0]) != np.isnan(uv_right[:, 1])).any():
-            raise ValueError("add_frame: right pixel with one coordinate NaN")
+        seen = np.isfinite(pixels).all(axis=2)
+        if (np.isnan(pixels).any(axis=2) & ~np.isnan(pixels).all(axis=2)).any() or np.isinf(pixels).any():
+            raise ValueError(f"add_frame: a pixel of frame {self.num_frames} has one coordinate NaN or is infinite")
+        if ids.size and not seen.any(axis=1).all():
+            lid = ids[int(np.argmin(seen.any(axis=1)))]
+            raise ValueError(f"add_frame: landmark {lid} of frame {self.num_frames} has no pixel in any camera")
         self._frames.write(f"{self.num_frames},{t_ns}\n")
-        frame = np.full(ids.size, self.num_frames, dtype=np.int64)
-        append_rows(self._obs, [frame, ids, uv_left[:, 0], uv_left[:, 1], uv_right[:, 0], uv_right[:, 1]],
-                    OBS_FORMATS)  # fmt: skip
+        rows, cams = np.nonzero(seen)  # landmark-major: a landmark's cameras are adjacent, in camera order
+        frame = np.full(rows.size, self.num_frames, dtype=np.int64)
+        append_rows(self._obs, [frame, ids[rows], cams, pixels[rows, cams, 0], pixels[rows, cams, 1]], OBS_FORMATS)
         if self._last_frame_ns is None:
             self._first_ns.append(t_ns)
         self._last_frame_ns = t_ns
         self.num_frames += 1
-        self.num_observations += ids.size
+        self.num_observations += rows.size
+
+    def _per_camera_pixels(self, n, uv):
+        """The (N, C, 2) pixel array of add_frame's arguments (C = the calibration's cameras)."""
+        num_cameras = len(self.calibration.cameras)
+        if len(uv) == 1 and uv[0] is not None and np.ndim(uv[0]) == 3:
+            uv = tuple(np.moveaxis(np.asarray(uv[0], float), 1, 0))
+        if len(uv) > num_cameras:
+            raise ValueError(f"add_frame: pixels of {len(uv)} cameras, the calibration has {num_cameras}")
+        pixels = np.full((n, num_cameras, 2), np.nan)
+        for c, camera_uv in enumerate(uv):
+            if camera_uv is None:
+                continue
+            camera_uv = np.asarray(camera_uv, dtype=float).reshape(-1, 2)
+            if camera_uv.shape[0] != n:
+                raise ValueError(f"add_frame: {n} landmark ids but {camera_uv.shape[0]} pixels of camera {c}")
+            pixels[:, c] = camera_uv
+        return pixels
 
     def set_groundtruth(self, states):
         """Write ``groundtruth.txt`` (TUM) and, when velocity and biases are known, ``groundtruth_states.csv``;

@@ -26,7 +26,8 @@ STANDARD_GRAVITY = 9.81  # DESIGN.md Sec. 3: world gravity along -z, 9.81 m/s^2
 
 @dataclass
 class StreamCalibration:
-    """``cameras`` (list of CameraCalibration, 1 = mono, 2 = stereo), ``imu`` (ImuNoise), ``gravity`` (3,) in W,
+    """``cameras`` (list of CameraCalibration: 1 = mono, 2 = stereo, more for a multi-camera rig; observations
+    name their camera by its index here), ``imu`` (ImuNoise), ``gravity`` (3,) in W,
     ``pixel_sigma``: standard deviation of the pixel noise of the observations (px, per axis)."""
 
     cameras: list
@@ -43,8 +44,8 @@ def read_stream_calibration(path):
     """Read ``calibration.yaml``; missing or malformed fields raise InputFileError naming the field."""
     data = read_yaml(path)
     cams = yaml_field(data, "cameras", path)
-    if not isinstance(cams, list) or not 1 <= len(cams) <= 2:
-        raise InputFileError(path, "field 'cameras' must be a list of one or two cameras")
+    if not isinstance(cams, list) or not cams:
+        raise InputFileError(path, "field 'cameras' must be a list of at least one camera")
     cameras = [camera_from_dict(c, path, where=f"cameras[{k}].") for k, c in enumerate(cams)]
     imu = imu_noise_from_dict(yaml_field(data, "imu", path), path, where="imu.", allow_zero=True)
     if "rate_hz" not in data["imu"]:

@@ -124,9 +124,7 @@ class FrameFactors:
                 for n, r in enumerate(rows)}  # fmt: skip
 
     def _add_observations(self, frame, graph, values, stamps):
-        per_camera = [self._observations(frame, 0, frame.uv_left)]
-        if len(self.cameras) > 1:
-            per_camera.append(self._observations(frame, 1, frame.uv_right))
+        per_camera = [self._observations(frame, c, frame.uv[:, c]) for c in range(len(self.cameras))]
         for row, lid in enumerate(frame.landmark_ids):
             observations = [cam[row] for cam in per_camera if row in cam]
             if observations:
