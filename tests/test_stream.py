@@ -77,7 +77,7 @@ def test_mono_stream_has_nan_right_pixels(tmp_path):
     with StreamWriter(tmp_path, calibration(stereo=False)) as w:
         w.add_imu([T0], [[0, 0, 0]], [[0, 0, 9.81]])
         w.add_frame(T0 + 1, [4, 5], [[1, 2], [3, 4]])
-        w.add_frame(T0 + 2, [], np.empty((0, 2)))
+        w.add_frame(T0 + 2, [], np.empty((0, 2)), None)  # a mono simulator's "no right camera"
     frames = list(Stream.open(tmp_path))
     assert not Stream.open(tmp_path).calibration.stereo
     assert frames[0].uv.shape == (2, 1, 2) and len(frames[1]) == 0

@@ -440,10 +440,10 @@ class StreamWriter:
         num_cameras = len(self.calibration.cameras)
         if len(uv) == 1 and uv[0] is not None and np.ndim(uv[0]) == 3:
             uv = tuple(np.moveaxis(np.asarray(uv[0], float), 1, 0))
-        if len(uv) > num_cameras:
+        if any(camera_uv is not None for camera_uv in uv[num_cameras:]):
             raise ValueError(f"add_frame: pixels of {len(uv)} cameras, the calibration has {num_cameras}")
         pixels = np.full((n, num_cameras, 2), np.nan)
-        for c, camera_uv in enumerate(uv):
+        for c, camera_uv in enumerate(uv[:num_cameras]):
             if camera_uv is None:
                 continue
             camera_uv = np.asarray(camera_uv, dtype=float).reshape(-1, 2)
