@@ -89,7 +89,7 @@ def _imu_rows(stream, frame):
 
 def _observations(frame):
     ids = np.ascontiguousarray(frame.landmark_ids, dtype=np.int64)
-    return ids, np.ascontiguousarray(frame.uv.reshape(ids.size, -1), dtype=float)
+    return ids, np.ascontiguousarray(frame.uv.reshape(ids.size, 2 * frame.uv.shape[1]), dtype=float)
 
 
 def engine_for(stream, preset, overrides=()):
