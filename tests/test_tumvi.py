@@ -37,8 +37,8 @@ def _median_depth(stream_dir):
     stream = Stream.open(stream_dir)
     rig = StereoRig(*stream.calibration.cameras)
     frame = next(iter(stream))
-    m = frame.stereo_mask
-    return float(np.median(rig.triangulate(rig.rays_left(frame.uv_left[m]), rig.rays_right(frame.uv_right[m]))[1]))
+    m = frame.seen.all(axis=1)
+    return float(np.median(rig.triangulate(rig.rays_left(frame.uv[m, 0]), rig.rays_right(frame.uv[m, 1]))[1]))
 
 
 def test_folder_calibration_and_ground_truth_come_from_tumvi_files(tumvi, sources):

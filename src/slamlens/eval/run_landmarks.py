@@ -37,10 +37,10 @@ def place_landmarks(stream_dir, run_dir, min_depth=0.1, max_depth=40.0):
         k = index.get(int(frame.t_ns))
         if k is None:
             continue
-        new = frame.stereo_mask & ~np.isin(frame.landmark_ids, list(placed))
+        new = frame.seen[:, :2].all(axis=1) & ~np.isin(frame.landmark_ids, list(placed))
         if not new.any():
             continue
-        p_C, depth0, depth1 = rig.triangulate(rig.rays_left(frame.uv_left[new]), rig.rays_right(frame.uv_right[new]))
+        p_C, depth0, depth1 = rig.triangulate(rig.rays_left(frame.uv[new, 0]), rig.rays_right(frame.uv[new, 1]))
         ok = (depth0 > min_depth) & (depth0 < max_depth) & (depth1 > min_depth) & np.all(np.isfinite(p_C), axis=1)
         R_WB = lie.quat_to_rot(states.q_wxyz[k])
         p_B = p_C[ok] @ T_BC0[:3, :3].T + T_BC0[:3, 3]
