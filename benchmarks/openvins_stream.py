@@ -27,8 +27,9 @@ from tqdm import tqdm  # noqa: E402
 from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.estimators.presets import PRESETS  # noqa: E402
 from slamlens.estimators.runner import run_stream  # noqa: E402
-from slamlens.eval import absolute_trajectory_error, monte_carlo_from_dirs, read_run_output  # noqa: E402
+from slamlens.eval import absolute_trajectory_error, monte_carlo_from_dirs  # noqa: E402
 from slamlens.io.csv_table import columns, read_table, TableSpec  # noqa: E402
+from slamlens.io.run_output import read_run_output  # noqa: E402
 from slamlens.io.tum import read_tum  # noqa: E402
 
 DEFAULT_RUNS = ("fej-msckf", "msckf", "msckf n=11:msckf:window=11,max_window=11")

@@ -76,7 +76,7 @@ def test_a_three_camera_rig_runs_and_uses_the_third_camera(clean_replay, tmp_pat
 
 def test_the_gtsam_peer_uses_right_only_observations(clean_replay, tmp_path):
     pytest.importorskip("gtsam")
-    from slamlens.eval import read_run_output
+    from slamlens.io.run_output import read_run_output
     from slamlens.peers import run_peer
 
     right_only = rewritten(clean_replay, tmp_path / "right_only", odd_right_only)

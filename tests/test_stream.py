@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import yaml
 
 from slamlens.io.calibration import CameraCalibration
 from slamlens.io.errors import InputFileError
@@ -205,8 +206,9 @@ def as_version_1(path):
         for lid, (left, right) in zip(f.landmark_ids, f.uv, strict=True):
             lines.append(f"{f.index},{lid},{left[0]:.6f},{left[1]:.6f},{right[0]:.6f},{right[1]:.6f}\n")
     (path / "observations.csv").write_text("".join(lines))
-    header = (path / "stream.yaml").read_text()
-    (path / "stream.yaml").write_text(header.replace("version: 2", "version: 1"))
+    header = yaml.safe_load((path / "stream.yaml").read_text())
+    header.update(version=1, observations=len(lines) - 1)  # version 1 counted rows = landmarks per frame
+    (path / "stream.yaml").write_text(yaml.safe_dump(header, sort_keys=False))
     return frames
 
 
