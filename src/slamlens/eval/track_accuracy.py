@@ -64,12 +64,15 @@ def tracking_statistics(stream_path, rendered_folder=None, outlier_px=OUTLIER_PX
     models = [c.camera() for c in cams]
     points = {}
     for frame in stream:
-        stereo = frame.stereo_mask
+        # A front end's stream: every landmark has a left pixel; the right one where the stereo match held.
+        uv_left = frame.uv[:, 0]
+        uv_right = frame.uv[:, 1] if frame.uv.shape[1] > 1 else np.full_like(uv_left, np.nan)
+        stereo = np.isfinite(uv_left[:, 0]) & np.isfinite(uv_right[:, 0])
         stereo_per_frame.append(int(stereo.sum()))
         obs_per_frame.append(len(frame))
         if stereo.any():
-            epipolar.append(rig.epipolar_error_px(rig.rays_left(frame.uv_left[stereo]),
-                                                  rig.rays_right(frame.uv_right[stereo])))  # fmt: skip
+            epipolar.append(rig.epipolar_error_px(rig.rays_left(uv_left[stereo]),
+                                                  rig.rays_right(uv_right[stereo])))  # fmt: skip
         ids = frame.landmark_ids
         for j in ids:
             lengths[int(j)] = lengths.get(int(j), 0) + 1
@@ -83,14 +86,14 @@ def tracking_statistics(stream_path, rendered_folder=None, outlier_px=OUTLIER_PX
         new = np.array([int(j) not in points for j in ids], bool)
         if new.any():
             R_WC, origin = camera_pose(R_WB, p_WB, cams[0].T_BC)
-            rays = models[0].unproject(frame.uv_left[new]) @ R_WC.T
+            rays = models[0].unproject(uv_left[new]) @ R_WC.T
             rays /= np.linalg.norm(rays, axis=1, keepdims=True)
             for j, x in zip(ids[new], geometry.hit_points(origin, rays), strict=True):
                 points[int(j)] = x
                 first_seen[int(j)] = frame.index
         X = np.array([points[int(j)] for j in ids]).reshape(-1, 3)
-        for cam, uv, keep, errs, res in ((0, frame.uv_left, ~new, errors_left, res_left),
-                                         (1, frame.uv_right, stereo, errors_right, res_right)):  # fmt: skip
+        for cam, uv, keep, errs, res in ((0, uv_left, ~new, errors_left, res_left),
+                                         (1, uv_right, stereo, errors_right, res_right)):  # fmt: skip
             if not keep.any():
                 continue
             p_C = views[cam].points_in_camera(R_WB, p_WB, X[keep])
