@@ -51,7 +51,9 @@ class StreamData:
 def read_stream_data(path):
     stream = Stream.open(path)
     camera = stream.calibration.cameras[0]
-    observations = [(f.landmark_ids.copy(), f.uv_left.copy(), f.uv_right.copy()) for f in stream]
+    # Left and right pixels per frame (a mono stream's right ones all NaN), as the fault injectors edit them.
+    observations = [(f.landmark_ids.copy(), f.uv[:, 0].copy(),
+                     f.uv[:, 1].copy() if f.uv.shape[1] > 1 else np.full((len(f), 2), np.nan)) for f in stream]
     imu = ImuSamples(stream.imu.t_ns.copy(), stream.imu.omega.copy(), stream.imu.accel.copy())
     return StreamData(stream.t0_ns, imu, stream.frame_times_ns.copy(), observations, float(camera.width),
                       float(camera.height))  # fmt: skip
@@ -186,7 +188,7 @@ def write_stream_data(source, out, data, note):
     with StreamWriter(out, stream.calibration, source=f"{stream.source} + fault: {note}", meta=meta) as w:
         w.add_imu(data.imu.t_ns, data.imu.omega, data.imu.accel)
         for t_ns, (ids, left, right) in zip(data.frame_t_ns, data.observations):
-            w.add_frame(t_ns, ids, left, right)
+            w.add_frame(t_ns, ids, left, right if len(stream.calibration.cameras) > 1 else None)
         truth = stream.groundtruth_states
         if truth is not None and data.clock_jump:
             at_ns, shift = data.clock_jump
