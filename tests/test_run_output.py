@@ -155,3 +155,30 @@ def test_reads_euroc_ground_truth_states():
     assert states.t_ns[0] == 1403715273262142976
     np.testing.assert_allclose(states.q_wxyz[0], np.array([0.069433, -0.824237, -0.106942, -0.551702]) /
                                np.linalg.norm([0.069433, -0.824237, -0.106942, -0.551702]))  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", ["poses", "positions"])
+def test_a_run_carries_a_streams_ground_truth_without_states(noisy_replay, tmp_path, kind):
+    """A stream with poses only (groundtruth.txt) or positions only (groundtruth_positions.csv) gives its run
+    folder that ground truth, on the input clock, not nothing."""
+    import shutil
+
+    from slamlens.estimators.runner import run_stream
+    from slamlens.io.states import write_position_csv
+    from slamlens.io.stream import Stream
+
+    stream = tmp_path / "stream"
+    shutil.copytree(noisy_replay, stream)
+    truth = Stream.open(stream).groundtruth_states
+    (stream / "groundtruth_states.csv").unlink()
+    if kind == "positions":
+        (stream / "groundtruth.txt").unlink()
+        write_position_csv(stream / "groundtruth_positions.csv", NavStates(truth.t_ns, truth.p, None))
+    run_stream(stream, tmp_path / "run", "msckf", progress=False, max_frames=5)
+    out = read_run_output(tmp_path / "run")
+    name = {"poses": "groundtruth.txt", "positions": "groundtruth_positions.csv"}[kind]
+    assert out.info["groundtruth"] == name
+    carried = out.groundtruth
+    t_ns = seconds_to_ns(carried.t) if kind == "poses" else carried.t_ns
+    assert np.abs(t_ns - truth.t_ns).max() <= 1000 and np.allclose(carried.p, truth.p, atol=1e-9)
+    assert (carried.q_wxyz is None) == (kind == "positions")
