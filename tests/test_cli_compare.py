@@ -2,6 +2,7 @@
 
 import csv
 import json
+import re
 
 from slamlens.cli.main import main
 from slamlens.experiments.compare import combinations, parse_presets
@@ -53,6 +54,11 @@ def test_quick_comparison_writes_the_table_and_figures_and_resumes(tmp_path):
                 assert float(r["ATE mean [m]"]) < 0.5
                 assert float(r["CPU ms/frame median"]) > 0.0
                 assert r["consistent"].startswith(("in", "out"))
+                # The row links the slamlens report page of its two runs.
+                link = re.fullmatch(r"\[report\]\((reports/[^)]+\.html)\)", r["report"])
+                page = (out / link.group(1)).read_text()
+                assert page.count("<summary>") == 2 and '<figure id="nees">' in page
+    assert mono_ekf["report"] == ""
     assert by[("torus-stereo", "ekf", "right_invariant", "on")]["runs ok"] == "2/2"
     for name in ("compare.md", "pareto_torus.png", "pareto_torus-stereo.png", "nees_position_torus.png",
                  "nees_orientation_torus-stereo.png"):

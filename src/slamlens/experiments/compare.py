@@ -266,7 +266,7 @@ def summarize(records):
 
 COLUMNS = ["scene", "estimator", "chart", "fej", "preset", "runs ok", "ATE mean [m]", "ATE std [m]",
            "NEES position", "NEES orientation", "NEES pose", "band position/orientation", "band pose",
-           "consistent", "CPU ms/frame median", "CPU ms/frame p90", "note"]  # fmt: skip
+           "consistent", "CPU ms/frame median", "CPU ms/frame p90", "report", "note"]  # fmt: skip
 
 
 def _band_text(cell, component):
@@ -276,13 +276,28 @@ def _band_text(cell, component):
     return f"[{low:.2f}, {high:.2f}]"
 
 
-def row(scene, combination, cell, skipped=None):
+def write_cell_report(out, scene, combination, records):
+    """``reports/<scene>_<combination>.html`` (``slamlens report``'s page) of a cell's runs that wrote a
+    trajectory; its Markdown link for the row, or None when no run did."""
+    from slamlens.eval.report_html import write_report
+
+    run_dirs = [r.run_dir for r in records if r.status != "error" and (Path(r.run_dir) / "trajectory.txt").is_file()]
+    if not run_dirs:
+        return None
+    stem = "_".join((scene.replace(":", "_"), *combination.label.replace("=", "-").split()))
+    path = Path(out) / "reports" / f"{stem}.html"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_report(run_dirs, path, title=f"slamlens compare: {combination.label} on {scene}")
+    return f"[report](reports/{path.name})"
+
+
+def row(scene, combination, cell, skipped=None, report=None):
     estimator = combination.estimator
     chart = combination.chart or "-"
     fej = combination.fej or "-"
     same = ", ".join(combination.same_as) or None
     if skipped is not None:
-        return [scene, estimator, chart, fej, same, "skipped", *[None] * 10, f"skipped: {skipped}"]
+        return [scene, estimator, chart, fej, same, "skipped", *[None] * 11, f"skipped: {skipped}"]
     outside = cell.inside()
     consistent = None if outside is None else ("in" if not outside else "out: " + ", ".join(outside))
     ate = np.asarray(cell.ate)
@@ -292,7 +307,7 @@ def row(scene, combination, cell, skipped=None):
             cell.nees("position"), cell.nees("orientation"), cell.nees("pose"),
             _band_text(cell, "position"), _band_text(cell, "pose"), consistent,
             float(np.median(cpu)) if cpu.size else None, float(np.percentile(cpu, 90)) if cpu.size else None,
-            cell.note or None]  # fmt: skip
+            report, cell.note or None]  # fmt: skip
 
 
 def _scene_figures(out, scene, cells, quick):
@@ -335,10 +350,11 @@ def compare(options, scenes, combos):
                 if why is not None:
                     rows.append(row(scene.name, c, None, skipped=why))
                     continue
-                cell = summarize(records[k:k + len(dirs)])
+                cell_records = records[k:k + len(dirs)]
+                cell = summarize(cell_records)
                 k += len(dirs)
                 cells.append((c, cell))
-                rows.append(row(scene.name, c, cell))
+                rows.append(row(scene.name, c, cell, report=write_cell_report(out, scene.name, c, cell_records)))
             written += _scene_figures(out, scene, cells, options.quick)
     runs = max((len(s.stream_specs) or len(s.stream_dirs)) for s in scenes)
     table = Table(COLUMNS, rows, size_notes(options, runs_per_scene=runs) + notes + [
@@ -354,6 +370,8 @@ def compare(options, scenes, combos):
         "CPU ms/frame: process CPU time of each frame (time.process_time; the peers: adapter + update + estimate, "
         "covariance queries excluded), median and 90th percentile over the frames of the ok runs",
         f"peers: GTSAM's smoothers fed the same streams, covariance at every {PEER_COVARIANCE_EVERY}th frame",
+        "report: the combination's runs on the scene as one `slamlens report` page (trajectories, error, NEES, "
+        "timing, settings)",
     ])  # fmt: skip
     title = "slamlens compare: accuracy, consistency and cost on the same streams" + (
         " (QUICK)" if options.quick else "")  # fmt: skip
