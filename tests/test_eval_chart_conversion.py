@@ -24,7 +24,7 @@ def states(R_, v, p, b):
 
 def delta_in(to_chart, from_chart, d):
     """delta_to of the truth est [+]_from d."""
-    (R_, v, p), (b,) = nav_bias_chart(from_chart).plus([(R, V, P), (B,)], d)
+    R_, v, p, b = nav_bias_chart(from_chart).plus(R, V, P, B, d)
     return state_errors(states(R_, v, p, b), states(R, V, P, B), to_chart)[0]
 
 

@@ -23,8 +23,8 @@ def truth_from(est, deltas, chart):
     product = nav_bias_chart(chart)
     p, q, v, bg, ba = [], [], [], [], []
     for k in range(len(est)):
-        (R, vk, pk), (b,) = product.plus(
-            [(lie.quat_to_rot(est.q_wxyz[k]), est.v[k], est.p[k]), (np.hstack([est.b_g[k], est.b_a[k]]),)], deltas[k])
+        R, vk, pk, b = product.plus(lie.quat_to_rot(est.q_wxyz[k]), est.v[k], est.p[k],
+                                    np.hstack([est.b_g[k], est.b_a[k]]), deltas[k])  # fmt: skip
         p.append(pk), q.append(lie.rot_to_quat(R)), v.append(vk), bg.append(b[:3]), ba.append(b[3:])
     return NavStates(est.t_ns.copy(), *(np.array(x) for x in (p, q, v, bg, ba)))
 

@@ -10,8 +10,8 @@ from slamlens.frontend.landmark_map import LandmarkMap
 from slamlens.frontend.motion_check import check_motion, reprojection_errors_px
 from slamlens.frontend.settings import FrontendSettings
 from slamlens.frontend.stereo_check import check_stereo_pairs
-from slamlens.frontend.stereo_rig import StereoRig
-from slamlens.io.calibration import CameraCalibration
+from slamlens.frontend.stereo_geometry import epipolar_error_px, rays, right_from_left, triangulate_matches
+from slamlens.io.calibration import CameraCalibration, stereo_rig
 from slamlens.lie import se3_exp
 
 
@@ -23,15 +23,16 @@ def euroc_like_rig():
                               np.array([-0.28368365, 0.07451284, -0.00010473, -3.555907e-05]), 752, 480)  # fmt: skip
     T_C0C1 = se3_exp(np.array([0.01, -0.02, 0.003, 0.11, -0.001, 0.002]))
     right.T_BC = left.T_BC @ T_C0C1
-    return StereoRig(left, right)
+    return stereo_rig(left, right)
 
 
 def visible_points(rig, rng, n):
     """Random points 1-10 m in front of C0 that project into both images; their pixels in both."""
     pts = np.column_stack([rng.uniform(-3, 3, 4 * n), rng.uniform(-2, 2, 4 * n), rng.uniform(1, 10, 4 * n)])
-    uv0, ok0 = rig.camera_left.project(pts)
-    p1 = pts @ rig.T_C1C0[:3, :3].T + rig.T_C1C0[:3, 3]
-    uv1, ok1 = rig.camera_right.project(p1)
+    uv0, ok0 = rig.left.project(pts)
+    T_C1C0 = right_from_left(rig)
+    p1 = pts @ T_C1C0[:3, :3].T + T_C1C0[:3, 3]
+    uv1, ok1 = rig.right.project(p1)
     inside = ok0 & ok1
     for uv in (uv0, uv1):
         inside &= (uv[:, 0] > 5) & (uv[:, 0] < 746) & (uv[:, 1] > 5) & (uv[:, 1] < 474)
@@ -42,16 +43,12 @@ def visible_points(rig, rng, n):
 def test_true_correspondences_have_zero_epipolar_error_and_triangulate_exactly(rng):
     rig = euroc_like_rig()
     pts, uv0, uv1 = visible_points(rig, rng, 200)
-    rays0, rays1 = rig.rays_left(uv0), rig.rays_right(uv1)
-    assert np.max(rig.epipolar_error_px(rays0, rays1)) < 1e-6
-    tri, z0, z1 = rig.triangulate(rays0, rays1)
+    rays0, rays1 = rays(rig.left, uv0), rays(rig.right, uv1)
+    assert np.max(epipolar_error_px(rig, rays0, rays1)) < 1e-6
+    tri, ok = triangulate_matches(rig, uv0, uv1, min_depth=0.5, max_depth=20.0)
+    assert ok.all()
     np.testing.assert_allclose(tri, pts, atol=1e-7)
-    np.testing.assert_allclose(z0, pts[:, 2], atol=1e-7)
-    assert np.all(z1 > 0)
-    # The all-pairs matrix agrees with the per-pair residual on its diagonal.
-    M = rig.epipolar_error_matrix_px(rays0, rays1)
-    np.testing.assert_allclose(np.diag(M), rig.epipolar_error_px(rays0, rays1), atol=1e-9)
-    assert np.median(M[~np.eye(len(pts), dtype=bool)]) > 5  # wrong pairs are far off their lines
+    assert np.median(epipolar_error_px(rig, rays0, np.roll(rays1, 1, axis=0))) > 5  # wrong pairs are far off
 
 
 def test_epipolar_error_is_pixel_equivalent(rng):
@@ -60,10 +57,10 @@ def test_epipolar_error_is_pixel_equivalent(rng):
     rig = euroc_like_rig()
     _, uv0, uv1 = visible_points(rig, rng, 200)
     central = np.linalg.norm(uv1 - [376, 240], axis=1) < 150
-    err = rig.epipolar_error_px(rig.rays_left(uv0[central]), rig.rays_right(uv1[central] + [0.0, 3.0]))
+    err = epipolar_error_px(rig, rays(rig.left, uv0[central]), rays(rig.right, uv1[central] + [0.0, 3.0]))
     assert np.all((err > 2.4) & (err < 3.8))
     # Sliding along the line (a disparity change) is not an epipolar error.
-    err = rig.epipolar_error_px(rig.rays_left(uv0), rig.rays_right(uv1 + [3.0, 0.0]))
+    err = epipolar_error_px(rig, rays(rig.left, uv0), rays(rig.right, uv1 + [3.0, 0.0]))
     assert np.median(err) < 0.3
 
 
@@ -75,7 +72,9 @@ def test_stereo_check_rejects_off_line_behind_and_too_far(rng):
     uv1[:10, 1] += 5.0  # off the epipolar line
     check = check_stereo_pairs(rig, uv0, uv1, settings)
     assert not check.accepted[:10].any() and not check.epipolar_inlier[:10].any()
-    expected = (pts[10:, 2] <= 8.0) & (pts[10:, 2] >= 0.5)
+    T_C1C0 = right_from_left(rig)
+    depth_right = (pts[10:] @ T_C1C0[:3, :3].T + T_C1C0[:3, 3])[:, 2]
+    expected = (pts[10:, 2] <= 8.0) & (pts[10:, 2] >= 0.5) & (depth_right <= 8.0) & (depth_right >= 0.5)
     np.testing.assert_array_equal(check.accepted[10:], expected)
     # Right pixel on the wrong side (negative disparity): on the line, but the rays meet behind the cameras.
     _, uv0, uv1 = visible_points(rig, rng, 20)
@@ -85,9 +84,9 @@ def test_stereo_check_rejects_off_line_behind_and_too_far(rng):
 
 
 def test_zero_baseline_rig_is_refused():
-    rig = euroc_like_rig()
+    left = CameraCalibration(np.array([458.654, 457.296, 367.215, 248.375]), "none", np.zeros(4), 752, 480)
     with pytest.raises(ValueError, match="zero baseline"):
-        StereoRig(rig.left, rig.left)
+        stereo_rig(left, left)
 
 
 def _reference_mutual_best(a, b, max_distance, allowed=None):

@@ -20,7 +20,8 @@ import pytest
 
 from slamlens.frontend.run import run_frontend
 from slamlens.frontend.settings import FrontendSettings
-from slamlens.frontend.stereo_rig import StereoRig
+from slamlens.frontend.stereo_geometry import epipolar_error_px, rays
+from slamlens.io.calibration import stereo_rig
 from slamlens.io.stream import Stream
 from slamlens.lie import so3_log
 
@@ -62,11 +63,11 @@ def test_stereo_matches_and_epipolar_residuals(real_run):
     assert np.mean([s.epipolar_inlier_ratio for s in real_run.stats]) >= b["inlier_ratio"]
     # Recompute the residual of every stereo observation from the stream alone (its calibration.yaml).
     stream = Stream.open(real_run.stream_path)
-    rig = StereoRig(*stream.calibration.cameras)
+    rig = stereo_rig(*stream.calibration.cameras)
     residuals = []
     for f in stream:
         m = f.seen.all(axis=1)
-        residuals.append(rig.epipolar_error_px(rig.rays_left(f.uv[m, 0]), rig.rays_right(f.uv[m, 1])))
+        residuals.append(epipolar_error_px(rig, rays(rig.left, f.uv[m, 0]), rays(rig.right, f.uv[m, 1])))
         assert np.all((f.uv[:, 0] >= 0) & (f.uv[:, 0] <= [751, 479]))
     residuals = np.concatenate(residuals)
     assert residuals.max() <= settings.max_epipolar_px + 1e-6  # written at 1e-6 px precision

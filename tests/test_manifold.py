@@ -68,11 +68,16 @@ def test_right_invariant_chart_is_p2_equation_21_and_right_invariant(rng):
 def test_vector_and_product_charts(rng):
     chart = manifold.nav_bias_chart("right_invariant")
     assert chart.dim == 15
-    x = [random_nav(rng), (rng.normal(size=6),)]
+    x = (*random_nav(rng), rng.normal(size=6))
     d = rng.normal(size=15) * 0.5
-    np.testing.assert_allclose(chart.minus(chart.plus(x, d), x), d, atol=1e-10)
+    np.testing.assert_allclose(chart.minus(*chart.plus(*x, d), *x), d, atol=1e-10)
+    # The nav-state block is the NavState chart's, the biases are additive.
+    R, v, p, b = chart.plus(*x, d)
+    np.testing.assert_allclose(np.hstack([R.ravel(), v, p]),
+                               np.hstack([a.ravel() for a in manifold.NavStateChart("right_invariant").plus(*x[:3], d[:9])]))
+    np.testing.assert_allclose(b, x[3] + d[9:], atol=1e-15)
     with pytest.raises(ValueError, match="expected \\(15,\\)"):
-        chart.plus(x, np.zeros(9))
+        chart.plus(*x, np.zeros(9))
 
 
 def test_unknown_chart_kind_is_a_clear_error():

@@ -28,8 +28,8 @@ def retract_gtsam(state, delta):
 def slamlens_error(a, b):
     """a [-] b in slamlens' 15-dim traditional global chart."""
     chart = manifold.nav_bias_chart(CHART)
-    as_value = lambda s: [(s[0], s[1], s[2]), (np.concatenate([s[3], s[4]]),)]  # noqa: E731
-    return chart.minus(as_value(a), as_value(b))
+    as_value = lambda s: (s[0], s[1], s[2], np.concatenate([s[3], s[4]]))  # noqa: E731
+    return chart.minus(*as_value(a), *as_value(b))
 
 
 def test_jacobian_matches_central_differences_of_gtsam_retract(rng):

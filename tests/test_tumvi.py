@@ -10,7 +10,8 @@ import pytest
 from slamlens.cli.main import main
 from slamlens.datasets.euroc import read_euroc
 from slamlens.frontend.run import run_frontend
-from slamlens.frontend.stereo_rig import StereoRig
+from slamlens.frontend.stereo_geometry import triangulate_matches
+from slamlens.io.calibration import stereo_rig
 from slamlens.io.states import read_groundtruth
 from slamlens.io.stream import Stream
 from slamlens.sim.tumvi_calibration import tumvi_cameras
@@ -35,10 +36,11 @@ def tumvi(sources, tmp_path_factory):
 
 def _median_depth(stream_dir):
     stream = Stream.open(stream_dir)
-    rig = StereoRig(*stream.calibration.cameras)
+    rig = stereo_rig(*stream.calibration.cameras)
     frame = next(iter(stream))
     m = frame.seen.all(axis=1)
-    return float(np.median(rig.triangulate(rig.rays_left(frame.uv[m, 0]), rig.rays_right(frame.uv[m, 1]))[1]))
+    points, ok = triangulate_matches(rig, frame.uv[m, 0], frame.uv[m, 1], min_depth=0.0, max_depth=1e6)
+    return float(np.median(points[ok, 2]))
 
 
 def test_folder_calibration_and_ground_truth_come_from_tumvi_files(tumvi, sources):

@@ -2,6 +2,7 @@
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
@@ -182,6 +183,23 @@ void bind_models_vision(nb::module_& m) {
         return models::triangulate_stereo(rig, uv_left, uv_right, gate);
       },
       "rig"_a, "uv_left"_a, "uv_right"_a, "gate"_a, "stereo triangulation; point in the left camera frame");
+  m.def(
+      "triangulate_stereo_matches",
+      [](const models::StereoRig& rig, const models::PixelRows& uv_left, const models::PixelRows& uv_right,
+         const models::TriangulationGate& gate) {
+        std::vector<models::TriangulationResult> results;
+        models::triangulate_stereo(rig, uv_left, uv_right, gate, &results);
+        Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> points(uv_left.rows(), 3);
+        std::vector<std::string> status(results.size());
+        for (std::size_t i = 0; i < results.size(); ++i) {
+          points.row(static_cast<Eigen::Index>(i)) = results[i].point.transpose();
+          status[i] = models::to_string(results[i].status);
+        }
+        return std::make_pair(points, status);
+      },
+      "rig"_a, "uv_left"_a, "uv_right"_a, "gate"_a,
+      "every stereo match of a frame (row i of uv_left with row i of uv_right, N x 2 pixels) in one call: "
+      "(N x 3 points in the left camera frame, N statuses 'ok' or why the match was rejected)");
 }
 
 }  // namespace slamlens::bindings

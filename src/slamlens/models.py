@@ -125,6 +125,15 @@ def triangulate(cameras, T_WC, uv, **gate):
     return _core.models.triangulate(list(cameras), T_WC, np.asarray(uv, dtype=float), make_gate(**gate))
 
 
+def triangulate_stereo_matches(rig, uv_left, uv_right, **gate):
+    """Every stereo match of a frame in one C++ call (row i of ``uv_left`` with row i of ``uv_right``, N x 2
+    pixels each); returns (N x 3 points in the left camera frame, N statuses 'ok' or why the match was
+    rejected); gate thresholds as keyword arguments (see ``make_gate``)."""
+    return _core.models.triangulate_stereo_matches(rig, np.ascontiguousarray(uv_left, float).reshape(-1, 2),
+                                                   np.ascontiguousarray(uv_right, float).reshape(-1, 2),
+                                                   make_gate(**gate))  # fmt: skip
+
+
 def triangulate_stereo(rig, uv_left, uv_right, **gate):
     """Stereo triangulation of one match; the point is in the left camera frame."""
     return _core.models.triangulate_stereo(rig, np.asarray(uv_left, float), np.asarray(uv_right, float),

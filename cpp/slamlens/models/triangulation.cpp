@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace slamlens::models {
 
@@ -161,6 +162,23 @@ TriangulationResult triangulate_stereo(const StereoRig& rig, const Vec2& uv_left
   const std::vector<TriangulationView> views = {{&rig.left, manifold::Pose{}, uv_left},
                                                 {&rig.right, rig.T_left_right(), uv_right}};
   return triangulate(views, gate);
+}
+
+void triangulate_stereo(const StereoRig& rig, const PixelRows& uv_left, const PixelRows& uv_right,
+                        const TriangulationGate& gate, std::vector<TriangulationResult>* results) {
+  if (uv_left.rows() != uv_right.rows()) {
+    throw std::invalid_argument("triangulate_stereo: " + std::to_string(uv_left.rows()) + " left pixels but " +
+                                std::to_string(uv_right.rows()) + " right pixels (one row per match)");
+  }
+  std::vector<TriangulationView> views = {{&rig.left, manifold::Pose{}, Vec2::Zero()},
+                                          {&rig.right, rig.T_left_right(), Vec2::Zero()}};
+  std::vector<Vec3> rays;
+  results->resize(static_cast<std::size_t>(uv_left.rows()));
+  for (Eigen::Index i = 0; i < uv_left.rows(); ++i) {
+    views[0].uv = uv_left.row(i).transpose();
+    views[1].uv = uv_right.row(i).transpose();
+    (*results)[static_cast<std::size_t>(i)] = triangulate(views, gate, &rays);
+  }
 }
 
 }  // namespace slamlens::models

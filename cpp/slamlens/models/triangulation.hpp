@@ -55,4 +55,10 @@ TriangulationResult triangulate(const std::vector<TriangulationView>& views, con
 TriangulationResult triangulate_stereo(const StereoRig& rig, const Vec2& uv_left, const Vec2& uv_right,
                                        const TriangulationGate& gate);
 
+// Every match of one stereo frame: row i of uv_left with row i of uv_right, result i in *results (resized to
+// the row count). The two views and the ray buffer are shared by all rows, so a frame allocates only *results.
+using PixelRows = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+void triangulate_stereo(const StereoRig& rig, const PixelRows& uv_left, const PixelRows& uv_right,
+                        const TriangulationGate& gate, std::vector<TriangulationResult>* results);
+
 }  // namespace slamlens::models

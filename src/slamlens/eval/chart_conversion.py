@@ -1,44 +1,26 @@
 """First-order conversion of a 15x15 navigation covariance between charts, at the estimate.
 
 With x_true = x_est [+]_A delta_A in chart A, the same truth in the traditional global chart is, to first
-order, ``delta_G = J_A delta_A`` with (blocks in the order dtheta, dv, dp, db_g, db_a):
+order, ``delta_G = J_A delta_A``; the nav-state block of ``J_A`` is the C++ ``nav_chart_to_global``
+(``slamlens.manifold``; traditional_local: ``dtheta_G = R_est dtheta``; right_invariant, P2 eq. 21 to first
+order: ``dv = xi_v - [v_est]x xi_theta``, ``dp = xi_p - [p_est]x xi_theta``) and the biases are additive in
+every chart. So ``delta_B = J_B^-1 J_A delta_A`` and ``P_B = T P_A T^T`` with ``T = J_B^-1 J_A``.
 
-- traditional_global: ``J = I``;
-- traditional_local (R = R_est Exp(dtheta) = Exp(R_est dtheta) R_est): ``J = diag(R_est, I, I, I, I)``;
-- right_invariant (X = exp(xi) X_est ~ (I + xi^) X_est, P2 eq. 21): ``dtheta = xi_theta``,
-  ``dv = xi_v - [v_est]x xi_theta``, ``dp = xi_p - [p_est]x xi_theta``, biases unchanged.
-
-So ``delta_B = J_B^-1 J_A delta_A`` and ``P_B = T P_A T^T`` with ``T = J_B^-1 J_A``. NEES computed in the
-chart the covariance was produced in needs none of this; the conversion is for comparing covariances (or
-per-axis sigmas) of estimators that use different charts.
+NEES computed in the chart the covariance was produced in needs none of this; the conversion is for comparing
+covariances (or per-axis sigmas) of estimators that use different charts.
 """
 
 import numpy as np
 
-from slamlens import lie
-from slamlens.manifold import CHART_KINDS
-
-
-def to_global_jacobian(chart, R, v, p):
-    """15x15 J with delta_global = J delta_chart, at the estimate (R, v, p)."""
-    J = np.eye(15)
-    if chart == "traditional_global":
-        return J
-    if chart == "traditional_local":
-        J[0:3, 0:3] = R
-        return J
-    if chart == "right_invariant":
-        J[3:6, 0:3] = -lie.so3_hat(v)
-        J[6:9, 0:3] = -lie.so3_hat(p)
-        return J
-    raise ValueError(f"unknown chart '{chart}': expected one of {', '.join(CHART_KINDS)}")
+from slamlens import manifold
 
 
 def chart_change_jacobian(from_chart, to_chart, R, v, p):
     """15x15 T with delta_to = T delta_from (first order, at the estimate (R, v, p))."""
-    J_from = to_global_jacobian(from_chart, R, v, p)
-    J_to = to_global_jacobian(to_chart, R, v, p)
-    return np.linalg.solve(J_to, J_from)
+    R, v, p = (np.asarray(a, dtype=float) for a in (R, v, p))
+    T = np.eye(15)
+    T[:9, :9] = manifold.nav_global_to_chart(to_chart, R, v, p) @ manifold.nav_chart_to_global(from_chart, R, v, p)
+    return T
 
 
 def convert_covariance(P, from_chart, to_chart, R, v, p):

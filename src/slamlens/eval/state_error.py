@@ -42,8 +42,5 @@ def state_errors(truth, est, chart="traditional_global"):
     b_est = np.hstack([est.b_g, est.b_a])
     errors = np.empty((len(est), 15))
     for k in range(len(est)):
-        errors[k] = product.minus(
-            [(R_true[k], truth.v[k], truth.p[k]), (b_true[k],)],
-            [(R_est[k], est.v[k], est.p[k]), (b_est[k],)],
-        )
+        errors[k] = product.minus(R_true[k], truth.v[k], truth.p[k], b_true[k], R_est[k], est.v[k], est.p[k], b_est[k])
     return errors

@@ -4,8 +4,8 @@
   four-way frame-to-frame check (:mod:`.brisk_tracker`);
 - ``klt``: pyramidal Lucas-Kanade tracking with forward-backward and epipolar checks (:mod:`.klt_tracker`).
 
-Both share the stereo rig (:mod:`.stereo_rig`), the stereo test (:mod:`.stereo_check`), the motion check
-(:mod:`.motion_check`), landmark creation and bookkeeping (:mod:`.stereo_frontend`, :mod:`.landmark_map`).
+Both share the stereo geometry of the rig (:mod:`.stereo_geometry`), the stereo test (:mod:`.stereo_check`), the
+motion check (:mod:`.motion_check`), landmark creation and bookkeeping (:mod:`.stereo_frontend`, :mod:`.landmark_map`).
 :func:`run_frontend` turns a EuRoC folder into a stream; :func:`ensure_frontend_stream` caches it.
 """
 
@@ -15,7 +15,6 @@ from slamlens.frontend.images import FrameSkipped
 from slamlens.frontend.klt_tracker import KltTracker
 from slamlens.frontend.run import FrontendRun, make_tracker, run_frontend
 from slamlens.frontend.settings import TRACKERS, FrontendSettings
-from slamlens.frontend.stereo_rig import StereoRig
 
-__all__ = ["BriskTracker", "KltTracker", "FrameSkipped", "FrontendRun", "FrontendSettings", "StereoRig", "TRACKERS",
+__all__ = ["BriskTracker", "KltTracker", "FrameSkipped", "FrontendRun", "FrontendSettings", "TRACKERS",
            "ensure_frontend_stream", "make_tracker", "run_frontend"]  # fmt: skip

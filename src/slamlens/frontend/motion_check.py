@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from slamlens.frontend.stereo_geometry import focal_px, rays, right_from_left
+
 
 @dataclass
 class MotionCheck:
@@ -30,11 +32,12 @@ def reprojection_errors_px(rig, T_WC0, points_W, uv_left, uv_right):
     larger of the two); inf for points behind a camera."""
     T_C0W = np.linalg.inv(T_WC0)
     p_C0 = points_W @ T_C0W[:3, :3].T + T_C0W[:3, 3]
-    p_C1 = p_C0 @ rig.T_C1C0[:3, :3].T + rig.T_C1C0[:3, 3]
-    err = _pixel_error(rig.camera_left, p_C0, uv_left)
+    T_C1C0 = right_from_left(rig)
+    p_C1 = p_C0 @ T_C1C0[:3, :3].T + T_C1C0[:3, 3]
+    err = _pixel_error(rig.left, p_C0, uv_left)
     has_right = np.isfinite(uv_right[:, 0])
     if has_right.any():
-        err[has_right] = np.maximum(err[has_right], _pixel_error(rig.camera_right, p_C1[has_right],
+        err[has_right] = np.maximum(err[has_right], _pixel_error(rig.right, p_C1[has_right],
                                                                  uv_right[has_right]))  # fmt: skip
     return err
 
@@ -50,20 +53,20 @@ def _pixel_error(camera, points_C, uv):
 
 def pnp_ransac(rig, points_W, uv_left, settings):
     """``T_WC0`` and the RANSAC inlier mask from landmark estimates and left pixels, or ``(None, None)``."""
-    rays = rig.rays_left(uv_left)
-    finite = np.isfinite(rays).all(axis=1) & np.isfinite(points_W).all(axis=1)
+    left_rays = rays(rig.left, uv_left)
+    finite = np.isfinite(left_rays).all(axis=1) & np.isfinite(points_W).all(axis=1)
     if finite.sum() < settings.min_pnp_points:
         return None, None
     # Undistorted normalized coordinates with K = I, so the threshold is in units of the focal length.
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
-        points_W[finite].astype(np.float64), rays[finite, :2].astype(np.float64), np.eye(3), None,
-        iterationsCount=settings.ransac_iterations, reprojectionError=settings.max_reprojection_px / rig.focal_left,
+        points_W[finite].astype(np.float64), left_rays[finite, :2].astype(np.float64), np.eye(3), None,
+        iterationsCount=settings.ransac_iterations, reprojectionError=settings.max_reprojection_px / focal_px(rig.left),
         confidence=0.999, flags=cv2.SOLVEPNP_EPNP)  # fmt: skip
     if not ok or inliers is None or len(inliers) < settings.min_pnp_points:
         return None, None
     idx = np.flatnonzero(finite)[inliers.ravel()]
     # Refine on the inliers (Levenberg-Marquardt on reprojection error).
-    rvec, tvec = cv2.solvePnPRefineLM(points_W[idx].astype(np.float64), rays[idx, :2].astype(np.float64),
+    rvec, tvec = cv2.solvePnPRefineLM(points_W[idx].astype(np.float64), left_rays[idx, :2].astype(np.float64),
                                       np.eye(3), None, rvec, tvec)  # fmt: skip
     T_CW = np.eye(4)
     T_CW[:3, :3] = cv2.Rodrigues(rvec)[0]

@@ -16,8 +16,8 @@ from slamlens.frontend.frame_stats import LOW_FEATURE_COUNT, STATS_FIELDS, low_f
 from slamlens.frontend.images import FrameSkipped, load_stereo_pair
 from slamlens.frontend.klt_tracker import KltTracker
 from slamlens.frontend.settings import TRACKERS, FrontendSettings
-from slamlens.frontend.stereo_rig import StereoRig
 from slamlens.io.atomic import atomic_write
+from slamlens.io.calibration import stereo_rig
 
 STATS_FILE = "frontend_stats.csv"
 
@@ -65,7 +65,7 @@ def run_frontend(euroc_dir, out_dir, tracker="brisk", settings=None, max_frames=
     log = log or (lambda message: None)
     source = SequenceInput.of(euroc_dir, groundtruth=groundtruth)
     sequence = source.read()
-    rig = StereoRig(*sequence.cameras)
+    rig = stereo_rig(*sequence.cameras)
     frontend = make_tracker(tracker, rig, settings)
     skipped = []
 

@@ -10,7 +10,7 @@ FRONTEND_VERSION = 2
 
 @dataclass(frozen=True)
 class FrontendSettings:
-    # Stereo geometry, shared by both trackers (pixel-equivalent, see StereoRig.epipolar_error_px).
+    # Stereo geometry, shared by both trackers (pixel-equivalent, see stereo_geometry.epipolar_error_px).
     max_epipolar_px: float = 2.0
     min_depth_m: float = 0.2  # closer than the EuRoC rig can focus / match reliably
     max_depth_m: float = 40.0  # beyond ~40 m the 11 cm baseline leaves < 1.3 px of disparity

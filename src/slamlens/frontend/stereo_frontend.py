@@ -17,6 +17,7 @@ from slamlens.frontend.frame_stats import FrameStats
 from slamlens.frontend.landmark_map import LandmarkMap
 from slamlens.frontend.motion_check import check_motion
 from slamlens.frontend.stereo_check import check_stereo_pairs
+from slamlens.frontend.stereo_geometry import epipolar_error_px, rays
 
 
 @dataclass
@@ -56,7 +57,7 @@ class StereoFrontend:
         self.previous_count = 0
 
     def T_WC0_from_body(self, T_WB):
-        return None if T_WB is None else np.asarray(T_WB, dtype=float) @ self.rig.left.T_BC
+        return None if T_WB is None else np.asarray(T_WB, dtype=float) @ self.rig.T_BC_left
 
     def register(self, t_ns, stats, tracked_ids, tracked_left, tracked_right, new_left, new_right,
                  predicted_T_WB=None):  # fmt: skip
@@ -96,8 +97,8 @@ class StereoFrontend:
         stats.motion_check = motion.method
         stereo = np.isfinite(uv_right[:, 0])
         if stereo.any():
-            residual = self.rig.epipolar_error_px(self.rig.rays_left(uv_left[stereo]),
-                                                  self.rig.rays_right(uv_right[stereo]))  # fmt: skip
+            residual = epipolar_error_px(self.rig, rays(self.rig.left, uv_left[stereo]),
+                                         rays(self.rig.right, uv_right[stereo]))  # fmt: skip
             stats.epipolar_max_px = float(residual.max())
         obs = FrameObservations(index=self.frame_index, t_ns=int(t_ns), landmark_ids=ids, uv_left=uv_left,
                                 uv_right=uv_right, T_WC0=self.T_WC0.copy(), stats=stats)  # fmt: skip
