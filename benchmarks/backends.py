@@ -1,4 +1,4 @@
-"""Back-end benchmark (issue 7, part 5): run back ends on the same measurement stream and print one table of
+"""Back-end benchmark: run back ends on the same measurement stream and print one table of
 per-frame back-end time (median, p90, total), GTSAM's ``update()`` time apart from the adapter's factor
 building, and ATE beside it, with ratios against a reference back end.
 

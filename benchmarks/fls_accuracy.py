@@ -1,4 +1,4 @@
-"""fls / ri-fls accuracy against GTSAM's IncrementalFixedLagSmoother on P2's monocular torus (issue 9): ATE
+"""fls / ri-fls accuracy against GTSAM's IncrementalFixedLagSmoother on P2's monocular torus: ATE
 (posyaw), NEES over the last 10 s and per-frame median back-end time, averaged over seeds, per variant (a
 preset with ``--set``-style overrides).
 
@@ -7,7 +7,7 @@ back ends). Single-threaded; times are of this machine and run, never asserted a
 
 Run: .venv/bin/python benchmarks/fls_accuracy.py --out /tmp/fls_acc [--seeds 0,1,2,3,4,5] [--duration 30]
 [--last 10] [--variants "fls,swf landmark_model=inverse_depth,..."] (a label not named below is a preset and its
-overrides: the README's SWF study uses that)
+overrides: docs/consistency.md's SWF study uses that)
 Measured (6 x 30 s, one run on the shared 2-core machine; ms are per-frame medians, loaded and noisy):
 
 | variant | ATE [m] | NEES pos / ori / pose | ms/frame |

@@ -1,4 +1,4 @@
-"""Peak memory of a long stereo replay (issue 9, part 4): does the resident set of an ``fls`` run stay flat as the
+"""Peak memory of a long stereo replay: does the resident set of an ``fls`` run stay flat as the
 sequence grows?
 
 A built-in EuRoC-like stereo replay of ``--minutes`` (default 30) is simulated to a temporary folder (20 Hz or

@@ -1,4 +1,4 @@
-"""The OpenVINS-class MSCKF target (issue 9): ``msckf`` with 11 clones on a stereo 10 Hz replay of the udel_gore
+"""The OpenVINS-class MSCKF target: ``msckf`` with 11 clones on a stereo 10 Hz replay of the udel_gore
 hand-held trajectory with 1 px noise and 100-150 tracked landmarks per frame, against 2 ms per frame (median),
 and ``msckf`` with its default 5 clones against 1 ms; ATE beside them, and the ratio of each run's time to a
 peer run in the same process and to msckf n = 5. The default peer is GTSAM's IncrementalFixedLagSmoother (1 s lag)

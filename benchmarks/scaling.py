@@ -1,4 +1,4 @@
-"""How the back end's cost grows (issue 9, part 2): per-frame engine time against landmarks per frame, window
+"""How the back end's cost grows: per-frame engine time against landmarks per frame, window
 size and, for ``batch``, trajectory length, with the complexity expected beside the exponent measured.
 
 Three sweeps on built-in EuRoC-like stereo replays (20 Hz, 1 px noise; ``slamlens.sim.euroc_replay``):

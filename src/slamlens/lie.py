@@ -4,6 +4,8 @@ Tangent vectors are rotation first: SE(3) ``(phi, rho)``, SE_2(3) ``(dtheta, dv,
 Quaternions are Hamilton ``(w, x, y, z)``; ``jpl_*`` helpers exist for P1's formulas only.
 """
 
+import numpy as np
+
 from slamlens import _core
 from slamlens._wrap import export_all
 
@@ -18,3 +20,30 @@ __all__ = [
 ]  # fmt: skip
 
 export_all(_core.lie, __all__, globals())
+__all__ += ["rotations_from_quaternions", "quaternions_from_rotations", "rotation_logs", "rotation_angles"]
+
+
+# Whole trajectories at once: (N, ...) arrays, one C++ call per pose.
+
+
+def rotations_from_quaternions(q_wxyz):
+    """(N, 4) Hamilton quaternions (w, x, y, z) -> (N, 3, 3) rotation matrices."""
+    q = np.asarray(q_wxyz, dtype=float).reshape(-1, 4)
+    return np.array([quat_to_rot(qk) for qk in q]).reshape(-1, 3, 3)  # noqa: F821 (export_all defines it)
+
+
+def quaternions_from_rotations(R):
+    """(N, 3, 3) rotation matrices -> (N, 4) Hamilton quaternions (w, x, y, z) with w >= 0."""
+    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+    return np.array([rot_to_quat(Rk) for Rk in R]).reshape(-1, 4)  # noqa: F821
+
+
+def rotation_logs(R):
+    """(N, 3, 3) rotations -> (N, 3) rotation vectors Log(R_k), angles in [0, pi]."""
+    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+    return np.array([so3_log(Rk) for Rk in R]).reshape(-1, 3)  # noqa: F821
+
+
+def rotation_angles(R):
+    """(N, 3, 3) rotations -> (N,) rotation angles |Log(R_k)| in radians."""
+    return np.linalg.norm(rotation_logs(R), axis=1)

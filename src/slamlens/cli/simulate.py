@@ -1,5 +1,5 @@
-"""``slamlens simulate torus|euroc-replay``: write a simulated measurement stream (see README, stream format), or
-with ``euroc-replay --render`` a rendered EuRoC ASL folder (docs/rendered-replay.md)."""
+"""``slamlens simulate torus|euroc-replay``: write a simulated measurement stream (format: docs/stream-format.md),
+or with ``euroc-replay --render`` a rendered EuRoC ASL folder (docs/rendered-replay.md)."""
 
 from slamlens.cli.ranges import DURATION, PROBABILITY, SEED, number_in
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from slamlens.eval.rotations import quaternions_from_rotations, rotations_from_quaternions
 from slamlens.io.tum import Trajectory
+from slamlens.lie import quaternions_from_rotations, rotations_from_quaternions
 
 ALIGNMENTS = ("se3", "sim3", "posyaw", "none")
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from slamlens.eval.alignment import Alignment, align
 from slamlens.eval.association import associate
-from slamlens.eval.rotations import rotation_angles, rotations_from_quaternions
 from slamlens.eval.statistics import rmse, summary
+from slamlens.lie import rotation_angles, rotations_from_quaternions
 
 
 NO_ORIENTATION = "the reference holds positions only (no orientations)"

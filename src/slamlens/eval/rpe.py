@@ -14,8 +14,8 @@ import numpy as np
 from slamlens.eval.alignment import align
 from slamlens.eval.association import associate
 from slamlens.eval.ate import NO_ORIENTATION
-from slamlens.eval.rotations import rotation_angles, rotations_from_quaternions
 from slamlens.eval.statistics import rmse, summary
+from slamlens.lie import rotation_angles, rotations_from_quaternions
 
 
 def path_lengths(p):

@@ -17,7 +17,7 @@ right-invariant one (it is J_l(dtheta)^-1 (p_true - Exp(dtheta) p_est)).
 
 import numpy as np
 
-from slamlens.eval.rotations import rotations_from_quaternions
+from slamlens.lie import rotations_from_quaternions
 from slamlens.manifold import CHART_KINDS, nav_bias_chart
 
 # Index sets into the 15-dim error for the NEES/RMSE components of P2 eqs. 26-27.

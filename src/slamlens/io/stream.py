@@ -1,7 +1,7 @@
 """The measurement stream on disk (DESIGN.md Sec. 4): one directory read by every estimator and peer.
 
-Files (times are int64 nanoseconds; CSV headers start with ``#``; the README section "Measurement stream
-format" is the reference):
+Files (times are int64 nanoseconds; CSV headers start with ``#``; docs/stream-format.md is the
+reference):
 
 - ``stream.yaml``       format/version, ``t0_ns`` (the stream start), counts, source, free-form ``meta``;
                         written last, so its presence marks a complete stream.

@@ -27,15 +27,10 @@ class Kinematics:
 
     def quaternions(self):
         """(N, 4) Hamilton (w, x, y, z) quaternions of R."""
-        return np.array([lie.rot_to_quat(R) for R in self.R])
+        return lie.quaternions_from_rotations(self.R)
 
 
 def ideal_imu(kin, gravity):
     """Noise-free gyroscope and accelerometer samples (N, 3) each."""
     specific_force_W = kin.a - np.asarray(gravity, dtype=float)
     return kin.omega.copy(), np.einsum("nji,nj->ni", kin.R, specific_force_W)
-
-
-def rotations_from_quaternions(q_wxyz):
-    """(N, 3, 3) rotation matrices of (N, 4) quaternions."""
-    return np.array([lie.quat_to_rot(q) for q in np.asarray(q_wxyz, dtype=float)])

@@ -15,8 +15,9 @@ in the data and smooths the motion-capture noise. Derivatives:
 import numpy as np
 from scipy.interpolate import make_lsq_spline
 
+from slamlens.lie import rotations_from_quaternions
 from slamlens.sim.integrate import quat_mul
-from slamlens.sim.kinematics import Kinematics, rotations_from_quaternions
+from slamlens.sim.kinematics import Kinematics
 
 
 def continuous_quaternions(q_wxyz):
