@@ -196,6 +196,9 @@ def test_cli_settings_overrides_and_groundtruth(euroc, tmp_path, data_dir, capsy
     assert stream.groundtruth is not None and len(stream.groundtruth.t) > 1000
     assert max(len(f) for f in stream) <= 50
     assert main(["frontend", str(root.parent), "--out", str(out), "--set", "klt_target_features=many"]) == 1
-    assert "'klt_target_features' must be of type int" in capsys.readouterr().err
+    # The same wording as every --set (slamlens.settings_overrides): the item, then what was expected.
+    err = capsys.readouterr().err
+    assert "--set klt_target_features=many:" in err and "integer" in err, err
     assert main(["frontend", str(root.parent), "--out", str(out), "--set", "nonsense=1"]) == 1
-    assert "expected key=value with key one of max_epipolar_px" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "unknown setting 'nonsense'" in err and "max_epipolar_px" in err, err

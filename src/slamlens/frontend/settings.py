@@ -1,7 +1,9 @@
 """Front-end settings: one dataclass for both trackers; its fields (with the tracker name) key the stream cache
 (:mod:`slamlens.frontend.cache`)."""
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
+
+from slamlens.settings_overrides import parse_overrides
 
 TRACKERS = ("brisk", "klt")
 # Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
@@ -36,17 +38,7 @@ class FrontendSettings:
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
     def with_overrides(self, items):
-        """A copy with ``key=value`` strings applied (``--set`` on the command line); values take the field's
-        type, and an unknown key or a value of the wrong type is a clear ValueError."""
-        by_name = {f.name: f for f in fields(self)}
-        changes = {}
-        for item in items:
-            key, sep, text = item.partition("=")
-            if not sep or key not in by_name:
-                raise ValueError(f"--set {item}: expected key=value with key one of {', '.join(by_name)}")
-            kind = type(getattr(self, key))
-            try:
-                changes[key] = kind(text)
-            except ValueError as exc:
-                raise ValueError(f"--set {item}: '{key}' must be of type {kind.__name__}") from exc
-        return replace(self, **changes)
+        """A copy with ``key=value`` strings applied (``--set`` on the command line), parsed as every ``--set`` is
+        (:mod:`slamlens.settings_overrides`): values take the field's type, and an unknown key or a value of the
+        wrong type is a clear ValueError."""
+        return replace(self, **parse_overrides(type(self), items))
