@@ -7,7 +7,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 SOURCES := $(shell find cpp src -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.py' \)) CMakeLists.txt pyproject.toml
 
-.PHONY: demo test install install-test clean
+.PHONY: demo test install install-test docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -34,5 +34,10 @@ demo: install
 test: install
 	$(BIN)/python -m pytest -q
 
+# An API reference generated from the docstrings (pdoc, from PyPI) into docs/api/; not part of the quick start.
+docs: install
+	$(BIN)/python -m pip install --quiet "pdoc>=14"
+	$(BIN)/pdoc --docformat restructuredtext --output-directory docs/api slamlens
+
 clean:
-	rm -rf build $(VENV)
+	rm -rf build $(VENV) docs/api
