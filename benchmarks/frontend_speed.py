@@ -20,8 +20,9 @@ import cv2  # noqa: E402
 
 from slamlens.datasets.euroc import read_euroc  # noqa: E402
 from slamlens.datasets.paths import shared_data_dir  # noqa: E402
-from slamlens.frontend import FrontendSettings, StereoRig, descriptor_matching, make_tracker  # noqa: E402
+from slamlens.frontend import FrontendSettings, descriptor_matching, make_tracker  # noqa: E402
 from slamlens.frontend.images import load_stereo_pair  # noqa: E402
+from slamlens.io.calibration import stereo_rig  # noqa: E402
 
 TARGET_MS = {"klt": 8.0, "brisk": 25.0}
 MODULE_CALLS = ("calcOpticalFlowPyrLK", "goodFeaturesToTrack", "solvePnPRansac", "solvePnPRefineLM", "batchDistance",
@@ -57,7 +58,7 @@ class TimedObject:
 
 def measure(euroc, tracker_name, frames):
     sequence = read_euroc(euroc)
-    rig = StereoRig(*sequence.cameras)
+    rig = stereo_rig(*sequence.cameras)
     settings = FrontendSettings()
     pairs = [load_stereo_pair(sequence.images.left[k], sequence.images.right[k], rig, settings.min_image_std)
              for k in range(min(frames, len(sequence.images)))]  # fmt: skip

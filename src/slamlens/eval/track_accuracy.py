@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import lie
-from slamlens.frontend.stereo_rig import StereoRig
-from slamlens.io.calibration import read_yaml
+from slamlens.frontend.stereo_geometry import epipolar_error_px, rays
+from slamlens.io.calibration import read_yaml, stereo_rig
 from slamlens.io.stream import Stream
 from slamlens.sim.raycast import box_entry, room_exit, camera_pose
 from slamlens.sim.render import CameraView
@@ -54,7 +54,7 @@ def tracking_statistics(stream_path, rendered_folder=None, outlier_px=OUTLIER_PX
     errors against the true projections too. Returns a flat dict."""
     stream = Stream.open(stream_path)
     cams = stream.calibration.cameras
-    rig = StereoRig(*cams)
+    rig = stereo_rig(*cams)
     stereo_per_frame, obs_per_frame, epipolar = [], [], []
     first_seen, lengths = {}, {}
     errors_left, errors_right, res_left, res_right = [], [], [], []
@@ -71,8 +71,8 @@ def tracking_statistics(stream_path, rendered_folder=None, outlier_px=OUTLIER_PX
         stereo_per_frame.append(int(stereo.sum()))
         obs_per_frame.append(len(frame))
         if stereo.any():
-            epipolar.append(rig.epipolar_error_px(rig.rays_left(uv_left[stereo]),
-                                                  rig.rays_right(uv_right[stereo])))  # fmt: skip
+            epipolar.append(epipolar_error_px(rig, rays(rig.left, uv_left[stereo]),
+                                              rays(rig.right, uv_right[stereo])))  # fmt: skip
         ids = frame.landmark_ids
         for j in ids:
             lengths[int(j)] = lengths.get(int(j), 0) + 1
