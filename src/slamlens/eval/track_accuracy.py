@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from slamlens import lie
-from slamlens.frontend.stereo_geometry import epipolar_error_px, rays
+from slamlens.frontend.stereo_geometry import epipolar_error_px, rays as pixel_rays
 from slamlens.io.calibration import read_yaml, stereo_rig
 from slamlens.io.stream import Stream
 from slamlens.sim.raycast import box_entry, room_exit, camera_pose
@@ -71,8 +71,8 @@ def tracking_statistics(stream_path, rendered_folder=None, outlier_px=OUTLIER_PX
         stereo_per_frame.append(int(stereo.sum()))
         obs_per_frame.append(len(frame))
         if stereo.any():
-            epipolar.append(epipolar_error_px(rig, rays(rig.left, uv_left[stereo]),
-                                              rays(rig.right, uv_right[stereo])))  # fmt: skip
+            epipolar.append(epipolar_error_px(rig, pixel_rays(rig.left, uv_left[stereo]),
+                                              pixel_rays(rig.right, uv_right[stereo])))  # fmt: skip
         ids = frame.landmark_ids
         for j in ids:
             lengths[int(j)] = lengths.get(int(j), 0) + 1
