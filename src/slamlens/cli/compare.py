@@ -11,6 +11,7 @@ import shlex
 from pathlib import Path
 
 from slamlens.experiments.compare import DEFAULT_STEREO_BASELINE_M, SCENE_KINDS
+from slamlens.cli.reproduce import check_run_counts
 from slamlens.experiments.runner import BACKENDS
 
 
@@ -58,12 +59,7 @@ def run(args):
     from slamlens.experiments import compare as cmp
     from slamlens.experiments.options import Options
 
-    for name in ("runs", "jobs", "landmarks"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            raise ValueError(f"--{name} must be at least 1, got {value}")
-    if args.duration is not None and not args.duration > 0:
-        raise ValueError(f"--duration must be positive, got {args.duration}")
+    check_run_counts(args)
     if not args.stereo_baseline > 0:
         raise ValueError(f"--stereo-baseline must be positive, got {args.stereo_baseline}")
     options = Options(out=Path(args.out), runs=args.runs, jobs=args.jobs, quick=args.quick, backend=args.backend,

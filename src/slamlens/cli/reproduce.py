@@ -58,16 +58,21 @@ def command(args):
     return shlex.join(words)
 
 
-def run(args):
-    from slamlens.experiments.options import Options
-    from slamlens.experiments.registry import reproduce
-
+def check_run_counts(args):
+    """The options ``reproduce`` and ``compare`` share: counts of at least 1 and a positive duration."""
     for name in ("runs", "jobs", "landmarks"):
         value = getattr(args, name)
         if value is not None and value < 1:
             raise ValueError(f"--{name} must be at least 1, got {value}")
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration must be positive, got {args.duration}")
+
+
+def run(args):
+    from slamlens.experiments.options import Options
+    from slamlens.experiments.registry import reproduce
+
+    check_run_counts(args)
     options = Options(out=Path(args.out), runs=args.runs, jobs=args.jobs, quick=args.quick, backend=args.backend,
                       scheduler=args.scheduler, progress=not args.no_progress, duration=args.duration,
                       landmarks=args.landmarks, sequences=list(args.sequences), command=command(args),
