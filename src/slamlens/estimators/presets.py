@@ -195,7 +195,7 @@ def caveats(settings):
         notes.append("fej=true with a world-frame IMU error whose J N is not zero away from zero residual: FEJ "
                      "evaluates it there and gains yaw information (fls fej=true: orientation NEES 71 on P2's torus); "
                      "use imu_error=body (the fej-fls preset) or the right-invariant chart with imu_jacobians=identity "
-                     "(README, Consistency)")
+                     "(docs/consistency.md)")
     return notes
 
 
