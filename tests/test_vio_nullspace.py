@@ -26,7 +26,7 @@ biases and anchored landmarks (eq. 31).
 import numpy as np
 import pytest
 
-from slamlens.cost import Problem, split_nav_state
+from slamlens.cost import split_nav_state
 from slamlens.manifold import NavStateChart
 from slamlens.solve import Solver
 from vio_window import SETUPS, Window
@@ -204,12 +204,7 @@ def information_after_the_solvers_marginalization(name, fixed_prior_jacobian):
     (Solver.marginalize), move the estimates to s2, and read N^T H N off the solver's own normal equations
     (Solver.information, which forms the prior's D^T Lambda D itself)."""
     win = Window(*SETUPS[name])
-    kinds = {"nav": "nav_state", "bias": "bias", "landmark": "inverse_depth"}
-    p = Problem()
-    for i, (kind, value) in enumerate(zip(win.kinds, win.values)):
-        p.add_variable(i, kinds[kind], value, win.chart if kind == "nav" else "traditional_global")
-    for block, idx in win.blocks:
-        block.add_to(p, idx)
+    p = win.problem()
     Solver().marginalize(p, [0, 1], fixed_prior_jacobian=fixed_prior_jacobian)
     win.move_estimates(np.random.default_rng(5), keep={0, 1}, noise=1e-2)
     for i in range(2, len(win.values)):

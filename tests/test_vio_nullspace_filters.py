@@ -18,7 +18,7 @@ IMU error). The traditional chart with exact Jacobians, P1's default, gains yaw 
 import numpy as np
 import pytest
 
-from slamlens.cost import Problem, split_nav_state
+from slamlens.cost import split_nav_state
 from slamlens.lie import so3_hat
 from slamlens.models import GRAVITY
 from slamlens.solve import Solver
@@ -32,16 +32,6 @@ VARIANTS = {  # name: (vio_window setup, first-estimate Jacobians, fixed prior J
     "fej_body": ("body_exact", True, False),
     "traditional": ("traditional_exact", False, False),
 }
-
-
-def _problem(win):
-    kinds = {"nav": "nav_state", "bias": "bias", "landmark": "inverse_depth"}
-    p = Problem()
-    for i, (kind, value) in enumerate(zip(win.kinds, win.values)):
-        p.add_variable(i, kinds[kind], value, win.chart if kind == "nav" else "traditional_global")
-    for block, idx in win.blocks:
-        block.add_to(p, idx)
-    return p
 
 
 def _marginalize(p, ids, fej, fixed):
@@ -70,7 +60,7 @@ def information_after_marginalization(variant, clone, noise=1e-2):
     """diag(N^T H N) on (yaw, x, y, z) after the filter's marginalization(s) and the drift to s2."""
     setup, fej, fixed = VARIANTS[variant]
     win = Window(*SETUPS[setup])
-    p = _problem(win)
+    p = win.problem()
     _marginalize(p, [0, 1], fej, fixed)
     if clone:
         p.split_nav_state(NAV1, POSE1, VELOCITY1)

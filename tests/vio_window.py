@@ -8,7 +8,7 @@ from euroc_head import stereo_rig
 from imu_motion import ConstantRateMotion
 from slamlens.lie import so3_exp, so3_hat
 from slamlens.manifold import NavStateChart
-from slamlens.cost import nav_state_storage, split_nav_state
+from slamlens.cost import Problem, nav_state_storage, split_nav_state
 from slamlens.models import GRAVITY, ImuResidual, ReprojectionResidual, preintegrate
 
 NUM_STATES = 4
@@ -115,6 +115,16 @@ class Window:
                 block[6:9, 0] = -so3_hat(p) @ g
             N[off[i]:off[i + 1]] = block
         return N
+
+    def problem(self):
+        """The window as a C++ Problem: its variables (navigation states in the window's chart) and blocks."""
+        kinds = {"nav": "nav_state", "bias": "bias", "landmark": "inverse_depth"}
+        p = Problem()
+        for i, (kind, value) in enumerate(zip(self.kinds, self.values)):
+            p.add_variable(i, kinds[kind], value, self.chart if kind == "nav" else "traditional_global")
+        for block, idx in self.blocks:
+            block.add_to(p, idx)
+        return p
 
     def move_estimates(self, rng, keep, yaw=0.3, shift=(1.0, -0.5, 0.3), noise=1e-2):
         """P2's s1 -> s2 for every variable not in `keep`: the estimates drift along the unobservable directions
