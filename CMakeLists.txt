@@ -42,3 +42,15 @@ nanobind_add_module(_core NB_STATIC ${SLAMLENS_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE slamlens_core)
 
 install(TARGETS _core LIBRARY DESTINATION slamlens)
+
+# C++ unit tests of the core (cpp/tests, doctest): what binding-level tests cannot reach -- error paths and the
+# hot path's allocations. Built when doctest's header is found (Debian: doctest-dev, which `make test` installs
+# if missing) and run by `make test` before pytest; not installed.
+find_path(SLAMLENS_DOCTEST_INCLUDE_DIR doctest/doctest.h)
+if(SLAMLENS_DOCTEST_INCLUDE_DIR)
+  file(GLOB SLAMLENS_CPP_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests/*.cpp")
+  add_executable(slamlens_cpp_tests ${SLAMLENS_CPP_TEST_SOURCES})
+  target_include_directories(slamlens_cpp_tests PRIVATE "${SLAMLENS_DOCTEST_INCLUDE_DIR}")
+  target_link_libraries(slamlens_cpp_tests PRIVATE slamlens_core)
+  target_compile_options(slamlens_cpp_tests PRIVATE -Wall -Wextra)
+endif()

@@ -31,7 +31,17 @@ install: $(VENV)/.installed
 demo: install
 	$(BIN)/slamlens demo
 
-test: install
+# The C++ unit tests (cpp/tests) use doctest's header (Debian doctest-dev), installed here only if missing;
+# CMake builds them with the module when it finds the header. They run first, so pytest prints the last line.
+DOCTEST_HEADER := /usr/include/doctest/doctest.h
+CPP_TESTS = ls build/*/slamlens_cpp_tests 2>/dev/null | head -1
+
+$(DOCTEST_HEADER):
+	apt-get install -y -q doctest-dev || (apt-get update -q && apt-get install -y -q doctest-dev)
+
+test: $(DOCTEST_HEADER) install
+	@test -n "$$($(CPP_TESTS))" || { rm -f $(VENV)/.installed; $(MAKE) install; }
+	"$$($(CPP_TESTS))"
 	$(BIN)/python -m pytest -q
 
 # An API reference generated from the docstrings (pdoc, from PyPI) into docs/api/; not part of the quick start.

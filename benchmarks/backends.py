@@ -44,12 +44,10 @@ def _slamlens_preset(name, stream_dir, out_dir, settings=None):
     """One of slamlens' presets through the same run-folder interface. Settings the presets know are applied as
     --set overrides; the peers' own (lag_s, covariance, ...) are ignored. The engine always computes the newest
     state's covariance, so compare with the peers run with --covariance."""
-    from dataclasses import fields
-
-    from slamlens.estimators.presets import Settings
+    from slamlens.estimators.presets import schema
     from slamlens.estimators.runner import run_stream
 
-    known = {f.name for f in fields(Settings)}
+    known = {row["name"] for row in schema()}
     overrides = [f"{k}={v}" for k, v in (settings or {}).items() if k in known]
     return run_stream(stream_dir, out_dir, name, overrides, progress=False)
 

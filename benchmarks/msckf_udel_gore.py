@@ -32,7 +32,7 @@ from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.io.run_output import read_run_output  # noqa: E402
 
 # (label, back end of benchmarks/backends.py, settings, target median ms or None)
-RUNS = (("msckf n=11", "msckf", {"window": 11, "max_window": 11}, 2.0),
+RUNS = (("msckf n=11", "msckf", {"window": 11}, 2.0),
         ("msckf n=5", "msckf", {}, 1.0))  # fmt: skip
 BASELINE = "msckf n=5"
 HEADER = ["run", "frames", "engine median [ms]", "engine p90 [ms]", "engine mean [ms]", "target median [ms]",

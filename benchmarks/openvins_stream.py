@@ -11,7 +11,7 @@ OpenVINS: its ``update_cpu_s``). Ratios are to OpenVINS's numbers from the folde
 measured in this run, OpenVINS's on the shared 2-core machine it was exported on. Times are never asserted.
 
 Run: .venv/bin/python benchmarks/openvins_stream.py --out results/benchmarks/openvins_stream
-     [--runs fej-msckf msckf "msckf n=11:msckf:window=11,max_window=11"] [--all-presets] [--data FOLDER]
+     [--runs fej-msckf msckf "msckf n=11:msckf:window=11"] [--all-presets] [--data FOLDER]
 A run is ``preset`` or ``label:preset:key=value,key=value``. Outputs in ``--out``: openvins_stream.md and .csv.
 """
 
@@ -32,7 +32,7 @@ from slamlens.io.csv_table import columns, read_table, TableSpec  # noqa: E402
 from slamlens.io.run_output import read_run_output  # noqa: E402
 from slamlens.io.tum import read_tum  # noqa: E402
 
-DEFAULT_RUNS = ("fej-msckf", "msckf", "msckf n=11:msckf:window=11,max_window=11")
+DEFAULT_RUNS = ("fej-msckf", "msckf", "msckf n=11:msckf:window=11")
 HEADER = ["run", "frames", "RMSE pos [m]", "RMSE rot [deg]", "NEES pos", "NEES ori", "NEES pose", "NEES in band",
           "CPU median [ms]", "CPU mean [ms]", "CPU / OpenVINS", "RMSE / OpenVINS", "status"]  # fmt: skip
 NEES_SPEC = TableSpec(tuple(columns("t,nees_pos,nees_rot,nees_pose,err_pos_m,err_rot_deg,clones")))

@@ -53,5 +53,5 @@ def test_dropping_shared_views_loses_accuracy_but_stays_a_working_estimator(clea
 
 
 def test_drop_shared_observations_needs_landmark_variables(clean_replay, tmp_path):
-    with pytest.raises(ValueError, match="drop_shared_observations goes with landmarks=state"):
+    with pytest.raises(ValueError, match="drop_shared_observations applies only with landmarks=state"):
         run_stream(clean_replay, tmp_path / "msckf", "msckf", DROP, progress=False)

@@ -84,7 +84,7 @@ def test_a_zero_parallax_track_contributes_nothing(mono_torus, tmp_path):
 def test_unsupported_combinations_are_clear_errors(clean_replay, tmp_path):
     with pytest.raises(ValueError, match="landmarks=smart goes with marginalize=oldest or none"):
         run_stream(clean_replay, tmp_path / "x", "okvis", SMART, progress=False)
-    with pytest.raises(ValueError, match="landmarks=smart does not support first-estimate Jacobians"):
+    with pytest.raises(ValueError, match="fej applies only with landmarks=state or msckf"):
         run_stream(clean_replay, tmp_path / "x", "ri-fls", SMART + ["fej=true"], progress=False)
 
 

@@ -35,12 +35,12 @@ def test_right_invariant_pose_clones_agree_with_full_clones(preset, noisy_replay
 
 
 def test_pose_only_clones_need_msckf_landmarks(noisy_replay, tmp_path):
-    with pytest.raises(ValueError, match="clones=pose goes with landmarks=msckf"):
+    with pytest.raises(ValueError, match="clones applies only with landmarks=msckf"):
         run_stream(noisy_replay, tmp_path / "swf", "swf", ["clones=pose"], progress=False)
 
 
 def test_sliding_clones_leave_one_per_frame(noisy_replay):
-    """marginalize=msckf_sliding (OpenVINS's): the window fills up to max_window clones and then holds exactly
+    """marginalize=msckf_sliding (OpenVINS's): the window fills up to `window` clones and then holds exactly
     that many after every frame (msckf_third drops a third at once, so its count saws between n - 2 and n)."""
     import itertools
 
@@ -50,7 +50,7 @@ def test_sliding_clones_leave_one_per_frame(noisy_replay):
     stream = Stream.open(noisy_replay)
     counts = {}
     for policy in ("msckf_sliding", "msckf_third"):
-        engine = engine_for(stream, "msckf", [f"marginalize={policy}", "window=6", "max_window=6"])
+        engine = engine_for(stream, "msckf", [f"marginalize={policy}", "window=6"])
         counts[policy] = [step_engine(engine, stream, f)[0].states_in_window for f in itertools.islice(stream, 30)]
     assert counts["msckf_sliding"] == [min(k + 1, 6) for k in range(30)]
     assert min(counts["msckf_third"][10:]) < 6

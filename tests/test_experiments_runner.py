@@ -103,8 +103,6 @@ def test_runs_record_the_commit_that_made_them(tmp_path):
 
 def test_preset_runs_are_current_only_with_todays_settings(tmp_path):
     """run_is_current compares the settings a run recorded in run.json with what its preset resolves to now."""
-    from dataclasses import asdict, replace
-
     from slamlens.estimators.presets import resolve
     from slamlens.experiments.estimators import peer, preset, run_is_current
 
@@ -112,16 +110,17 @@ def test_preset_runs_are_current_only_with_todays_settings(tmp_path):
     run_dir = tmp_path / "run"
     run_dir.mkdir()
 
-    def record(settings, drop=()):
-        recorded = {k: v for k, v in asdict(settings).items() if k not in drop}
+    def record(settings, drop=(), **changes):
+        recorded = {k: v for k, v in {**settings.to_dict(), **changes}.items() if k not in drop}
         (run_dir / "run.json").write_text(json.dumps({"settings": recorded}))
         return run_is_current(spec, run_dir)
 
     assert not run_is_current(spec, run_dir)  # no run.json: nothing says what it ran
     now = resolve("fls", ["fej=true"])
     assert record(now)
-    assert not record(replace(now, fej=False))  # e.g. the preset's default changed since
-    assert not record(replace(now, horizon_s=2.0))
+    assert not record(now, fej=False)  # e.g. the preset's default changed since
+    assert not record(now, horizon_s=2.0)
+    assert record(now, stereo=False, pixel_sigma=1.0)  # what the stream decided: a mono stream, its pixel sigma
     assert record(now, drop=["imu_error"])  # a setting added later did its default before it existed...
     assert not record(now, drop=["imu_integration"])  # ...unless it changed behaviour: those runs were euler
     assert run_is_current(peer("iSAM2", "gtsam-isam2").spec("sim/torus", 0), run_dir)  # peers: not compared

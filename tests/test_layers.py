@@ -15,7 +15,9 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # Top to bottom; a package may import the ones in earlier rows. Packages in one row are independent of each other.
 LAYERS = [
     ("slamlens",),  # the package itself: its docstring and __version__
-    ("slamlens._core", "slamlens._wrap", "slamlens.version", "slamlens.settings_overrides"),
+    ("slamlens._core", "slamlens._wrap", "slamlens.version"),
+    # --set parsing (by the C++ schema's rules) and the one list of which estimator name is a GTSAM peer.
+    ("slamlens.settings_overrides", "slamlens.estimator_names"),
     # The thin wrappers of the C++ layers, in the C++ order.
     ("slamlens.lie",),
     ("slamlens.manifold",),

@@ -5,10 +5,15 @@ import json
 import pytest
 
 from slamlens.cli.main import main
-from slamlens.estimators.presets import PRESETS, caveats, resolve
+from slamlens.estimators.presets import PRESETS, caveats, resolve, schema
 
 P1_P2_ESTIMATORS = {"ekf", "iekf", "msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "batch"}
 OURS = {"fej-fls", "fej-msckf"}  # compared beside the papers' estimators
+
+
+def differing(a, b):
+    """The settings whose values differ between two Settings (applicable or not)."""
+    return {row["name"] for row in schema() if getattr(a, row["name"]) != getattr(b, row["name"])}
 
 
 def test_every_named_estimator_is_a_preset():
@@ -18,28 +23,24 @@ def test_every_named_estimator_is_a_preset():
 def test_ekf_is_a_window_of_one_and_iekf_differs_only_in_iterations():
     ekf, iekf = resolve("ekf"), resolve("iekf")
     assert ekf.window == 1
-    differing = {k for k in ekf.__dataclass_fields__ if getattr(ekf, k) != getattr(iekf, k)}
-    assert differing == {"gauss_newton"}
+    assert differing(ekf, iekf) == {"gauss_newton"}
 
 
 def test_ri_fls_differs_from_fls_only_in_chart_and_imu_jacobians():
     fls, ri = resolve("fls"), resolve("ri-fls")
-    differing = {k for k in fls.__dataclass_fields__ if getattr(fls, k) != getattr(ri, k)}
-    assert differing == {"chart", "imu_jacobians"}
+    assert differing(fls, ri) == {"chart", "imu_jacobians"}
 
 
 def test_fej_fls_differs_from_fls_only_in_fej_and_the_imu_error():
     fls, fej = resolve("fls"), resolve("fej-fls")
-    differing = {k for k in fls.__dataclass_fields__ if getattr(fls, k) != getattr(fej, k)}
-    assert differing == {"fej", "imu_error"}
+    assert differing(fls, fej) == {"fej", "imu_error"}
     assert (fej.fej, fej.imu_error) == (True, "body")
 
 
 def test_fej_msckf_is_the_msckf_with_sliding_clones_and_first_estimates():
     msckf, fej = resolve("msckf"), resolve("fej-msckf")
-    differing = {k for k in msckf.__dataclass_fields__ if getattr(msckf, k) != getattr(fej, k)}
-    assert differing == {"window", "max_window", "marginalize", "fej", "imu_error", "max_triangulation_px"}
-    assert (fej.max_window, fej.marginalize, fej.fej) == (11, "msckf_sliding", True)
+    assert differing(msckf, fej) == {"window", "marginalize", "fej", "imu_error", "max_triangulation_px"}
+    assert (fej.window, fej.marginalize, fej.fej) == (11, "msckf_sliding", True)
     assert not caveats(fej)
 
 
@@ -62,7 +63,15 @@ def test_overrides_are_typed_and_validated():
         resolve("kf")
 
 
-def test_presets_command_prints_json(capsys):
+def test_presets_command_prints_the_schema_as_json(capsys):
     assert main(["presets", "--json"]) == 0
     table = json.loads(capsys.readouterr().out)
-    assert table["msckf"]["landmarks"] == "msckf"
+    rows = {row["name"]: row for row in table["settings"]}
+    assert rows["solver"]["choices"] == ["gn", "lm"] and rows["solver"]["default"] == "gn"
+    assert rows["window"]["range"] == "[0, 10000]" and rows["window"]["type"] == "int"
+    assert rows["reanchor"]["applies_to"] == "landmarks=state with landmark_model=inverse_depth"
+    assert all(row["doc"] for row in rows.values())
+    assert table["presets"]["msckf"]["values"]["landmarks"] == "msckf"
+    assert table["presets"]["msckf"]["resolved"]["window"] == 5
+    assert table["presets"]["swf"]["resolved"]["clones"] is None  # clones apply to landmarks=msckf only
+    assert "gtsam-inc-fls" in table["peers"]

@@ -91,6 +91,7 @@ def test_failed_run_keeps_its_frames(monkeypatch, clean_replay, tmp_path):
     class FailingAtFrame5:
         def __init__(self, settings):
             self.engine, self.frames = engine_class(settings), 0
+            self.settings = self.engine.settings
 
         def initialize(self, *args):
             self.frames = 1

@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "slamlens/estimators/engine.hpp"
 #include "slamlens/estimators/landmark_reanchoring.hpp"
+#include "slamlens/estimators/settings_schema.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -56,13 +57,59 @@ std::vector<estimators::FrameObservation> observations(const IdVector& ids, cons
   return out;
 }
 
-// A setting with two values: false for `off`, true for `on`; anything else is an error naming the setting.
-bool two_way(const char* setting, const std::string& value, const char* off, const char* on) {
-  if (value != off && value != on) {
-    throw std::invalid_argument(std::string("unknown ") + setting + " '" + value + "': expected '" + off + "' or '" +
-                                on + "'");
+// A Python value as a setting's value: bool, int, float or str (the schema checks it against the setting).
+estimators::SettingValue to_setting_value(const estimators::SettingSpec& spec, nb::handle value) {
+  if (PyBool_Check(value.ptr())) return nb::cast<bool>(value);
+  if (PyLong_Check(value.ptr())) {
+    int overflow = 0;
+    const long long i = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+    if (overflow != 0) throw std::invalid_argument(spec.name + "=" + nb::cast<std::string>(nb::str(value)) +
+                                                   ": expected " + spec.expected());
+    return i;
   }
-  return value == on;
+  if (PyFloat_Check(value.ptr())) return nb::cast<double>(value);
+  if (PyUnicode_Check(value.ptr())) return nb::cast<std::string>(value);
+  throw std::invalid_argument(spec.name + "=" + nb::cast<std::string>(nb::repr(value)) + ": expected " +
+                              spec.expected());
+}
+
+nb::object to_python(const estimators::SettingValue& value) {
+  return std::visit([](const auto& v) -> nb::object { return nb::cast(v); }, value);
+}
+
+void set_value(EngineSettings& s, const std::string& name, nb::handle value) {
+  const estimators::SettingSpec& spec = estimators::setting_spec(name);
+  spec.put(s, estimators::check_setting(spec, to_setting_value(spec, value)));
+}
+
+// name -> value as the engine uses it; None where the setting does not apply to these settings' policy.
+nb::dict to_dict(const EngineSettings& s) {
+  nb::dict out;
+  for (const estimators::SettingSpec& spec : estimators::settings_schema()) {
+    out[spec.name.c_str()] = spec.applies_to(s) ? to_python(spec.get(s)) : nb::none();
+  }
+  return out;
+}
+
+nb::list schema_rows() {
+  const EngineSettings defaults;
+  nb::list rows;
+  for (const estimators::SettingSpec& spec : estimators::settings_schema()) {
+    nb::dict row;
+    row["name"] = spec.name;
+    row["type"] = estimators::to_string(spec.type);
+    row["default"] = to_python(spec.get(defaults));
+    if (spec.type == estimators::SettingType::Choice) {
+      row["choices"] = spec.choices;
+    } else if (spec.type != estimators::SettingType::Boolean) {
+      row["range"] = spec.range.text();
+    }
+    row["expected"] = spec.expected();
+    row["applies_to"] = spec.applies.text.empty() ? std::string("every policy") : spec.applies.text;
+    row["doc"] = spec.doc;
+    rows.append(row);
+  }
+  return rows;
 }
 
 }  // namespace
@@ -78,66 +125,62 @@ void bind_estimators(nb::module_& m) {
           },
           "camera"_a, "T_BC"_a);
 
-  nb::class_<EngineSettings>(m, "EngineSettings")
-      .def(nb::init<>())
-      .def_rw("window", &EngineSettings::window)
-      .def_rw("max_window", &EngineSettings::max_window)
-      .def_rw("horizon_s", &EngineSettings::horizon_s)
-      .def_rw("horizon_after_update", &EngineSettings::horizon_after_update)
-      .def_rw("keyframes", &EngineSettings::keyframes)
-      .def_rw("until_converged", &EngineSettings::until_converged)
-      .def_rw("max_iterations", &EngineSettings::max_iterations)
-      .def_rw("relative_cost_tolerance", &EngineSettings::relative_cost_tolerance)
-      .def_rw("model_tolerance", &EngineSettings::model_tolerance)
-      .def_rw("levenberg_marquardt", &EngineSettings::levenberg_marquardt)
-      .def_rw("first_estimate_jacobians", &EngineSettings::first_estimate_jacobians)
-      .def_rw("reanchor", &EngineSettings::reanchor)
-      .def_rw("reanchor_in_prior", &EngineSettings::reanchor_in_prior)
-      .def_rw("drop_shared_observations", &EngineSettings::drop_shared_observations)
-      .def_rw("stereo", &EngineSettings::stereo)
-      .def_rw("gating_chi2", &EngineSettings::gating_chi2)
-      .def_rw("reintegrate_gyro", &EngineSettings::reintegrate_gyro)
-      .def_rw("reintegrate_accel", &EngineSettings::reintegrate_accel)
-      .def("set_clones", [](EngineSettings& s, const std::string& v) { s.clones = estimators::parse_clone_model(v); })
+  auto settings = nb::class_<EngineSettings>(
+      m, "EngineSettings",
+      "The engine's settings: one attribute per setting of settings_schema() (checked on assignment), and the "
+      "sensors (cameras, IMU noise, gravity, the stream's pixel sigma).");
+  settings.def(nb::init<>())
+      .def("__copy__", [](const EngineSettings& s) { return EngineSettings(s); })
+      .def("set", &set_value, "name"_a, "value"_a, "Set one setting by name (checked against the schema).")
+      .def("to_dict", &to_dict,
+           "Every setting by name as the engine uses it; None where it does not apply to this policy.")
+      .def("applies", [](const EngineSettings& s, const std::string& name) {
+        return estimators::setting_spec(name).applies_to(s);
+      }, "name"_a)
+      .def("notes", &estimators::settings_notes,
+           "Known-inconsistent combinations a run may still want (to compare them), as sentences.")
       .def_rw("cameras", &EngineSettings::cameras)
       .def_rw("gravity", &EngineSettings::gravity)
-      .def_rw("pixel_sigma", &EngineSettings::pixel_sigma)
-      .def_rw("max_frames_without_landmarks", &EngineSettings::max_frames_without_landmarks)
-      .def_rw("divergence_speed", &EngineSettings::divergence_speed)
-      .def("set_landmarks", [](EngineSettings& s, const std::string& v) { s.landmarks = estimators::parse_landmark_policy(v); })
-      .def("set_landmark_model",
-           [](EngineSettings& s, const std::string& v) {
-             s.landmark_model = estimators::parse_landmark_parameterization(v);
-           })
-      .def("set_marginalize",
-           [](EngineSettings& s, const std::string& v) { s.marginalize = estimators::parse_marginalization_policy(v); })
-      .def("set_chart", [](EngineSettings& s, const std::string& v) { s.chart = manifold::parse_chart_kind(v); })
-      .def("set_imu_jacobians",
-           [](EngineSettings& s, const std::string& v) { s.imu_jacobians = models::parse_imu_jacobian_mode(v); })
-      .def("set_imu_error",
-           [](EngineSettings& s, const std::string& v) { s.imu_error_in_body = two_way("imu_error", v, "world", "body"); })
-      .def("set_prior_jacobian",
-           [](EngineSettings& s, const std::string& v) {
-             s.fixed_prior_jacobian = two_way("prior_jacobian", v, "exact", "fixed");
-           })
-      .def("set_imu_integration",
-           [](EngineSettings& s, const std::string& v) { s.imu_integration = models::parse_imu_integration(v); })
-      .def("set_robust_loss",
-           [](EngineSettings& s, const std::string& name, double scale) { s.loss = cost::make_loss(name, scale); })
+      .def_rw("stream_pixel_sigma", &EngineSettings::stream_pixel_sigma)
       .def("set_imu_noise",
            [](EngineSettings& s, double gyro, double accel, double gyro_walk, double accel_walk) {
              s.imu_noise = {gyro, accel, gyro_walk, accel_walk};
            },
            "gyro_noise_density"_a, "accel_noise_density"_a, "gyro_random_walk"_a, "accel_random_walk"_a)
-      .def("set_triangulation",
-           [](EngineSettings& s, double min_parallax_deg, double min_depth, double max_depth, double max_px) {
-             s.triangulation.min_parallax_deg = min_parallax_deg;
-             s.triangulation.min_depth = min_depth;
-             s.triangulation.max_depth = max_depth;
-             s.triangulation.max_reprojection_px = max_px;
-           },
-           "min_parallax_deg"_a, "min_depth"_a, "max_depth"_a, "max_reprojection_px"_a)
+      .def("as_used", &EngineSettings::as_used)
       .def("validate", &EngineSettings::validate);
+  for (const estimators::SettingSpec& spec : estimators::settings_schema()) {
+    settings.def_prop_rw(
+        spec.name.c_str(), [&spec](const EngineSettings& s) { return to_python(spec.get(s)); },
+        [&spec](EngineSettings& s, nb::handle value) {
+          spec.put(s, estimators::check_setting(spec, to_setting_value(spec, value)));
+        },
+        spec.doc.c_str());
+  }
+  m.def("settings_schema", &schema_rows,
+        "The engine settings: name, type, default, choices or range, expected, applies_to, doc (one row each).");
+  m.def("apply_overrides", &estimators::apply_overrides, "settings"_a, "items"_a,
+        "Settings with `key=value` items applied: each parsed and range-checked, each applying to the resulting "
+        "policy, and the combinations valid. Raises ValueError naming the item and what is valid.");
+  m.def(
+      "parse_setting_text",
+      [](const std::string& name, const std::string& type, const std::string& text) {
+        // The same spelling rules for settings declared elsewhere (the GTSAM peers' dataclass).
+        estimators::SettingSpec spec;
+        spec.name = name;
+        if (type == "bool") {
+          spec.type = estimators::SettingType::Boolean;
+        } else if (type == "int" || type == "float") {
+          spec.type = type == "int" ? estimators::SettingType::Integer : estimators::SettingType::Number;
+          spec.range = {-HUGE_VAL, HUGE_VAL, false, false};
+        } else {
+          return nb::cast(text);
+        }
+        return to_python(estimators::parse_setting(spec, text));
+      },
+      "name"_a, "type"_a, "text"_a,
+      "TEXT parsed as TYPE (bool, int, float; anything else: the text) by the rules of --set; ValueError naming "
+      "NAME otherwise.");
 
   nb::class_<estimators::FrameResult>(m, "FrameResult")
       .def_prop_ro("frame", [](const estimators::FrameResult& r) { return r.state.frame; })
@@ -186,7 +229,7 @@ void bind_estimators(nb::module_& m) {
       "camera; nothing changed).");
 
   nb::class_<Engine>(m, "Engine", "The one engine; a preset is an EngineSettings value.")
-      .def(nb::init<EngineSettings>(), "settings"_a)
+      .def(nb::init<const EngineSettings&>(), "settings"_a)
       .def(
           "initialize",
           [](Engine& e, double t, const Mat3& R, const Vec3& v, const Vec3& p, const Vec6& bias, const Mat15& P0,
@@ -202,6 +245,8 @@ void bind_estimators(nb::module_& m) {
           "t"_a, "imu"_a, "ids"_a, "uv"_a,
           "One frame: IMU rows (t, w, a) since the previous frame; landmark ids with their pixels, N x 2C (u, v per "
           "camera, NaN = not seen). Raises EstimatorFailure with the frame and reason.")
+      .def_prop_ro("settings", [](const Engine& e) { return e.settings(); },
+                   "The settings the engine runs with (EngineSettings.as_used of those it was given).")
       .def_prop_ro("reintegrations", &Engine::reintegrations, "IMU intervals re-preintegrated so far")
       .def("finalize", &Engine::finalize, "Gauss-Newton until converged on the window (batch: the whole run).")
       .def("window_states", [](const Engine& e) {

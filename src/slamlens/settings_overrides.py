@@ -1,8 +1,12 @@
-"""``--set key=value`` overrides of a settings dataclass, typed from its fields (shared by presets and peers)."""
+"""``--set key=value`` overrides of a settings dataclass (the GTSAM peers'), typed from its fields.
+
+The engine's settings are declared and parsed in C++ (``slamlens.estimators.presets.resolve``); a dataclass'
+values are spelled by the same rules, parsed by the same C++ function (``_core.estimators.parse_setting_text``:
+true/false/yes/no/on/off/1/0, whole integers, finite numbers)."""
 
 from dataclasses import fields
 
-_TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
+from slamlens import _core
 
 
 def _parse(field, text, choices):
@@ -13,19 +17,9 @@ def _parse(field, text, choices):
         if text.lower() == "none":
             return None
         type_name = next(part for part in parts if part != "None")
-    if type_name == "bool":
-        if text.lower() in _TRUE:
-            return True
-        if text.lower() in _FALSE:
-            return False
-        raise ValueError(f"--set {field.name}={text}: expected true or false")
-    caster = {"int": int, "float": float}.get(type_name, str)
-    try:
-        value = caster(text)
-    except ValueError as exc:
-        raise ValueError(f"--set {field.name}={text}: expected {'an integer' if caster is int else 'a number'}") from exc
+    value = _core.estimators.parse_setting_text(field.name, type_name, text)
     if field.name in choices and value not in choices[field.name]:
-        raise ValueError(f"--set {field.name}={text}: expected one of {', '.join(choices[field.name])}")
+        raise ValueError(f"{field.name}={text}: expected one of {', '.join(choices[field.name])}")
     return value
 
 
@@ -39,5 +33,8 @@ def parse_overrides(settings_class, items, choices=None):
             raise ValueError(f"--set {item}: expected key=value")
         if key not in by_name:
             raise ValueError(f"--set {item}: unknown setting '{key}' (known: {', '.join(by_name)})")
-        changes[key] = _parse(by_name[key], value, choices or {})
+        try:
+            changes[key] = _parse(by_name[key], value, choices or {})
+        except ValueError as exc:
+            raise ValueError(f"--set {item}: {exc}") from exc
     return changes

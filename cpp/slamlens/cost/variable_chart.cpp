@@ -2,9 +2,7 @@
 
 #include <cmath>
 
-#include "slamlens/lie/se23.hpp"
-#include "slamlens/lie/se3.hpp"
-#include "slamlens/lie/so3.hpp"
+#include "slamlens/manifold/chart_jacobians.hpp"
 
 namespace slamlens::cost {
 
@@ -69,39 +67,18 @@ void storage_minus(VariableKind kind, manifold::ChartKind chart, const double* a
   }
 }
 
-namespace {
-
-Mat3 rotation_minus_jacobian(manifold::ChartKind chart, const Mat3& R, const Mat3& R0) {
-  if (chart == manifold::ChartKind::TraditionalLocal) return so3::right_jacobian_inv(so3::log(R0.transpose() * R));
-  return so3::left_jacobian_inv(so3::log(R * R0.transpose()));
-}
-
-}  // namespace
-
 void storage_minus_jacobian(VariableKind kind, manifold::ChartKind chart, const double* x, const double* x0,
                             double* jacobian) {
   const int d = tangent_dim(kind);
   Eigen::Map<Eigen::MatrixXd> D(jacobian, d, d);
   D.setIdentity();
   switch (kind) {
-    case VariableKind::NavState: {
-      const manifold::NavState a = load_nav_state(x), b = load_nav_state(x0);
-      if (chart == manifold::ChartKind::RightInvariant) {
-        D = se23::left_jacobian_inv(se23::log(se23::make(a.R, a.v, a.p) * se23::inverse(se23::make(b.R, b.v, b.p))));
-      } else {
-        D.topLeftCorner<3, 3>() = rotation_minus_jacobian(chart, a.R, b.R);
-      }
+    case VariableKind::NavState:
+      D = manifold::nav_minus_jacobian(chart, load_nav_state(x), load_nav_state(x0));
       return;
-    }
-    case VariableKind::Pose: {
-      const manifold::Pose a = load_pose(x), b = load_pose(x0);
-      if (chart == manifold::ChartKind::RightInvariant) {
-        D = se3::left_jacobian_inv(se3::log(manifold::to_matrix(a) * se3::inverse(manifold::to_matrix(b))));
-      } else {
-        D.topLeftCorner<3, 3>() = rotation_minus_jacobian(chart, a.R, b.R);
-      }
+    case VariableKind::Pose:
+      D = manifold::pose_minus_jacobian(chart, load_pose(x), load_pose(x0));
       return;
-    }
     case VariableKind::Bias:
     case VariableKind::Point3:
     case VariableKind::InverseDepth:

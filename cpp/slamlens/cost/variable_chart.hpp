@@ -11,10 +11,8 @@ void storage_plus(VariableKind kind, manifold::ChartKind chart, const double* x,
 // delta = a [-] b.
 void storage_minus(VariableKind kind, manifold::ChartKind chart, const double* a, const double* b, double* delta);
 
-// D = d((x [+] d) [-] x0) / dd at d = 0, tangent_dim x tangent_dim, column-major into `jacobian`.
-// It is the identity at x = x0; priors r = S (x [-] x0) use it for their Jacobian S D.
-//   traditional global rotation: J_l^{-1}(e), e = log(R R0^T);  local: J_r^{-1}(e), e = log(R0^T R);
-//   right-invariant SE(3) / SE_2(3): J_l^{-1}(xi), xi = log(X X0^{-1});  vectors and Pose2: identity.
+// D = d((x [+] d) [-] x0) / dd at d = 0, tangent_dim x tangent_dim, column-major into `jacobian`
+// (manifold/chart_jacobians.hpp for NavState and Pose; the identity for vectors and Pose2).
 void storage_minus_jacobian(VariableKind kind, manifold::ChartKind chart, const double* x, const double* x0,
                             double* jacobian);
 

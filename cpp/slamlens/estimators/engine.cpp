@@ -19,7 +19,7 @@ namespace slamlens::estimators {
 namespace {
 
 models::ImuErrorConvention convention_of(const EngineSettings& settings) {
-  if (settings.imu_error_in_body) return models::ImuErrorConvention::Body;
+  if (settings.imu_error == ImuError::Body) return models::ImuErrorConvention::Body;
   return settings.chart == manifold::ChartKind::RightInvariant ? models::ImuErrorConvention::RightInvariant
                                                                : models::ImuErrorConvention::Traditional;
 }
@@ -30,7 +30,20 @@ bool is_prior(const cost::Problem& problem, cost::ResidualId id) {
 
 }  // namespace
 
-Engine::Engine(EngineSettings settings) : settings_(std::move(settings)) { settings_.validate(); }
+namespace {
+
+EngineSettings validated(const EngineSettings& settings) {
+  settings.validate();
+  return settings.as_used();
+}
+
+}  // namespace
+
+Engine::Engine(const EngineSettings& settings)
+    : settings_(validated(settings)),
+      loss_(settings_.loss()),
+      triangulation_{settings_.min_parallax_deg, settings_.min_depth, settings_.max_depth,
+                     settings_.max_triangulation_px} {}
 
 manifold::NavState Engine::nav_value(std::int64_t frame) const {
   return cost::load_nav_state(problem_.variable(nav_id(frame)).value.data());
@@ -60,7 +73,7 @@ std::vector<StateEstimate> Engine::window_states() const {
 int Engine::finalize() {
   solve::ConvergenceCriteria criteria;
   criteria.max_iterations = std::max(settings_.max_iterations, 20);
-  criteria.levenberg_marquardt = settings_.levenberg_marquardt;
+  criteria.levenberg_marquardt = settings_.levenberg_marquardt();
   try {
     // Moved biases re-preintegrate their intervals; a few rounds until none moves far any more.
     int iterations = solver_.solve(problem_, criteria).iterations;
@@ -93,7 +106,7 @@ FrameResult Engine::initialize(double t, const manifold::NavState& x0, const Vec
   auto prior = std::make_unique<cost::LinearPriorResidual>(
       std::vector<cost::VariableKind>{cost::VariableKind::NavState, cost::VariableKind::Bias}, x_star, S,
       Eigen::VectorXd::Zero(15));
-  prior->set_fixed_jacobian(settings_.fixed_prior_jacobian);
+  prior->set_fixed_jacobian((settings_.prior_jacobian == PriorJacobian::Fixed));
   problem_.add_residual(std::move(prior), {nav_id(0), bias_id(0)});
   window_.push_back({0, t, true});
   if (!imu.empty()) {
@@ -102,7 +115,7 @@ FrameResult Engine::initialize(double t, const manifold::NavState& x0, const Vec
   }
   FrameResult result;
   record_observations(observations);
-  if (settings_.landmarks == LandmarkPolicy::State) add_visual_residuals_state_policy(observations, result);
+  if (settings_.landmarks == Landmarks::State) add_visual_residuals_state_policy(observations, result);
   result.iterations = update(result);
   return finish(result, start);
 }
@@ -161,7 +174,7 @@ void Engine::record_observations(const std::vector<FrameObservation>& observatio
     track.observations.push_back({frame_, o, -1});
     track.last_seen = frame_;
   }
-  if (settings_.marginalize == MarginalizationPolicy::Okvis && frame_ > 0) {
+  if (settings_.marginalize == Marginalize::Okvis && frame_ > 0) {
     window_.back().keyframe = is_new_keyframe(observations.size(), shared_with_keyframes);
   }
 }
@@ -175,24 +188,24 @@ cost::ResidualId Engine::add_reprojection(std::int64_t landmark, const Track& tr
   }
   if (n == 0) return -1;
   const cost::VariableId lm = landmark_variable(landmark);
-  if (settings_.landmark_model == LandmarkParameterization::WorldPoint) {
+  if (settings_.landmark_model == LandmarkModel::WorldPoint) {
     obs.residual = problem_.add_residual(
         std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::WorldPoint, body_kind(obs.frame),
                                                        cams, n, settings_.pixel_sigma),
-        {body_id(obs.frame), lm}, settings_.loss);
+        {body_id(obs.frame), lm}, loss_);
   } else if (obs.frame == track.anchor) {
     // Seen from the anchor state itself: the body pose cancels (P2 eq. 42 with i = anchor).
     obs.residual = problem_.add_residual(
         std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepthAnchorBody,
                                                        body_kind(obs.frame), cams, n, settings_.pixel_sigma,
                                                        settings_.cameras[0].T_BC),
-        {lm}, settings_.loss);
+        {lm}, loss_);
   } else {
     obs.residual = problem_.add_residual(
         std::make_unique<models::ReprojectionResidual>(models::LandmarkModel::InverseDepth, body_kind(obs.frame),
                                                        cams, n, settings_.pixel_sigma, settings_.cameras[0].T_BC,
                                                        body_kind(track.anchor)),
-        {body_id(obs.frame), body_id(track.anchor), lm}, settings_.loss);
+        {body_id(obs.frame), body_id(track.anchor), lm}, loss_);
   }
   return obs.residual;
 }
@@ -211,9 +224,9 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
     }
   }
   if (views.size() < 2) return false;
-  const models::TriangulationResult tri = models::triangulate(views, settings_.triangulation);
+  const models::TriangulationResult tri = models::triangulate(views, triangulation_);
   if (tri.status != models::TriangulationStatus::Ok) return false;
-  if (settings_.landmark_model == LandmarkParameterization::WorldPoint) {
+  if (settings_.landmark_model == LandmarkModel::WorldPoint) {
     problem_.add_variable(landmark_variable(landmark), cost::VariableKind::Point3,
                           manifold::ChartKind::TraditionalGlobal, tri.point.data());
   } else {
@@ -285,15 +298,15 @@ std::vector<std::int64_t> Engine::add_msckf_tracks(const std::vector<std::int64_
 int Engine::update(FrameResult& result) {
   int iterations = 0;
   auto solve_once = [&]() {
-    if (settings_.until_converged) {
+    if (settings_.until_converged()) {
       solve::ConvergenceCriteria criteria;
       criteria.max_iterations = settings_.max_iterations;
-      criteria.relative_cost_tolerance = settings_.relative_cost_tolerance;
+      criteria.relative_cost_tolerance = settings_.cost_tolerance;
       criteria.model_tolerance = settings_.model_tolerance;
-      criteria.levenberg_marquardt = settings_.levenberg_marquardt;
+      criteria.levenberg_marquardt = settings_.levenberg_marquardt();
       iterations += solver_.solve(problem_, criteria).iterations;
     } else {
-      if (settings_.levenberg_marquardt) {
+      if (settings_.levenberg_marquardt()) {
         solver_.levenberg_marquardt_step(problem_);
       } else {
         // One step per update uses no cost: the priors' square roots stay deferred (marginalize_variables).
@@ -318,7 +331,7 @@ int Engine::update(FrameResult& result) {
       } catch (const solve::RankDeficientError& e) {
         const int dropped = drop_undetermined_landmarks(e.variables());
         if (dropped == 0) {
-          if (settings_.levenberg_marquardt) throw;
+          if (settings_.levenberg_marquardt()) throw;
           solver_.levenberg_marquardt_step(problem_);
           ++iterations;
           return;
@@ -368,9 +381,9 @@ int Engine::drop_undetermined_landmarks(const std::vector<cost::VariableId>& var
 void Engine::measure_visual_terms(FrameResult& result) const {
   double chi2 = 0.0;
   int dof = 0;
-  const bool msckf = settings_.landmarks == LandmarkPolicy::Msckf;
+  const bool msckf = settings_.landmarks == Landmarks::Msckf;
   for (const auto& [landmark, track] : tracks_) {
-    if (settings_.landmarks == LandmarkPolicy::Smart) {
+    if (settings_.landmarks == Landmarks::Smart) {
       if (track.smart < 0 || track.last_seen != frame_ || !problem_.has_residual(track.smart)) continue;
       chi2 += problem_.squared_norm(track.smart);
       dof += problem_.residual(track.smart).block->residual_dim();
@@ -449,7 +462,7 @@ int Engine::gate_outliers(FrameResult& result) {
 
 std::vector<std::int64_t> Engine::frames_leaving_before_update() const {
   std::vector<std::int64_t> leaving;
-  if (settings_.marginalize != MarginalizationPolicy::Oldest) return leaving;
+  if (settings_.marginalize != Marginalize::Oldest) return leaving;
   if (settings_.horizon_s > 0.0) {
     // GTSAM's fixed-lag smoothers (and P2's RI-FLS built on them) update first and then marginalize the states
     // older than the lag: a state leaves after the update of the first frame more than horizon_s after it.
@@ -514,7 +527,7 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
     ids.push_back(body_id(f));
     if (problem_.has_variable(bias_id(f))) ids.push_back(bias_id(f));  // a pose-only clone has none
   }
-  if (settings_.reanchor && settings_.landmark_model == LandmarkParameterization::InverseDepth) {
+  if (settings_.reanchor && settings_.landmark_model == LandmarkModel::InverseDepth) {
     reanchor_landmarks(leaving);
   }
   if (settings_.drop_shared_observations) drop_shared_observations(leaving);
@@ -546,8 +559,8 @@ void Engine::marginalize_frames(const std::vector<std::int64_t>& frames) {
 // undetermined variable is still reported.
 solve::MarginalizationOptions Engine::marginalization_options() const {
   solve::MarginalizationOptions options;
-  options.first_estimate_jacobians = settings_.first_estimate_jacobians;
-  options.fixed_prior_jacobian = settings_.fixed_prior_jacobian;
+  options.first_estimate_jacobians = settings_.fej;
+  options.fixed_prior_jacobian = (settings_.prior_jacobian == PriorJacobian::Fixed);
   return options;
 }
 
@@ -557,7 +570,7 @@ void Engine::marginalize_variables(const std::vector<cost::VariableId>& ids) {
   // The one-step filters never evaluate a cost (update()): their priors need H' and b' only, not the Cholesky
   // of H' (about a quarter of the exact swf's time, its prior being dense over ~450 landmark coordinates).
   // Policies that iterate keep the eager prior, so their convergence tests see exactly the costs they always did.
-  options.defer_square_root = !settings_.until_converged && !settings_.levenberg_marquardt;
+  options.defer_square_root = !settings_.until_converged() && !settings_.levenberg_marquardt();
   cost::ResidualId prior = -1;
   try {
     prior = solver_.marginalize(problem_, ids, options).prior;
@@ -644,26 +657,26 @@ FrameResult Engine::process_frame(double t, const std::vector<TimedImuSample>& i
   try {
     result.imu_gap_s = add_state(t, imu);
     record_observations(observations);
-    if (settings_.landmarks == LandmarkPolicy::State) {
+    if (settings_.landmarks == Landmarks::State) {
       add_visual_residuals_state_policy(observations, result);
-      if (settings_.marginalize == MarginalizationPolicy::Okvis) {
+      if (settings_.marginalize == Marginalize::Okvis) {
         apply_okvis_policy();
       } else {
         marginalize_frames(frames_leaving_before_update());
       }
       result.iterations = update(result);
-    } else if (settings_.landmarks == LandmarkPolicy::Smart) {
+    } else if (settings_.landmarks == Landmarks::Smart) {
       marginalize_frames_with_smart_tracks(frames_leaving_before_update());
       add_smart_residuals(observations, result);
       result.iterations = update(result);
     } else {
       // P1 Alg. 2 lines 24-25: the previous IMU state keeps its pose only (its velocity and bias marginalized
       // with the IMU residual to x_k: the propagation) before this frame's update.
-      if (settings_.clones == CloneModel::Pose) make_pose_clone(frame_ - 1);
+      if (settings_.clones == Clones::Pose) make_pose_clone(frame_ - 1);
       // The clones to drop are chosen once: the update and the landmark marginalization leave the window as is.
       std::vector<std::int64_t> dropped;
-      const std::size_t max_clones = static_cast<std::size_t>(settings_.max_window);
-      for (std::size_t i : settings_.marginalize == MarginalizationPolicy::MsckfSliding
+      const std::size_t max_clones = static_cast<std::size_t>(settings_.window);
+      for (std::size_t i : settings_.marginalize == Marginalize::MsckfSliding
                                ? sliding_clones_to_drop(window_.size(), max_clones)
                                : msckf_clones_to_drop(window_.size(), max_clones)) {
         dropped.push_back(window_[i].frame);

@@ -32,6 +32,7 @@
 #include "slamlens/estimators/imu_interval.hpp"
 #include "slamlens/manifold/nav_state.hpp"
 #include "slamlens/solve/errors.hpp"
+#include "slamlens/models/triangulation.hpp"
 #include "slamlens/solve/solver.hpp"
 
 namespace slamlens::estimators {
@@ -89,7 +90,7 @@ class EstimatorFailure : public std::runtime_error {
 
 class Engine {
  public:
-  explicit Engine(EngineSettings settings);
+  explicit Engine(const EngineSettings& settings);  // validated; settings() is what it uses (as_used)
   Engine(const Engine&) = delete;  // owns a Problem (unique residual blocks)
   Engine& operator=(const Engine&) = delete;
 
@@ -190,6 +191,8 @@ class Engine {
   int gate_smart_outliers(FrameResult& result);
 
   EngineSettings settings_;
+  cost::LossFunction loss_;                 // of the reprojection residuals (robust_loss, robust_scale)
+  models::TriangulationGate triangulation_;  // new landmarks' gate (min_parallax_deg, depths, max_triangulation_px)
   cost::Problem problem_;
   solve::Solver solver_;
   std::deque<WindowState> window_;

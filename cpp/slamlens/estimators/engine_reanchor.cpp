@@ -58,7 +58,7 @@ void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
   // Values and priors first (false: behind the new anchor's camera -- marginalized with its anchor as before),
   // then every reprojection again with the new anchor.
   const std::vector<bool> done =
-      reanchor_inverse_depth(problem_, items, settings_.cameras[0].T_BC, settings_.first_estimate_jacobians);
+      reanchor_inverse_depth(problem_, items, settings_.cameras[0].T_BC, settings_.fej);
   for (std::size_t i = 0; i < moves.size(); ++i) {
     if (!done[i]) continue;
     Track& track = tracks_.at(moves[i].first);

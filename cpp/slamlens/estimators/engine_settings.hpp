@@ -1,20 +1,21 @@
 #pragma once
 // The policy knobs of the one engine (DESIGN.md Sec. 1). Every named estimator (slamlens.estimators.presets) is a
-// value of this struct; nothing else differs between them.
+// value of this struct; nothing else differs between them. Each field below the sensors is a user setting under
+// the same name: settings_schema.cpp declares its type, valid range or choices, where it applies and its doc.
 #include <string>
 #include <vector>
 
-#include "slamlens/models/imu_residual.hpp"
-#include "slamlens/cost/loss_function.hpp"
 #include "slamlens/manifold/pose.hpp"
 #include "slamlens/models/camera.hpp"
 #include "slamlens/models/imu_noise.hpp"
-#include "slamlens/models/triangulation.hpp"
+#include "slamlens/models/imu_preintegration.hpp"
+#include "slamlens/models/imu_residual.hpp"
+#include "slamlens/cost/loss_function.hpp"
 
 namespace slamlens::estimators {
 
 // How landmarks enter the running cost.
-enum class LandmarkPolicy {
+enum class Landmarks {
   State,  // variables from their first successful triangulation until marginalized (EKF, SWF, OKVIS, FLS, batch)
   Msckf,  // observations buffered; when the track ends or its clone is dropped: triangulate, add, GN, marginalize
   Smart,  // never variables: one smart residual per track (re-triangulated and eliminated at every linearization,
@@ -22,31 +23,36 @@ enum class LandmarkPolicy {
 };
 
 // How a landmark variable is parameterized.
-enum class LandmarkParameterization {
+enum class LandmarkModel {
   WorldPoint,    // Point3 p_W (additive chart)
   InverseDepth,  // (alpha, beta, rho) in the left camera of its anchor state (P2 eq. 42); marginalized with it
 };
 
 // Which navigation states leave the window, and when.
-enum class MarginalizationPolicy {
+enum class Marginalize {
   Oldest,      // states beyond `window` (or older than `horizon_s`) are marginalized, oldest first
-  MsckfThird,  // when the clones reach max_window, every third clone from the second oldest is marginalized
-  MsckfSliding,  // OpenVINS's: once more than max_window clones are held, the oldest one leaves, one per frame
+  MsckfThird,  // when the clones reach `window`, every third clone from the second oldest is marginalized
+  MsckfSliding,  // OpenVINS's: once more than `window` clones are held, the oldest one leaves, one per frame
   Okvis,       // IMU window + keyframe window (Leutenegger et al. 2015)
   None,        // batch: nothing leaves
 };
 
 // What an MSCKF clone keeps (landmarks=msckf only).
-enum class CloneModel {
+enum class Clones {
   Full,  // NavState + Bias per clone, tied by the IMU residuals (a superset of P1's MSCKF)
   Pose,  // P1 Alg. 2 / 9: one IMU state; after its frame's update the previous one keeps its pose only (its
-         // velocity and bias are marginalized: the EKF propagation of P1 Thm 5.1). Traditional charts only.
+         // velocity and bias are marginalized: the EKF propagation of P1 Thm 5.1).
 };
 
-LandmarkPolicy parse_landmark_policy(const std::string& name);
-CloneModel parse_clone_model(const std::string& name);
-LandmarkParameterization parse_landmark_parameterization(const std::string& name);
-MarginalizationPolicy parse_marginalization_policy(const std::string& name);
+enum class GaussNewton { One, Converged };  // one step per update, or steps until converged
+enum class Solver { Gn, Lm };               // Gauss-Newton or Levenberg-Marquardt steps
+// The IMU residual's error (models/imu_residual.hpp): world = the world-frame error of the chart's family
+// (traditional for the traditional charts, right-invariant for the RI chart; P2); body = Forster's body-frame
+// error, invariant under the unobservable directions (what first-estimate Jacobians need).
+enum class ImuError { World, Body };
+// A prior r = R (x [-] x*) + r0: exact = Jacobian R D(x); fixed = R at any x (P2 eq. 18, cost/linear_prior.hpp),
+// what keeps the right-invariant chart's constant nullspace unobservable.
+enum class PriorJacobian { Exact, Fixed };
 
 struct CameraSetup {
   models::Camera camera;
@@ -54,75 +60,63 @@ struct CameraSetup {
 };
 
 struct EngineSettings {
-  // Policy.
+  // Policy (settings_schema.cpp documents each).
   int window = 1;
-  int max_window = 0;
   double horizon_s = 0.0;
-  // Fixed-lag horizon as GTSAM's smoothers apply it (update, then marginalize what is older than the lag): a state
-  // takes part in the update of the first frame more than horizon_s after it and leaves before the next one, so
-  // each update holds the states of the previous frame's horizon (at 10 Hz and 1 s: 12, not 11).
   bool horizon_after_update = false;
   int keyframes = 0;
-  LandmarkPolicy landmarks = LandmarkPolicy::State;
-  LandmarkParameterization landmark_model = LandmarkParameterization::WorldPoint;
-  MarginalizationPolicy marginalize = MarginalizationPolicy::Oldest;
-  CloneModel clones = CloneModel::Full;
-  bool until_converged = false;
+  Landmarks landmarks = Landmarks::State;
+  LandmarkModel landmark_model = LandmarkModel::WorldPoint;
+  Marginalize marginalize = Marginalize::Oldest;
+  Clones clones = Clones::Full;
+  GaussNewton gauss_newton = GaussNewton::One;
   int max_iterations = 10;
-  // "Until converged" stops when an accepted step lowers the cost by at most this fraction of it (or the step is
-  // below 1e-10). The default iterates to round-off (what the equivalence tests need); a smoother needs no more
-  // than the decrease that is small beside the cost's own spread (chi-square: sqrt(2 m) for m rows).
-  double relative_cost_tolerance = 1e-12;
-  // And (when > 0) after a step whose decrease the linearized model predicted to within this fraction of the
-  // cost (solve::ConvergenceCriteria::model_tolerance): saves the last, confirming linearization. 0: off.
+  double cost_tolerance = 1e-12;
   double model_tolerance = 0.0;
-  bool levenberg_marquardt = false;
+  Solver solver = Solver::Gn;
   manifold::ChartKind chart = manifold::ChartKind::TraditionalGlobal;
   models::ImuJacobianMode imu_jacobians = models::ImuJacobianMode::Exact;
-  // The IMU residual's error (models/imu_residual.hpp): false = the world-frame error of the chart's family
-  // (traditional for the traditional charts, right-invariant for the RI chart; P2), true = Forster's body-frame
-  // error, invariant under the unobservable directions (what first-estimate Jacobians need).
-  bool imu_error_in_body = false;
-  // Where each IMU step applies the specific force (models/imu_preintegration.hpp): mid-step attitude by default.
+  ImuError imu_error = ImuError::World;
   models::ImuIntegration imu_integration = models::ImuIntegration::midpoint_attitude;
-  bool first_estimate_jacobians = false;
-  // Priors (the initial one and every marginalization's) keep the Jacobian R at any value instead of R D(x [-] x*)
-  // (cost/linear_prior.hpp): P2 eq. 18, and what keeps the right-invariant chart's constant nullspace unobservable.
-  bool fixed_prior_jacobian = false;
-  // Inverse-depth landmarks: before their anchor state is marginalized, move those still observed by a window
-  // state to the oldest such state (Engine::reanchor_landmarks) instead of marginalizing them with the anchor.
+  bool fej = false;
+  PriorJacobian prior_jacobian = PriorJacobian::Exact;
   bool reanchor = false;
-  // With reanchor: also move landmarks already in a marginalization prior, transforming the prior's columns by
-  // the change of variables (landmark_reanchoring.hpp); otherwise those are marginalized with their anchor.
   bool reanchor_in_prior = false;
-  // Opt-in approximation (landmarks=state; changes the estimator): when states are marginalized, their
-  // reprojection residuals to landmarks that a staying state still observes are dropped instead of marginalized
-  // (the sparsification of VINS-Mono-style windows). The prior then stays over states, so the landmarks' 3x3
-  // Schur complement stays block-diagonal; off (the default), the prior is dense over every landmark a
-  // marginalized state saw, and with long tracks the reduced system holds 3 per such landmark (P1's exact
-  // SWF: ~450 of ~600 unknowns on a 150-landmark EuRoC replay). The dropped views' information is lost.
   bool drop_shared_observations = false;
   bool stereo = true;
-  cost::LossFunction loss;
-  double gating_chi2 = 5.991;  // per 2-dof observation; a 2n-row one (n cameras) uses the 2n-dof quantile
-  // An IMU interval is re-preintegrated from its raw samples when the bias estimate of its first state has moved
-  // more than this from the preintegration's linearization point (|db_g| rad/s, |db_a| m/s^2); 0 = never.
-  // The presets' values and their justification: presets.py.
-  double reintegrate_gyro = 0.0;
-  double reintegrate_accel = 0.0;
+  // Huber at 3 sigma bounds the pull of an outlier on the step before the chi-square gate removes it, and
+  // leaves inliers (99 % of them below 3 sigma) their least-squares weight (tests/test_outliers_routine.py).
+  // P1's equivalence theorems are about plain least squares: their tests build problems without a loss.
+  cost::LossFunction::Kind robust_loss = cost::LossFunction::Kind::Huber;
+  double robust_scale = 3.0;
+  double gating_chi2 = 5.991;
+  double reintegrate_gyro = 0.02;
+  double reintegrate_accel = 0.1;
+  bool batch = false;
+  double pixel_sigma = 0.0;
+  double min_parallax_deg = 1.0;
+  double max_triangulation_px = 3.0;
+  double min_depth = 0.1;
+  double max_depth = 100.0;
+  int max_frames_without_landmarks = 50;
+  double divergence_speed = 100.0;
 
-  // Sensors.
+  // Sensors (from the stream's calibration; not settings).
   std::vector<CameraSetup> cameras;  // 1 (mono) to models::kMaxCameras (stereo: left, right, ...)
   models::ImuNoise imu_noise;
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);
-  double pixel_sigma = 1.0;
+  double stream_pixel_sigma = 0.0;  // the stream's measurement sigma, used when pixel_sigma = 0
 
-  // Landmark initialization and failure detection.
-  models::TriangulationGate triangulation;
-  int max_frames_without_landmarks = 50;  // then the run is reported as failed
-  double divergence_speed = 100.0;       // m/s; a faster estimate is reported as divergence
+  // Throws std::invalid_argument naming the offending setting and what is valid: every setting's range and
+  // choices (settings_schema.cpp), the combinations the policies need, and the sensors.
+  void validate() const;
+  // The settings as an engine runs them: stereo only with two or more cameras, pixel_sigma = 0 replaced by the
+  // stream's (1 px for a noise-free stream).
+  EngineSettings as_used() const;
 
-  void validate() const;  // throws std::invalid_argument naming the offending setting
+  bool until_converged() const { return gauss_newton == GaussNewton::Converged; }
+  bool levenberg_marquardt() const { return solver == Solver::Lm; }
+  cost::LossFunction loss() const { return {robust_loss, robust_scale}; }
 
   // Chi-square gate of one observation with `rows` whitened rows: gating_chi2 is given for a 2-dof (mono)
   // observation; one seen by n cameras (2n rows) is scaled by the ratio of the 95 % quantiles (stereo:

@@ -78,13 +78,13 @@ bool Engine::rebuild_smart_residual(Track& track, bool extends) {
   // One state alone carries no pose information (the point moves with the rigid rig).
   if (ids.size() < 2) return false;
   auto block = std::make_unique<models::SmartReprojectionResidual>(
-      cost::VariableKind::NavState, std::move(views), settings_.pixel_sigma, evaluation_gate(settings_.triangulation));
+      cost::VariableKind::NavState, std::move(views), settings_.pixel_sigma, evaluation_gate(triangulation_));
   std::vector<const double*> values;
   for (cost::VariableId id : ids) values.push_back(problem_.variable(id).value.data());
   const models::TriangulationResult tri = extends ? block->triangulate_point(values.data())
-                                                 : block->triangulate_point(values.data(), settings_.triangulation);
+                                                 : block->triangulate_point(values.data(), triangulation_);
   if (tri.status != models::TriangulationStatus::Ok) return false;
-  track.smart = problem_.add_residual(std::move(block), ids, settings_.loss);
+  track.smart = problem_.add_residual(std::move(block), ids, loss_);
   return true;
 }
 
@@ -113,7 +113,7 @@ void Engine::add_smart_residuals(const std::vector<FrameObservation>& observatio
 // reprojection error at the point triangulated from all the track's views, against the 95 % quantile of its 2
 // (mono) or 4 (stereo) dof. Returns the observations removed (the caller re-solves).
 int Engine::gate_smart_outliers(FrameResult& result) {
-  if (settings_.landmarks != LandmarkPolicy::Smart) return 0;
+  if (settings_.landmarks != Landmarks::Smart) return 0;
   int removed = 0;
   double r[4];
   for (std::int64_t landmark : smart_extended_) {

@@ -8,7 +8,7 @@
 #include "slamlens/cost/linear_prior.hpp"
 #include "slamlens/cost/linear_prior_substitution.hpp"
 #include "slamlens/cost/storage.hpp"
-#include "slamlens/models/chart_jacobians.hpp"
+#include "slamlens/manifold/chart_jacobians.hpp"
 #include "slamlens/models/inverse_depth_transfer.hpp"
 
 namespace slamlens::estimators {
@@ -28,9 +28,9 @@ Eigen::MatrixXd in_chart(const models::Mat36& G, const cost::Variable& v, const 
     Eigen::Matrix<double, 3, 9> Gn = Eigen::Matrix<double, 3, 9>::Zero();
     Gn.leftCols<3>() = G.leftCols<3>();
     Gn.rightCols<3>() = G.rightCols<3>();
-    return Gn * models::nav_chart_to_global(v.chart, cost::load_nav_state(s));
+    return Gn * manifold::nav_chart_to_global(v.chart, cost::load_nav_state(s));
   }
-  return G * models::pose_chart_to_global(v.chart, cost::load_pose(s));
+  return G * manifold::pose_chart_to_global(v.chart, cost::load_pose(s));
 }
 
 // A prior's rewrite: the poses joining it and one substitution per re-anchored landmark it holds.

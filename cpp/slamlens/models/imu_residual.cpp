@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "slamlens/models/chart_jacobians.hpp"
+#include "slamlens/manifold/chart_jacobians.hpp"
 #include "slamlens/cost/storage.hpp"
 
 namespace slamlens::models {
@@ -78,7 +78,7 @@ void ImuResidual::reweight(const manifold::NavState& reference_x_i) {
     G.block<3, 3>(0, 0) = pred.R;
     G.block<3, 3>(3, 3) = reference_x_i.R;
     G.block<3, 3>(6, 6) = reference_x_i.R;
-    G = nav_global_to_chart(error_chart(), pred) * G;
+    G = manifold::nav_global_to_chart(error_chart(), pred) * G;
     sigma = G * pim.covariance() * G.transpose();
   }
   const Eigen::LLT<Mat9> llt(sigma);
@@ -145,13 +145,13 @@ bool ImuResidual::evaluate(const double* const* values, const manifold::ChartKin
       A_pred.block<3, 3>(0, 0) = -so3::right_jacobian_inv(eta.head<3>());
     }
   }
-  const Mat9 W_pred = sqrt_info_nav_ * A_pred * nav_global_to_chart(ec, pred);
+  const Mat9 W_pred = sqrt_info_nav_ * A_pred * manifold::nav_global_to_chart(ec, pred);
   const double dt = pim.delta_t();
 
   if (jacobians[0] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[0]).topRows<9>() =
         W_pred * prediction_jacobian_state(x_i, pim.corrected_delta_v(bg, ba), pim.corrected_delta_p(bg, ba), dt) *
-        nav_chart_to_global(charts[0], x_i);
+        manifold::nav_chart_to_global(charts[0], x_i);
   }
   if (jacobians[1] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 15, 6>>(jacobians[1]).topRows<9>() =
@@ -159,7 +159,7 @@ bool ImuResidual::evaluate(const double* const* values, const manifold::ChartKin
   }
   if (jacobians[2] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[2]).topRows<9>() =
-        sqrt_info_nav_ * A_j * nav_global_to_chart(ec, x_j) * nav_chart_to_global(charts[2], x_j);
+        sqrt_info_nav_ * A_j * manifold::nav_global_to_chart(ec, x_j) * manifold::nav_chart_to_global(charts[2], x_j);
   }
   return true;
 }
@@ -201,7 +201,7 @@ void ImuResidual::evaluate_body(const double* const* values, const manifold::Cha
     D.block<3, 3>(6, 3) = -Rt_i * dt;
     D.block<3, 3>(6, 6) = -Rt_i;
     Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[0]).topRows<9>() =
-        sqrt_info_nav_ * D * nav_chart_to_global(charts[0], x_i);
+        sqrt_info_nav_ * D * manifold::nav_chart_to_global(charts[0], x_i);
   }
   if (jacobians[1] != nullptr) {
     const Vec3 phi = pim.d_R_d_bg() * (bg - pim.bias_gyro());
@@ -219,7 +219,7 @@ void ImuResidual::evaluate_body(const double* const* values, const manifold::Cha
     D.block<3, 3>(3, 3) = Rt_i;
     D.block<3, 3>(6, 6) = Rt_i;
     Eigen::Map<Eigen::Matrix<double, 15, 9>>(jacobians[2]).topRows<9>() =
-        sqrt_info_nav_ * D * nav_chart_to_global(charts[2], x_j);
+        sqrt_info_nav_ * D * manifold::nav_chart_to_global(charts[2], x_j);
   }
 }
 

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "slamlens/models/chart_jacobians.hpp"
+#include "slamlens/manifold/chart_jacobians.hpp"
 #include "slamlens/cost/storage.hpp"
 
 namespace slamlens::models {
@@ -30,9 +30,9 @@ void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, con
     Eigen::Matrix<double, 2, 9> J = Eigen::Matrix<double, 2, 9>::Zero();
     J.leftCols<3>() = J_global.leftCols<3>();
     J.rightCols<3>() = J_global.rightCols<3>();
-    Eigen::Map<Eigen::MatrixXd>(out, rows, 9).middleRows(row0, 2) = J * nav_chart_to_global(chart, cost::load_nav_state(storage));
+    Eigen::Map<Eigen::MatrixXd>(out, rows, 9).middleRows(row0, 2) = J * manifold::nav_chart_to_global(chart, cost::load_nav_state(storage));
   } else {
-    Eigen::Map<Eigen::MatrixXd>(out, rows, 6).middleRows(row0, 2) = J_global * pose_chart_to_global(chart, cost::load_pose(storage));
+    Eigen::Map<Eigen::MatrixXd>(out, rows, 6).middleRows(row0, 2) = J_global * manifold::pose_chart_to_global(chart, cost::load_pose(storage));
   }
 }
 

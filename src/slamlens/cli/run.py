@@ -12,10 +12,9 @@ from pathlib import Path
 
 from slamlens.cli.input_options import add_input_arguments, sequence_input
 from slamlens.cli.ranges import number_in
+from slamlens.estimator_names import PEERS, is_peer
 from slamlens.estimators.presets import PRESETS
 from slamlens.io.trajectory_formats import FORMATS
-
-PEERS = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
 
 
 def register(subparsers):
@@ -83,21 +82,27 @@ def run(args):
 
     if args.save is not None and Path(args.save).suffix != ".rrd":
         raise ValueError(f"--save {args.save}: expected a rerun recording file name ending in .rrd")
+    # The estimator and its --set items are checked before any work (a EuRoC folder's front end can take minutes).
+    if is_peer(args.estimator):
+        from slamlens.peers import PeerSettings, run_peer
+        from slamlens.settings_overrides import parse_overrides
+
+        peer_settings = parse_overrides(PeerSettings, args.overrides)
+        PeerSettings.from_dict(peer_settings)
+    else:
+        from slamlens.estimators.presets import caveats, resolve
+        from slamlens.estimators.runner import run_stream
+
+        notes = caveats(resolve(args.estimator, args.overrides))
     cpu_start = time.process_time()
     stream = _stream_folder(args)
     cpu_frontend = time.process_time() - cpu_start
     view = _live_view(args)
-    if args.estimator in PEERS:
-        from slamlens.peers import PeerSettings, run_peer
-        from slamlens.settings_overrides import parse_overrides
-
-        result = run_peer(args.estimator, stream, args.out, parse_overrides(PeerSettings, args.overrides))
+    if is_peer(args.estimator):
+        result = run_peer(args.estimator, stream, args.out, peer_settings)
         failure = "" if result.ok else result.message
-    elif args.estimator in PRESETS:
-        from slamlens.estimators.presets import caveats, resolve
-        from slamlens.estimators.runner import run_stream
-
-        for note in caveats(resolve(args.estimator, args.overrides)):
+    else:
+        for note in notes:
             print(f"slamlens run: note: {note}", file=sys.stderr)
         result = run_stream(stream, args.out, args.estimator, args.overrides, progress=not args.no_progress,
                             max_frames=args.max_frames, seed=args.seed, on_frame=view)  # fmt: skip
@@ -105,8 +110,6 @@ def run(args):
         if result.status == "degraded":
             print(f"slamlens run: warning: {result.message} (health.csv in {args.out} has every frame)",
                   file=sys.stderr)  # fmt: skip
-    else:
-        raise ValueError(f"unknown estimator '{args.estimator}': expected one of {', '.join((*PRESETS, *PEERS))}")
     if failure:
         print(f"slamlens run: estimator failed: {failure} (partial run written to {args.out})", file=sys.stderr)
         if view is not None:

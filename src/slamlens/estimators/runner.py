@@ -1,6 +1,7 @@
 """Running a preset on a measurement stream: Python reads the stream and crosses into the C++ engine once per
 frame; the outputs are the run folder of ``slamlens.io.run_output``."""
 
+import copy
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +13,7 @@ from slamlens import _core, lie
 from slamlens.estimators.health import HEALTH_COLUMNS, HealthMonitor, health_row
 from slamlens.frontend.frame_stats import stream_notes
 from slamlens.frontend.initialization import start_for_stream
-from slamlens.estimators.presets import as_dict, resolve
+from slamlens.estimators.presets import resolve
 from slamlens.io.run_output import HEALTH_FILE, RunInfo
 from slamlens.io.run_writer import RunFolderWriter
 from slamlens.io.stream import Stream
@@ -24,33 +25,10 @@ EUROC_IMU_DENSITIES = (1.6968e-04, 2.0e-3, 1.9393e-05, 3.0e-3)
 
 
 def engine_settings(settings, calibration):
-    """The C++ EngineSettings of a preset's Settings and a stream's calibration."""
-    s = _core.estimators.EngineSettings()
-    s.window, s.max_window, s.horizon_s, s.keyframes = settings.window, settings.max_window, settings.horizon_s, \
-        settings.keyframes  # fmt: skip
-    s.set_landmarks(settings.landmarks)
-    s.set_landmark_model(settings.landmark_model)
-    s.set_marginalize(settings.marginalize)
-    s.set_clones(settings.clones)
-    s.until_converged = settings.gauss_newton == "converged"
-    s.max_iterations = settings.max_iterations
-    s.relative_cost_tolerance = settings.cost_tolerance
-    s.model_tolerance = settings.model_tolerance
-    s.levenberg_marquardt = settings.solver == "lm"
-    s.set_chart(settings.chart)
-    s.set_imu_jacobians(settings.imu_jacobians)
-    s.set_imu_integration(settings.imu_integration)
-    s.set_imu_error(settings.imu_error)
-    s.set_prior_jacobian(settings.prior_jacobian)
-    s.first_estimate_jacobians = settings.fej
-    s.reanchor = settings.reanchor
-    s.horizon_after_update = settings.horizon_after_update
-    s.reanchor_in_prior = settings.reanchor_in_prior
-    s.drop_shared_observations = settings.drop_shared_observations
-    s.stereo = settings.stereo and calibration.stereo
-    s.set_robust_loss(settings.robust_loss, settings.robust_scale)
-    s.gating_chi2 = settings.gating_chi2
-    s.reintegrate_gyro, s.reintegrate_accel = settings.reintegrate_gyro, settings.reintegrate_accel
+    """``settings`` (a preset's, resolved) with a stream's calibration: the cameras, the IMU noise, gravity and the
+    stream's pixel sigma. The engine decides from them what it uses (``Engine.settings``: stereo only with a right
+    camera, pixel_sigma=0 replaced by the stream's)."""
+    s = copy.copy(settings)
     s.cameras = [_core.estimators.CameraSetup(c.camera(), c.T_BC) for c in calibration.cameras]
     n = calibration.imu
     densities = [n.gyroscope_noise_density, n.accelerometer_noise_density, n.gyroscope_random_walk,
@@ -59,9 +37,7 @@ def engine_settings(settings, calibration):
     # EuRoC's ADIS16448 densities (imu0/sensor.yaml).
     s.set_imu_noise(*[d if d > 0 else floor for d, floor in zip(densities, EUROC_IMU_DENSITIES)])
     s.gravity = np.asarray(calibration.gravity, dtype=float)
-    # A noise-free stream (sigma 0) still needs a finite weight: 1 px unless the settings say otherwise.
-    s.pixel_sigma = float(settings.pixel_sigma or calibration.pixel_sigma or 1.0)
-    s.set_triangulation(settings.min_parallax_deg, 0.1, 100.0, settings.max_triangulation_px)
+    s.stream_pixel_sigma = float(calibration.pixel_sigma)
     s.validate()
     return s
 
@@ -161,7 +137,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
             interruption = exc
         finally:
             bar.close()
-        if settings.batch and not result.failure and not result.interrupted:
+        if engine.settings.batch and not result.failure and not result.interrupted:
             # Full smoothing: the trajectory is the final (converged) estimate of every state, not the causal
             # one; the covariances stay the per-frame marginals of the newest state (what an incremental
             # smoother reports).
@@ -180,7 +156,9 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
         else:
             status, message = monitor.status(result.failure), result.failure or monitor.message()
         result.status, result.message = status, message
-        info = RunInfo(estimator=preset, settings={**as_dict(settings), "overrides": list(overrides)},
+        # What the engine ran with, read back from it (None: a setting that does not apply to this policy).
+        used = engine.settings.to_dict()
+        info = RunInfo(estimator=preset, settings={**used, "overrides": list(overrides)},
                        input=str(Path(stream_dir)), seed=seed, t0_ns=stream.t0_ns,
                        status=status, message=message, input_notes=stream_notes(stream.meta),
                        health=monitor.summary(result.failure))  # fmt: skip

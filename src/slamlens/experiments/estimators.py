@@ -6,12 +6,11 @@ estimator the engine does not implement yet: listed in the table as such, never 
 """
 
 import json
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from slamlens.estimator_names import is_peer
 from slamlens.experiments.run_spec import RunSpec
-
-PEER_PREFIX = "gtsam-"
 
 
 @dataclass(frozen=True)
@@ -51,7 +50,7 @@ def run_estimator(spec, run_dir):
     """``run_fn`` of the experiments: a slamlens preset (``run_stream``) or a GTSAM peer (``run_peer``) on the
     stream ``spec.input``; returns the run's status for the ``done`` marker (failures are results, not crashes)."""
     settings = {k: v for k, v in spec.settings.items() if k != "label"}
-    if spec.estimator.startswith(PEER_PREFIX):
+    if is_peer(spec.estimator):
         from slamlens.peers import run_peer
 
         result = run_peer(spec.estimator, spec.input, run_dir, settings)
@@ -68,22 +67,35 @@ def run_estimator(spec, run_dir):
 BEFORE_THE_SETTING = {"imu_integration": "euler"}
 
 
+def _consistent(name, requested, recorded):
+    """Whether a run that recorded ``recorded`` (what its engine used) ran the setting now resolved to
+    ``requested``. None (the setting does not apply to the policy) matches anything; two settings are decided by
+    the stream: stereo=true runs mono on a mono stream, pixel_sigma=0 takes the stream's."""
+    if requested is None:
+        return True
+    if name == "stereo" and requested:
+        return True
+    if name == "pixel_sigma" and requested == 0:
+        return True
+    return recorded == requested
+
+
 def run_is_current(spec, run_dir):
     """Whether a finished preset run was made with the settings its spec resolves to today (run.json records
     them): a preset's defaults can change, and a cache keyed by the spec alone would keep the old runs. Engine
     code is not compared: after an engine change, reproduce into a new folder. Peer runs are always current."""
-    if spec.estimator.startswith(PEER_PREFIX):
+    if is_peer(spec.estimator):
         return True
-    from slamlens.estimators.presets import Settings, resolve
+    from slamlens.estimators.presets import resolve, schema
 
     try:
         recorded = json.loads((Path(run_dir) / "run.json").read_text())["settings"]
-        now = resolve(spec.estimator, spec.settings.get("overrides", ()))
+        now = resolve(spec.estimator, spec.settings.get("overrides", ())).to_dict()
     except (OSError, ValueError, KeyError, TypeError):
         return False
-    defaults = Settings()
-    for f in fields(Settings):
-        before = BEFORE_THE_SETTING.get(f.name, getattr(defaults, f.name))
-        if recorded.get(f.name, before) != getattr(now, f.name):
+    defaults = {row["name"]: row["default"] for row in schema()}
+    for name, requested in now.items():
+        before = BEFORE_THE_SETTING.get(name, defaults[name])
+        if not _consistent(name, requested, recorded.get(name, before)):
             return False
     return True

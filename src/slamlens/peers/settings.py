@@ -1,12 +1,12 @@
-"""Settings of the GTSAM peers: defaults, validation of user overrides, and the three estimator names."""
+"""Settings of the GTSAM peers: defaults and validation of user overrides (the peers' names: estimator_names)."""
 
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-# P2 "Estimator Setup": Inc. FLS and Batch FLS with a 1 s horizon; iSAM2 keeps every variable.
-PEER_NAMES = ("gtsam-isam2", "gtsam-inc-fls", "gtsam-batch-fls")
+from slamlens.estimator_names import PEERS as PEER_NAMES
+
 RELINEARIZE_SKIP = {"gtsam-isam2": 10, "gtsam-inc-fls": 1}  # see PeerSettings.relinearize_skip
 LANDMARK_MODELS = ("projection", "smart")  # Point3 variables with projection factors, or smart factors
 
