@@ -29,7 +29,8 @@ import numpy as np
 
 from slamlens.eval import monte_carlo_from_dirs
 from slamlens.io.run_output import read_run_output
-from slamlens.experiments.estimators import PEER_PREFIX, Entry
+from slamlens.estimator_names import is_peer
+from slamlens.experiments.estimators import Entry
 from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.figures import plot_nees_histories, plot_pareto
 from slamlens.experiments.metrics import count_text, run_ate
@@ -83,7 +84,7 @@ class Combination:
 
     @property
     def is_peer(self):
-        return self.estimator.startswith(PEER_PREFIX)
+        return is_peer(self.estimator)
 
     @property
     def label(self):
