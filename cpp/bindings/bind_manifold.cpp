@@ -10,7 +10,7 @@
 #include "slamlens/manifold/pose.hpp"
 #include "slamlens/manifold/product_chart.hpp"
 #include "slamlens/manifold/vector_chart.hpp"
-#include "slamlens/models/chart_jacobians.hpp"
+#include "slamlens/manifold/chart_jacobians.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -113,15 +113,15 @@ void bind_manifold(nb::module_& m) {
   m.def(
       "nav_chart_to_global",
       [](const std::string& kind, const Mat3& R, const Vec3& v, const Vec3& p) {
-        return models::nav_chart_to_global(manifold::parse_chart_kind(kind), {R, v, p});
+        return manifold::nav_chart_to_global(manifold::parse_chart_kind(kind), {R, v, p});
       },
       "kind"_a, "R"_a, "v"_a, "p"_a,
       "9x9 J with d_global = J d_chart at the NavState (R, v, p), tangent (dtheta, dv, dp): the first-order change "
-      "of chart of models/chart_jacobians.hpp (right-invariant: P2 eq. 21 to first order)");
+      "of chart of manifold/chart_jacobians.hpp (right-invariant: P2 eq. 21 to first order)");
   m.def(
       "nav_global_to_chart",
       [](const std::string& kind, const Mat3& R, const Vec3& v, const Vec3& p) {
-        return models::nav_global_to_chart(manifold::parse_chart_kind(kind), {R, v, p});
+        return manifold::nav_global_to_chart(manifold::parse_chart_kind(kind), {R, v, p});
       },
       "kind"_a, "R"_a, "v"_a, "p"_a, "the inverse of nav_chart_to_global: d_chart = J d_global");
 }

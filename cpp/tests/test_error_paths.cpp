@@ -109,7 +109,7 @@ TEST_CASE("combinations the policies cannot run are refused") {
 }
 
 TEST_CASE("the engine refuses settings without sensors and bad frames, naming the frame") {
-  CHECK(contains(refusal([] { Engine engine(EngineSettings{}); }), "cameras: expected 1 (mono) or 2 (stereo)"));
+  CHECK(contains(refusal([] { Engine engine(EngineSettings{}); }), "cameras: expected 1 (mono) to 4 cameras, got 0"));
   EngineSettings mono_ekf = stereo_settings();
   mono_ekf.cameras.pop_back();
   CHECK(contains(refusal([&] { Engine engine(mono_ekf); }), "a window of one state (ekf, iekf) with a monocular"));
