@@ -181,3 +181,11 @@ def _literal(message):
     import re
 
     return re.escape(message)
+
+
+def test_settings_are_equal_when_every_setting_is_and_hash_alike():
+    ri = resolve("ri-fls")
+    assert resolve("fls", ["chart=right_invariant", "imu_jacobians=identity"]) == ri
+    assert hash(resolve("fls", ["chart=right_invariant", "imu_jacobians=identity"])) == hash(ri)
+    assert resolve("fls") != ri and resolve("ri-fls", ["robust_scale=2"]) != ri
+    assert len({resolve("fls"), resolve("fls"), ri}) == 2

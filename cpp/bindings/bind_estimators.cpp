@@ -4,6 +4,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -131,6 +132,21 @@ void bind_estimators(nb::module_& m) {
       "sensors (cameras, IMU noise, gravity, the stream's pixel sigma).");
   settings.def(nb::init<>())
       .def("__copy__", [](const EngineSettings& s) { return EngineSettings(s); })
+      // Two settings are equal when every setting of the schema has the same value (the sensors aside): the same
+      // estimator. Hashable, so that identical settings can be found (slamlens compare runs them once).
+      .def("__eq__", [](const EngineSettings& a, const EngineSettings& b) {
+        for (const estimators::SettingSpec& spec : estimators::settings_schema()) {
+          if (spec.get(a) != spec.get(b)) return false;
+        }
+        return true;
+      })
+      .def("__hash__", [](const EngineSettings& s) {
+        std::size_t h = 0;
+        for (const estimators::SettingSpec& spec : estimators::settings_schema()) {
+          h = h * 1000003u ^ std::hash<estimators::SettingValue>{}(spec.get(s));
+        }
+        return h;
+      })
       .def("set", &set_value, "name"_a, "value"_a, "Set one setting by name (checked against the schema).")
       .def("to_dict", &to_dict,
            "Every setting by name as the engine uses it; None where it does not apply to this policy.")

@@ -173,7 +173,7 @@ def _replay_scene(arg, runs, duration, landmarks, data_dir):
 
 def combinations(presets, charts, fejs, peers):
     """Every preset x chart x FEJ (identical settings merged into the first) and the peers, in order."""
-    from slamlens.estimators.presets import PRESETS, resolve
+    from slamlens.estimators.presets import PRESETS, preset_settings, resolve
 
     out, seen = [], {}
     for name in presets:
@@ -183,7 +183,7 @@ def combinations(presets, charts, fejs, peers):
                 settings = resolve(name, overrides)
                 if settings in seen:
                     continue
-                same = tuple(p for p, s in PRESETS.items() if s == settings)
+                same = tuple(p for p in PRESETS if preset_settings(p) == settings)
                 seen[settings] = len(out)
                 out.append(Combination(name, chart, fej, overrides, same))
     return out + [Combination(p) for p in peers]
