@@ -20,10 +20,10 @@ def test_unfaulted_runs_are_ok(outcomes):
 
 # Cells that miss their class today (docs/reliability.md marks them **!**): 10 % outliers on 30 landmarks per
 # frame end the one-step window filters and the keyframe smoother degraded but off their ATE bound (iekf fails
-# in a marginalization), and the MSCKF does not notice 2 s of clipped IMU. Listed so that the rest is asserted,
-# and asserted to still miss, so that a fix shortens the list.
+# in a marginalization). Listed so that the rest is asserted, and asserted to still miss, so that a fix shortens
+# the list.
 KNOWN_GAPS = {("outliers 10 %", "iekf"), ("outliers 10 %", "swf"), ("outliers 10 %", "okvis"),
-              ("outliers 10 %", "batch"), ("IMU clipping 2 s", "msckf"), ("IMU clipping 2 s", "imsckf")}
+              ("outliers 10 %", "batch")}
 
 
 def test_every_fault_meets_its_outcome_class(outcomes):

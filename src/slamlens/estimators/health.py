@@ -16,7 +16,12 @@ tests them over a sliding window of frames:
 - ``imu gap``: an IMU interval with a stretch of more than ``MAX_IMU_GAP_S`` without a sample (integrated
   across from the last sample: the prediction over it is a guess);
 - ``imu only``: a frame with no usable landmark whose position standard deviation exceeds
-  ``MAX_IMU_ONLY_POSITION_SIGMA_M`` (dead reckoning has drifted too far to be trusted).
+  ``MAX_IMU_ONLY_POSITION_SIGMA_M`` (dead reckoning has drifted too far to be trusted);
+- ``imu saturated``: one axis of the gyro or accelerometer read the same nonzero value for
+  ``MIN_SATURATED_SAMPLES`` consecutive samples. A noisy sensor never repeats itself that long (EuRoC's ADIS16448:
+  white noise of several quantization steps per sample, so ten equal readings in a row have a probability below
+  1e-9); a clipped one does, at its range limit, and the IMU prediction over the stretch is wrong by the clipped
+  part. Checked only when the stream declares IMU noise (a noise-free simulation repeats itself when still).
 
 (The position covariance of visual-inertial odometry grows with the distance flown -- position and yaw are not
 observable -- so its growth alone is not a fault.)
@@ -37,6 +42,9 @@ CHI2_CONFIDENCE = 0.9999
 MAX_REJECTION_RATE = 0.2
 MAX_IMU_GAP_S = 0.1
 MAX_IMU_ONLY_POSITION_SIGMA_M = 0.5
+MIN_SATURATED_SAMPLES = 10
+IMU_AXES = ("gyro x", "gyro y", "gyro z", "accel x", "accel y", "accel z")
+IMU_UNITS = ("rad/s",) * 3 + ("m/s^2",) * 3
 POSITION = slice(6, 9)  # rows of the position error in the 15x15 covariance (dtheta, dv, dp, db_g, db_a)
 
 
@@ -67,15 +75,38 @@ def health_row(h):
             f"{h.position_sigma_m:.6g},{flags}\n")
 
 
-class HealthMonitor:
-    """``m.add(frame, t, result)`` per frame (result: the engine's FrameResult); ``m.summary(failure)`` at the end."""
+class ImuSaturation:
+    """Per IMU axis, the run of consecutive equal readings, carried across frames (a clipped stretch spans many)."""
 
-    def __init__(self, window=WINDOW_FRAMES):
+    def __init__(self):
+        self.last = np.full(6, np.nan)
+        self.held = np.zeros(6, dtype=int)
+
+    def add(self, omega, accel):
+        """The frame's samples ((N, 3) each); returns the axes held at one nonzero value for at least
+        ``MIN_SATURATED_SAMPLES`` samples so far, as (axis, value, samples)."""
+        readings = np.hstack([np.asarray(omega, dtype=float).reshape(-1, 3),
+                              np.asarray(accel, dtype=float).reshape(-1, 3)])
+        for row in readings:
+            same = (row == self.last) & (row != 0.0)
+            self.held = np.where(same, self.held + 1, 1)
+            self.last = row
+        return [(axis, float(self.last[axis]), int(self.held[axis])) for axis in range(6)
+                if readings.size and self.held[axis] >= MIN_SATURATED_SAMPLES]
+
+
+class HealthMonitor:
+    """``m.add(frame, t, result, imu)`` per frame (result: the engine's FrameResult; imu: the frame's IMU samples,
+    with ``omega`` and ``accel``); ``m.summary(failure)`` at the end. ``imu_noise_declared``: the stream's IMU has
+    noise, so repeated readings mean saturation."""
+
+    def __init__(self, window=WINDOW_FRAMES, imu_noise_declared=True):
         self.window = deque(maxlen=window)
         self.frames = []
         self.undetermined = 0
+        self.saturation = ImuSaturation() if imu_noise_declared else None
 
-    def add(self, frame, t, result):
+    def add(self, frame, t, result, imu=None):
         sigma = float(np.sqrt(max(np.max(np.linalg.eigvalsh(result.covariance[POSITION, POSITION])), 0.0)))
         h = FrameHealth(frame, float(t), float(result.visual_chi2), int(result.visual_dof), int(result.landmarks_used),
                         int(result.landmarks_rejected), int(result.landmarks_undetermined), float(result.imu_gap_s),
@@ -83,6 +114,11 @@ class HealthMonitor:
         self.undetermined += h.undetermined
         self.window.append(h)
         h.reasons = self._reasons(h)
+        if self.saturation is not None and imu is not None:
+            held = self.saturation.add(imu.omega, imu.accel)
+            if held:
+                axes = ", ".join(f"{IMU_AXES[a]} read {v:g} {IMU_UNITS[a]} for {n} samples" for a, v, n in held)
+                h.reasons.append(f"imu saturated: {axes} in a row (a clipped sensor, at its range limit)")
         self.frames.append(h)
         return h
 

@@ -107,7 +107,8 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     bar = tqdm(total=total, desc=f"{preset}", unit="frame", disable=not progress, leave=False)
     # Every frame's state and covariance go to disk as they come (temporary files, put in place at the end),
     # so memory does not grow with the sequence.
-    monitor = HealthMonitor()
+    imu = stream.calibration.imu
+    monitor = HealthMonitor(imu_noise_declared=imu.gyroscope_noise_density > 0 and imu.accelerometer_noise_density > 0)
     with RunFolderWriter(out_dir, preset, settings.chart) as writer:
         health = writer.open_file(HEALTH_FILE)
         health.write("#" + ",".join(HEALTH_COLUMNS) + "\n")
@@ -123,7 +124,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                 cpu.append(time.process_time() - process)
                 backend.append(out.seconds)
                 result.reintegrations += out.reintegrations
-                health.write(health_row(monitor.add(frame.index, frame.t, out)))
+                health.write(health_row(monitor.add(frame.index, frame.t, out, frame.imu)))
                 writer.append(frame.t_ns, np.concatenate([out.p, lie.rot_to_quat(out.R), out.v, out.bias]),
                               out.covariance)  # fmt: skip
                 if on_frame is not None:
