@@ -210,12 +210,16 @@ cost::ResidualId Engine::add_reprojection(std::int64_t landmark, const Track& tr
   return obs.residual;
 }
 
-// Triangulates a track from all its observations in window states (both cameras), gated on parallax, depth and
-// reprojection error, and adds it as a Point3 variable with one reprojection residual per observation.
-bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
+// Triangulates a track from all its observations in window states (every used camera), gated on parallax, depth
+// and reprojection error, and adds it as a landmark variable with one reprojection residual per observation.
+// It needs views from min_landmark_frames window frames: one stereo match, which a single wrong match fakes as
+// well as a right one, does not make a landmark.
+models::TriangulationStatus Engine::try_add_landmark(std::int64_t landmark, Track& track) {
   std::vector<models::TriangulationView> views;
+  std::set<std::int64_t> frames;
   for (const TrackObservation& o : track.observations) {
     if (!in_window(o.frame)) continue;
+    frames.insert(o.frame);
     const manifold::Pose x = body_pose(o.frame);
     for (int c = 0; c < static_cast<int>(settings_.cameras.size()); ++c) {
       if (!o.pixels.seen[c] || !uses_camera(c)) continue;
@@ -223,9 +227,11 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
       views.push_back({&settings_.cameras[c].camera, {x.R * T_BC.R, x.R * T_BC.p + x.p}, o.pixels.uv[c]});
     }
   }
-  if (views.size() < 2) return false;
+  if (views.size() < 2 || static_cast<int>(frames.size()) < settings_.min_landmark_frames) {
+    return models::TriangulationStatus::TooFewViews;
+  }
   const models::TriangulationResult tri = models::triangulate(views, triangulation_);
-  if (tri.status != models::TriangulationStatus::Ok) return false;
+  if (tri.status != models::TriangulationStatus::Ok) return tri.status;
   if (settings_.landmark_model == LandmarkModel::WorldPoint) {
     problem_.add_variable(landmark_variable(landmark), cost::VariableKind::Point3,
                           manifold::ChartKind::TraditionalGlobal, tri.point.data());
@@ -240,7 +246,7 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
     const manifold::Pose xa = body_pose(track.anchor);
     const manifold::Pose& T_BA = settings_.cameras[0].T_BC;
     const Vec3 p_A = T_BA.R.transpose() * (xa.R.transpose() * (tri.point - xa.p) - T_BA.p);
-    if (!(p_A.z() > 0.0)) return false;
+    if (!(p_A.z() > 0.0)) return models::TriangulationStatus::BehindCamera;
     const Vec3 l = models::inverse_depth_from_point(p_A);
     problem_.add_variable(landmark_variable(landmark), cost::VariableKind::InverseDepth,
                           manifold::ChartKind::TraditionalGlobal, l.data());
@@ -249,7 +255,7 @@ bool Engine::try_add_landmark(std::int64_t landmark, Track& track) {
     if (in_window(o.frame)) add_reprojection(landmark, track, o);
   }
   track.in_problem = true;
-  return true;
+  return models::TriangulationStatus::Ok;
 }
 
 void Engine::add_visual_residuals_state_policy(const std::vector<FrameObservation>& observations,
@@ -260,8 +266,16 @@ void Engine::add_visual_residuals_state_policy(const std::vector<FrameObservatio
     Track& track = it->second;
     if (track.in_problem) {
       if (add_reprojection(o.landmark, track, track.observations.back()) >= 0) ++result.landmarks_used;
-    } else if (try_add_landmark(o.landmark, track)) {
-      ++result.landmarks_used;
+    } else {
+      const models::TriangulationStatus status = try_add_landmark(o.landmark, track);
+      if (status == models::TriangulationStatus::Ok) {
+        ++result.landmarks_used;
+      } else if (status == models::TriangulationStatus::LargeReprojectionError ||
+                 status == models::TriangulationStatus::BehindCamera) {
+        // The views disagree: one of them is a wrong match. Kept, it would fail every later attempt, so the
+        // track starts again from this frame's view.
+        track.observations.erase(track.observations.begin(), track.observations.end() - 1);
+      }
     }
   }
 }
@@ -284,7 +298,7 @@ std::vector<std::int64_t> Engine::add_msckf_tracks(const std::vector<std::int64_
     for (const TrackObservation& o : track.observations) {
       if (in_window(o.frame)) clones.insert(o.frame);
     }
-    if (clones.size() >= 2 && try_add_landmark(landmark, track)) {
+    if (clones.size() >= 2 && try_add_landmark(landmark, track) == models::TriangulationStatus::Ok) {
       used.push_back(landmark);
       ++result.landmarks_used;
     } else if (lost) {

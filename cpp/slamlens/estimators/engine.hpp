@@ -155,7 +155,7 @@ class Engine {
   void record_observations(const std::vector<FrameObservation>& observations);
   void add_visual_residuals_state_policy(const std::vector<FrameObservation>& observations, FrameResult& result);
   std::vector<std::int64_t> add_msckf_tracks(const std::vector<std::int64_t>& dropped_clones, FrameResult& result);
-  bool try_add_landmark(std::int64_t landmark, Track& track);
+  models::TriangulationStatus try_add_landmark(std::int64_t landmark, Track& track);
   cost::ResidualId add_reprojection(std::int64_t landmark, const Track& track, TrackObservation& obs);
   void make_pose_clone(std::int64_t frame);
   int reintegrate_moved_intervals();

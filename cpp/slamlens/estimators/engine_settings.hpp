@@ -94,6 +94,7 @@ struct EngineSettings {
   double reintegrate_accel = 0.1;
   bool batch = false;
   double pixel_sigma = 0.0;
+  int min_landmark_frames = 2;
   double min_parallax_deg = 1.0;
   double max_triangulation_px = 3.0;
   double min_depth = 0.1;

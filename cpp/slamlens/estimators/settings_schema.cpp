@@ -160,6 +160,9 @@ std::vector<SettingSpec> make_schema() {
               "smoothed states are the trajectory"),
       number("pixel_sigma", &E::pixel_sigma, closed(0, 1e6), kEverywhere,
              "measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)"),
+      integer("min_landmark_frames", &E::min_landmark_frames, closed(1, kMaxStates), kStateLandmarks,
+              "window frames whose views a track needs before it becomes a landmark variable (1: a single stereo "
+              "match, which one wrong match fakes, is enough)"),
       number("min_parallax_deg", &E::min_parallax_deg, {0.0, 180.0, false, true}, kEverywhere,
              "triangulation gate: smallest largest angle between a new landmark's rays [deg]"),
       number("max_triangulation_px", &E::max_triangulation_px, positive(1e6), kEverywhere,
