@@ -32,19 +32,23 @@ Each cell is the run's status, its ATE (no alignment: the stream gives the start
 
 Outcome classes (the column "expected"): **complete** -- the run reaches the end (`ok` or `degraded`) within
 {factor:g} x the unfaulted ATE + {floor:g} m; **flagged** -- it ends `degraded` or `failed`, so nobody takes the
-estimate for good; **either** -- any status, held to the next rule only. Every run: never `ok` with an ATE above {ok_factor:g} x the unfaulted run's. A cell marked
-**!** misses its class (tests/test_faults.py asserts the same classes).
+estimate for good; **either** -- any status, held to the next rule only. Every run: never `ok` with an ATE
+above {ok_factor:g} x the unfaulted run's. A cell marked **!** misses its class (tests/test_faults.py asserts the same classes).
 
 How the presets handle them:
 
 - **Self-assessment** (`slamlens.estimators.health`, from the engine's per-frame `FrameResult`): over a window
   of 20 frames, the whitened chi-square of the frames' visual terms after the update against its 99.99 %
   chi-square bound, the share of observations the chi-square gate rejected (> 20 %), an IMU stretch of more
-  than 0.1 s without a sample, and a frame without usable landmarks whose position sigma exceeds 0.5 m. A run
-  with any flagged frame ends `degraded`; `run.json` lists the flagged stretches, `health.csv` every frame.
-- **Outliers**: Huber at 3 sigma bounds an outlier's pull on the step, the chi-square gate (on the raw
-  squared norm) removes it, and a landmark the remaining views no longer determine is dropped and counted
-  (`health.csv` column `undetermined`), never fatal.
+  than 0.1 s without a sample, a frame without usable landmarks whose position sigma exceeds 0.5 m, and an IMU
+  axis holding one nonzero reading for 10 samples in a row (a clipped sensor; a noisy one never repeats itself
+  that long: V1_01's longest run of equal readings is 4 samples). A run with any flagged frame ends `degraded`;
+  `run.json` lists the flagged stretches, `health.csv` every frame.
+- **Outliers**: a track becomes a landmark variable only with views from two window frames
+  (`min_landmark_frames`; one stereo match triangulates a wrong match as well as a right one), and starts again
+  from its newest view when its views disagree; Huber at 3 sigma bounds an outlier's pull on the step, the
+  chi-square gate (on the raw squared norm) removes it, and a landmark the remaining views no longer determine is
+  dropped and counted (`health.csv` column `undetermined`), never fatal.
 - **IMU gaps and odd rates**: a stretch without samples is integrated from its bracketing samples in pieces of
   at most 20 ms (every interval in at least three), so its covariance is positive definite and grows with the
   gap; the gap is named in the run's health.

@@ -18,12 +18,9 @@ def test_unfaulted_runs_are_ok(outcomes):
     assert all(o.ate_m < 0.2 for o in clean), [(o.preset, o.ate_m) for o in clean]
 
 
-# Cells that miss their class today (docs/reliability.md marks them **!**): 10 % outliers on 30 landmarks per
-# frame end the one-step window filters and the keyframe smoother degraded but off their ATE bound (iekf fails
-# in a marginalization). Listed so that the rest is asserted, and asserted to still miss, so that a fix shortens
-# the list.
-KNOWN_GAPS = {("outliers 10 %", "iekf"), ("outliers 10 %", "swf"), ("outliers 10 %", "okvis"),
-              ("outliers 10 %", "batch")}
+# Cells that miss their class (docs/reliability.md marks them **!**); none today. A cell listed here is still
+# asserted to miss, so that a fix shortens the list.
+KNOWN_GAPS = set()
 
 
 def test_every_fault_meets_its_outcome_class(outcomes):

@@ -34,3 +34,39 @@ def test_two_percent_outliers_every_preset_completes(outlier_stream, tmp_path, p
     assert rows.size == 201
     assert int(rows["undetermined"].sum()) == health["landmarks_undetermined_dropped"]
     assert int(rows["rejected"].sum()) == health["landmarks_rejected"]
+
+
+@pytest.fixture(scope="module")
+def wrong_first_matches_stream(tmp_path_factory):
+    """A 5 s built-in replay where a tenth of the tracks start with a wrong (self-consistent stereo) match."""
+    from slamlens.experiments.fault_table import make_base_stream
+    from slamlens.sim.faults import inject, wrong_first_matches
+
+    base = make_base_stream(tmp_path_factory.mktemp("base") / "stream")
+    return base, inject(base, tmp_path_factory.mktemp("wrong") / "stream", wrong_first_matches, rate=0.1)
+
+
+def _ate(out):
+    from slamlens.eval import absolute_trajectory_error
+
+    run = read_run_output(out)
+    return run, absolute_trajectory_error(run.groundtruth.trajectory(), run.trajectory, "none").translation_rmse_m
+
+
+@pytest.mark.parametrize("preset", ["swf", "iekf"])
+def test_a_wrong_first_match_does_not_make_a_landmark(wrong_first_matches_stream, tmp_path, preset):
+    # One stereo view triangulates a wrong match as well as a right one; a landmark needs views from two frames
+    # (min_landmark_frames), and a track whose views disagree starts again from its newest view.
+    base, wrong = wrong_first_matches_stream
+    runs = {}
+    for name, stream, extra in (("clean", base, []), ("wrong", wrong, []),
+                                ("one frame", wrong, ["--set", "min_landmark_frames=1"])):  # fmt: skip
+        out = tmp_path / name.replace(" ", "_")
+        main(["run", str(stream), "--estimator", preset, "--out", str(out), "--no-progress", *extra])
+        runs[name] = _ate(out)
+    (clean, clean_ate), (wrong_run, wrong_ate), (one, one_ate) = runs["clean"], runs["wrong"], runs["one frame"]
+    assert wrong_run.info["status"] == "ok", wrong_run.info["message"]
+    assert wrong_ate < 2 * clean_ate + 0.02
+    # With a single frame's stereo match enough, the same stream is worse (swf: 4.4 m and degraded, iekf: twice
+    # the error): the test can fail.
+    assert one.info["status"] != "ok" or one_ate > 1.5 * wrong_ate

@@ -86,6 +86,25 @@ def outliers(data, rate=0.1, start_s=0.0, end_s=np.inf, seed=0):
     return replace(data, observations=observations)
 
 
+def wrong_first_matches(data, rate=0.1, seed=0):
+    """A fraction ``rate`` of the tracks start with a wrong match: their first observation moved to a random pixel
+    (a stereo one on the left pixel's row, so the single stereo view is self-consistent), the rest left right."""
+    rng = np.random.default_rng(seed)
+    seen, observations = set(), []
+    for ids, left, right in data.observations:
+        left, right = left.copy(), right.copy()
+        new = np.array([i not in seen for i in ids.tolist()], dtype=bool)
+        seen.update(ids.tolist())
+        bad = new & (rng.random(ids.size) < rate)
+        n = int(bad.sum())
+        left[bad] = rng.uniform([0, 0], [data.width, data.height], (n, 2))
+        stereo = bad & np.isfinite(right[:, 0])
+        right[stereo, 0] = rng.uniform(0, data.width, int(stereo.sum()))
+        right[stereo, 1] = left[stereo, 1]
+        observations.append((ids, left, right))
+    return replace(data, observations=observations)
+
+
 def imu_gap(data, start_s, length_s):
     """No IMU samples in [start_s, start_s + length_s) (a dropped USB buffer, a driver restart)."""
     return _with_imu(data, keep=~data.imu_between(start_s, start_s + length_s))
