@@ -18,6 +18,8 @@ from collections import defaultdict  # noqa: E402
 
 import cv2  # noqa: E402
 
+cv2.setNumThreads(1)  # one core: OpenCV's own worker threads would add CPU time on the other core
+
 from slamlens.datasets.euroc import read_euroc  # noqa: E402
 from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.frontend import FrontendSettings, descriptor_matching, make_tracker  # noqa: E402
@@ -56,10 +58,10 @@ class TimedObject:
         return self._clock.wrap(f"{self._prefix}.{name}", getattr(self._obj, name))
 
 
-def measure(euroc, tracker_name, frames):
+def measure(euroc, tracker_name, frames, overrides=()):
     sequence = read_euroc(euroc)
     rig = stereo_rig(*sequence.cameras)
-    settings = FrontendSettings()
+    settings = FrontendSettings().with_overrides(overrides)
     pairs = [load_stereo_pair(sequence.images.left[k], sequence.images.right[k], rig, settings.min_image_std)
              for k in range(min(frames, len(sequence.images)))]  # fmt: skip
     clock = Clock()
@@ -94,12 +96,13 @@ def measure(euroc, tracker_name, frames):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--euroc", help="EuRoC folder (default: shared V1_01_easy_head)")
-    p.add_argument("--frames", type=int, default=40)
+    p.add_argument("--frames", type=int, default=95)
     p.add_argument("--trackers", nargs="+", default=["klt", "brisk"])
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="front-end setting override")
     args = p.parse_args()
     euroc = args.euroc or shared_data_dir() / "euroc" / "V1_01_easy_head"
     for name in args.trackers:
-        measure(euroc, name, args.frames)
+        measure(euroc, name, args.frames, args.set)
 
 
 if __name__ == "__main__":

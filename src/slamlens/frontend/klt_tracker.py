@@ -1,10 +1,15 @@
 """A second front end, tracking the way most current VIO systems do: pyramidal Lucas-Kanade optical flow
 (``cv2.calcOpticalFlowPyrLK``) with a forward-backward check frame to frame, KLT from left to right with the
-epipolar check for the stereo correspondence, and Shi-Tomasi corners (``cv2.goodFeaturesToTrack``) away from
-the tracked ones to keep a target count. Outlier rejection and landmark creation: :class:`StereoFrontend`.
+epipolar check for the stereo correspondence, and Shi-Tomasi corners (``cv2.goodFeaturesToTrack``) detected only
+in the grid cells that have too few tracked ones. Outlier rejection and landmark creation: :class:`StereoFrontend`.
 
 A tracked landmark whose right pixel fails the stereo check is still observed, in the left image only (its
 ``uv_right`` row is NaN); new landmarks need a stereo pair to be triangulated.
+
+Cost (``benchmarks/frontend_speed.py``): the flows dominate, and a flow's cost grows with the window area, the
+pyramid levels and the iterations per point. Every flow therefore starts from a prediction — the previous pixel
+frame to frame, the previous disparity left to right, the original pixel on the way back — so that few levels and
+iterations converge.
 """
 
 import time
@@ -25,29 +30,36 @@ class KltTracker(StereoFrontend):
 
     def __init__(self, rig, settings):
         super().__init__(rig, settings)
-        self._previous = None  # (left image, landmark ids, left pixels) of the last frame
+        self._previous = None  # (left image, landmark ids, left pixels, right pixels) of the last frame
         self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
         self._lk = dict(winSize=(settings.klt_window, settings.klt_window), maxLevel=settings.klt_levels,
-                        criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01))  # fmt: skip
+                        criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, settings.klt_iterations, 0.01))
 
-    def flow(self, image_a, image_b, uv_a):
+    def flow(self, image_a, image_b, uv_a, guess_b=None):
         """Forward-backward KLT: pixels in ``image_b`` and a mask of tracks whose round trip returns within
-        ``klt_max_fb_px`` and that stay inside the image."""
+        ``klt_max_fb_px`` and that stay inside the image. ``guess_b``: predicted pixels in ``image_b``."""
         if len(uv_a) == 0:
             return np.empty((0, 2)), np.empty(0, dtype=bool)
         p0 = np.ascontiguousarray(uv_a, dtype=np.float32).reshape(-1, 1, 2)
-        p1, st1, _ = cv2.calcOpticalFlowPyrLK(image_a, image_b, p0, None, **self._lk)
-        p0r, st2, _ = cv2.calcOpticalFlowPyrLK(image_b, image_a, p1, None, **self._lk)
+        if guess_b is None:
+            p1, st1, _ = cv2.calcOpticalFlowPyrLK(image_a, image_b, p0, None, **self._lk)
+        else:
+            p1 = np.ascontiguousarray(guess_b, dtype=np.float32).reshape(-1, 1, 2)
+            p1, st1, _ = cv2.calcOpticalFlowPyrLK(image_a, image_b, p0, p1, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+                                                  **self._lk)  # fmt: skip
         uv_b = p1.reshape(-1, 2).astype(float)
         h, w = image_b.shape
+        p0r, st2, _ = cv2.calcOpticalFlowPyrLK(image_b, image_a, p1, p0.copy(), flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+                                               **self._lk)  # fmt: skip
         ok = (st1.ravel() == 1) & (st2.ravel() == 1)
         ok &= np.linalg.norm(p0r.reshape(-1, 2) - p0.reshape(-1, 2), axis=1) <= self.settings.klt_max_fb_px
         ok &= (uv_b[:, 0] >= 0) & (uv_b[:, 1] >= 0) & (uv_b[:, 0] <= w - 1) & (uv_b[:, 1] <= h - 1)
         return uv_b, ok
 
-    def stereo(self, left, right, uv_left, stats):
-        """Right pixels of ``uv_left`` (NaN rows where KLT or the stereo check fails)."""
-        uv_right, ok = self.flow(left, right, uv_left)
+    def stereo(self, left, right, uv_left, guess_right, stats):
+        """Right pixels of ``uv_left`` (NaN rows where KLT or the stereo check fails), KLT started at
+        ``guess_right``."""
+        uv_right, ok = self.flow(left, right, uv_left, guess_right)
         stats.stereo_candidates += int(ok.sum())
         check = check_stereo_pairs(self.rig, uv_left[ok], uv_right[ok], self.settings)
         stats.epipolar_inliers += int(check.epipolar_inlier.sum())
@@ -58,16 +70,37 @@ class KltTracker(StereoFrontend):
         stats.stereo_matches += int(accepted.sum())
         return uv_right
 
-    def detect(self, image, existing, count):
-        """Up to ``count`` corners at least ``klt_min_distance_px`` from each other and from ``existing``."""
-        if count <= 0:
+    def detect(self, image, existing):
+        """New corners in the grid cells (``klt_grid_columns`` x ``klt_grid_rows``) holding fewer than their share of
+        ``klt_target_features``, at least ``klt_min_distance_px`` from each other and from ``existing``; each cell
+        is searched alone (Shi-Tomasi's eigenvalue image costs per pixel searched)."""
+        s = self.settings
+        cols, rows = s.klt_grid_columns, s.klt_grid_rows
+        h, w = image.shape
+        per_cell = -(-s.klt_target_features // (cols * rows))
+        existing = np.asarray(existing, dtype=float).reshape(-1, 2)
+        cell_u = np.clip((existing[:, 0] * cols / w).astype(int), 0, cols - 1)
+        cell_v = np.clip((existing[:, 1] * rows / h).astype(int), 0, rows - 1)
+        counts = np.bincount(cell_v * cols + cell_u, minlength=cols * rows)
+        budget = s.klt_target_features - len(existing)
+        if budget <= 0 or counts.min() >= per_cell:
             return np.empty((0, 2))
         mask = np.full(image.shape, 255, dtype=np.uint8)
-        for u, v in np.asarray(existing).reshape(-1, 2):
-            cv2.circle(mask, (int(round(u)), int(round(v))), self.settings.klt_min_distance_px, 0, -1)
-        corners = cv2.goodFeaturesToTrack(image, count, self.settings.klt_quality, self.settings.klt_min_distance_px,
-                                          mask=mask)  # fmt: skip
-        return np.empty((0, 2)) if corners is None else corners.reshape(-1, 2).astype(float)
+        for u, v in existing:
+            cv2.circle(mask, (int(round(u)), int(round(v))), s.klt_min_distance_px, 0, -1)
+        found = []
+        for cell in np.flatnonzero(counts < per_cell):
+            if budget <= 0:
+                break
+            r, c = divmod(int(cell), cols)
+            v0, v1, u0, u1 = r * h // rows, (r + 1) * h // rows, c * w // cols, (c + 1) * w // cols
+            want = min(per_cell - int(counts[cell]), budget)
+            corners = cv2.goodFeaturesToTrack(image[v0:v1, u0:u1], want, s.klt_quality, s.klt_min_distance_px,
+                                              mask=mask[v0:v1, u0:u1])  # fmt: skip
+            if corners is not None:
+                found.append(corners.reshape(-1, 2) + (u0, v0))
+                budget -= len(corners)
+        return np.vstack(found).astype(float) if found else np.empty((0, 2))
 
     def process(self, t_ns, left, right, predicted_T_WB=None):
         start = time.perf_counter()
@@ -77,14 +110,19 @@ class KltTracker(StereoFrontend):
         # ~165 of 300 corners on the first frame.
         left, right = self._clahe.apply(left), self._clahe.apply(right)
         if self._previous is not None:
-            prev_image, prev_ids, prev_uv = self._previous
+            prev_image, prev_ids, prev_uv, prev_right = self._previous
             uv, ok = self.flow(prev_image, left, prev_uv)
-            ids, uv = prev_ids[ok], uv[ok]
+            ids, uv, disparity = prev_ids[ok], uv[ok], (prev_right - prev_uv)[ok]
         else:
-            ids, uv = np.empty(0, dtype=np.int64), np.empty((0, 2))
-        new_left = self.detect(left, uv, self.settings.klt_target_features - len(uv))
+            ids, uv, disparity = np.empty(0, dtype=np.int64), np.empty((0, 2)), np.empty((0, 2))
+        new_left = self.detect(left, uv)
+        # The right pixel is predicted by the track's last disparity, else by the median disparity of the frame.
+        known = np.isfinite(disparity[:, 0])
+        typical = np.median(disparity[known], axis=0) if known.any() else np.zeros(2)
+        disparity[~known] = typical
+        guess = np.vstack([uv + disparity, new_left + typical])
         # One left -> right flow for the tracked and the new corners together.
-        both_right = self.stereo(left, right, np.vstack([uv, new_left]), stats)
+        both_right = self.stereo(left, right, np.vstack([uv, new_left]), guess, stats)
         uv_right, new_right = both_right[:len(uv)], both_right[len(uv):]
         stereo_new = np.isfinite(new_right[:, 0])
         stats.keypoints_left = len(uv) + len(new_left)
@@ -94,6 +132,6 @@ class KltTracker(StereoFrontend):
                                f"features, need {self.settings.min_stereo_features})")  # fmt: skip
         obs, _ = self.register(t_ns, stats, ids, uv, uv_right, new_left[stereo_new], new_right[stereo_new],
                                predicted_T_WB)  # fmt: skip
-        self._previous = (left, obs.landmark_ids, obs.uv_left)
+        self._previous = (left, obs.landmark_ids, obs.uv_left, obs.uv_right)
         stats.ms = 1e3 * (time.perf_counter() - start)
         return obs

@@ -7,7 +7,7 @@ from slamlens.settings_overrides import parse_overrides
 
 TRACKERS = ("brisk", "klt")
 # Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
-FRONTEND_VERSION = 2
+FRONTEND_VERSION = 3
 
 
 @dataclass(frozen=True)
@@ -33,8 +33,13 @@ class FrontendSettings:
     klt_target_features: int = 300
     klt_min_distance_px: int = 15
     klt_quality: float = 0.001  # relative to the best corner; 0.01 finds only ~180 corners on V1_01
-    klt_window: int = 31  # 21 loses ~15% of the left-right flows on V1_01
-    klt_levels: int = 3
+    klt_grid_columns: int = 8  # detection cells; each holds at most its share of the target
+    klt_grid_rows: int = 5
+    # Every flow starts from a prediction, so a 15 px window and 10 iterations converge; on rendered flights they
+    # track with less drift than 31 px and 30 (docs/frontend.md, "Speed").
+    klt_window: int = 15
+    klt_levels: int = 3  # pyramid levels above the image
+    klt_iterations: int = 10  # per pyramid level
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
     def with_overrides(self, items):
