@@ -64,14 +64,17 @@ def measure(euroc, tracker_name, frames, overrides=()):
     settings = FrontendSettings().with_overrides(overrides)
     pairs = [load_stereo_pair(sequence.images.left[k], sequence.images.right[k], rig, settings.min_image_std)
              for k in range(min(frames, len(sequence.images)))]  # fmt: skip
-    clock = Clock()
+    clock, numpy_clock = Clock(), Clock()
     matcher = descriptor_matching._MATCHER
+    sparse = {name: getattr(descriptor_matching, name) for name in ("hamming", "_sparse_nearest")}
     originals = {name: getattr(cv2, name) for name in MODULE_CALLS if hasattr(cv2, name)}
     try:
         for name, fn in originals.items():
             setattr(cv2, name, clock.wrap(name, fn))
         tracker = make_tracker(tracker_name, rig, settings)
         descriptor_matching._MATCHER = TimedObject(matcher, clock, "BFMatcher")
+        for name, fn in sparse.items():
+            setattr(descriptor_matching, name, numpy_clock.wrap("sparse Hamming matching (numpy)", fn))
         for attr, label in (("brisk", "BRISK"), ("_clahe", "CLAHE")):
             if hasattr(tracker, attr):
                 setattr(tracker, attr, TimedObject(getattr(tracker, attr), clock, label))
@@ -83,6 +86,8 @@ def measure(euroc, tracker_name, frames, overrides=()):
         for name, fn in originals.items():
             setattr(cv2, name, fn)
         descriptor_matching._MATCHER = matcher
+        for name, fn in sparse.items():
+            setattr(descriptor_matching, name, fn)
     n = len(pairs)
     floor = sum(clock.seconds.values())
     print(f"{tracker_name}: {n} stereo frames, {total / n * 1e3:.1f} ms CPU per frame (target "
@@ -90,6 +95,8 @@ def measure(euroc, tracker_name, frames, overrides=()):
           f"{total / max(floor, 1e-12):.2f}; Python glue {(total - floor) / n * 1e3:.1f} ms")  # fmt: skip
     for name, seconds in sorted(clock.seconds.items(), key=lambda kv: -kv[1]):
         print(f"    {name:32s} {seconds / n * 1e3:7.2f} ms")
+    for name, seconds in numpy_clock.seconds.items():
+        print(f"    {name:32s} {seconds / n * 1e3:7.2f} ms  (part of the glue)")
     return total / n, floor / n
 
 

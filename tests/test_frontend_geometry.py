@@ -5,12 +5,13 @@ import numpy as np
 import pytest
 
 from slamlens.frontend.brisk_tracker import BriskTracker
-from slamlens.frontend.descriptor_matching import mutual_best
+from slamlens.frontend.descriptor_matching import mutual_best, window_pairs
 from slamlens.frontend.landmark_map import LandmarkMap
 from slamlens.frontend.motion_check import check_motion, reprojection_errors_px
 from slamlens.frontend.settings import FrontendSettings
 from slamlens.frontend.stereo_check import check_stereo_pairs
-from slamlens.frontend.stereo_geometry import epipolar_error_px, rays, right_from_left, triangulate_matches
+from slamlens.frontend.stereo_geometry import (epipolar_error_px, rays, rectified_rows, right_from_left,
+                                              triangulate_matches)  # fmt: skip
 from slamlens.io.calibration import CameraCalibration, stereo_rig
 from slamlens.lie import se3_exp
 
@@ -64,6 +65,23 @@ def test_epipolar_error_is_pixel_equivalent(rng):
     assert np.median(err) < 0.3
 
 
+def test_rectified_rows_agree_on_the_epipolar_line_and_gate_no_epipolar_inlier(rng):
+    # BRISK's stereo matching searches a window of 2 x max_epipolar_px in rectified rows: it must contain every
+    # pair the epipolar test would accept.
+    rig = euroc_like_rig()
+    _, uv0, uv1 = visible_points(rig, rng, 300)
+    row0, row1 = rectified_rows(rig, rays(rig.left, uv0), rays(rig.right, uv1))
+    assert np.max(np.abs(row0 - row1)) < 1e-6
+    moved = uv1 + rng.uniform(-6.0, 6.0, uv1.shape)
+    rays0, rays1 = rays(rig.left, uv0), rays(rig.right, moved)
+    err = epipolar_error_px(rig, rays0, rays1)
+    row0, row1 = rectified_rows(rig, rays0, rays1)
+    inlier = err <= 2.0
+    assert inlier.sum() > 50 and (~inlier).sum() > 50
+    assert np.all(np.abs(row0 - row1)[inlier] <= 4.0)
+    assert np.median(np.abs(row0 - row1)[~inlier]) > 2.0
+
+
 def test_stereo_check_rejects_off_line_behind_and_too_far(rng):
     rig = euroc_like_rig()
     settings = FrontendSettings(max_epipolar_px=1.0, min_depth_m=0.5, max_depth_m=8.0)
@@ -102,13 +120,26 @@ def test_mutual_best_matches_a_brute_force_reference(rng):
     picked = rng.permutation(30)[:20]
     b = np.vstack([flip_bits(a[k:k + 1], rng, int(c)) for k, c in zip(picked, rng.integers(0, 120, 20))]
                   + [rng.integers(0, 256, (10, 64), dtype=np.uint8)])
+    every = [x.ravel() for x in np.meshgrid(np.arange(30), np.arange(30), indexing="ij")]
     for max_distance in (90, 40, 0):
-        i, j = mutual_best(a, b, max_distance)
-        assert set(zip(i.tolist(), j.tolist())) == _reference_mutual_best(a, b, max_distance)
+        expected = _reference_mutual_best(a, b, max_distance)
+        for i, j in (mutual_best(a, b, max_distance), mutual_best(a, b, max_distance, pairs=every)):
+            assert set(zip(i.tolist(), j.tolist())) == expected
     allowed = rng.random((30, 30)) < 0.7
-    i, j = mutual_best(a, b, 90, allowed)
-    assert set(zip(i.tolist(), j.tolist())) == _reference_mutual_best(a, b, 90, allowed)
-    assert len(i) > 5 and mutual_best(a, b[:0], 90)[0].size == 0
+    expected = _reference_mutual_best(a, b, 90, allowed)
+    for i, j in (mutual_best(a, b, 90, allowed), mutual_best(a, b, 90, pairs=np.nonzero(allowed))):
+        assert set(zip(i.tolist(), j.tolist())) == expected
+    none = (np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64))
+    assert len(i) > 5 and mutual_best(a, b[:0], 90)[0].size == 0 and mutual_best(a, b, 90, pairs=none)[0].size == 0
+
+
+def test_window_pairs_are_exactly_the_pairs_within_the_radius(rng):
+    keys_a, keys_b = rng.uniform(0, 100, 40), rng.uniform(0, 100, 55)
+    keys_a[:3] = keys_b[:3] + 5.0  # pairs on the boundary are in
+    i, j = window_pairs(keys_a, keys_b, 5.0)
+    expected = {(p, q) for p in range(40) for q in range(55) if abs(keys_a[p] - keys_b[q]) <= 5.0}
+    assert set(zip(i.tolist(), j.tolist())) == expected and len(i) == len(expected) > 40
+    assert window_pairs(keys_a, keys_b[:0], 5.0)[0].size == 0
 
 
 def flip_bits(desc, rng, count):

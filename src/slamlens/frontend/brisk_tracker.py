@@ -12,10 +12,11 @@ import time
 import cv2
 import numpy as np
 
-from slamlens.frontend.descriptor_matching import mutual_best
+from slamlens.frontend.descriptor_matching import mutual_best, window_pairs
 from slamlens.frontend.frame_stats import FrameStats
 from slamlens.frontend.images import FrameSkipped
 from slamlens.frontend.stereo_check import check_stereo_pairs
+from slamlens.frontend.stereo_geometry import rays, rectified_rows
 from slamlens.frontend.stereo_frontend import StereoFrontend
 
 
@@ -39,7 +40,11 @@ class BriskTracker(StereoFrontend):
         uv_l, d_l = self.detect(left)
         uv_r, d_r = self.detect(right)
         stats.keypoints_left, stats.keypoints_right = len(uv_l), len(uv_r)
-        i, j = mutual_best(d_l, d_r, self.settings.max_hamming)
+        # Candidates: right keypoints within twice the epipolar threshold of the left one's rectified row.
+        rows_l, rows_r = rectified_rows(self.rig, rays(self.rig.left, uv_l), rays(self.rig.right, uv_r))
+        rows_l, rows_r = np.nan_to_num(rows_l, nan=np.inf), np.nan_to_num(rows_r, nan=-np.inf)
+        pairs = window_pairs(rows_l, rows_r, 2.0 * self.settings.max_epipolar_px)
+        i, j = mutual_best(d_l, d_r, self.settings.max_hamming, pairs=pairs)
         check = check_stereo_pairs(self.rig, uv_l[i], uv_r[j], self.settings)
         stats.stereo_candidates = int(i.size)
         stats.epipolar_inliers = int(check.epipolar_inlier.sum())

@@ -75,3 +75,20 @@ def triangulate_matches(rig, uv_left, uv_right, min_depth, max_depth):
     points, status = triangulate_stereo_matches(rig, uv_left, uv_right, min_parallax_deg=0.0, min_depth=min_depth,
                                                 max_depth=max_depth, max_reprojection_px=np.inf)  # fmt: skip
     return points, np.array([s == "ok" for s in status], dtype=bool).reshape(-1)
+
+
+def rectified_rows(rig, rays0, rays1):
+    """Row coordinate (pixel-equivalent) of left rays ``rays0`` (in C0) and right rays ``rays1`` (in C1) after a
+    common rectifying rotation that puts the baseline on the x axis: a pair on each other's epipolar line has the
+    same row, so a row window of a few pixels is a cheap superset of the epipolar test."""
+    T_C1C0 = right_from_left(rig)
+    R = T_C1C0[:3, :3]
+    baseline = -R.T @ T_C1C0[:3, 3]  # the right camera's center in C0
+    x = baseline / np.linalg.norm(baseline)
+    y = np.cross([0.0, 0.0, 1.0], x)
+    y /= np.linalg.norm(y)
+    rect = np.vstack([x, y, np.cross(x, y)])
+    r0 = np.asarray(rays0, dtype=float).reshape(-1, 3) @ rect.T
+    r1 = np.asarray(rays1, dtype=float).reshape(-1, 3) @ (rect @ R.T).T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return r0[:, 1] / r0[:, 2] * focal_px(rig.left), r1[:, 1] / r1[:, 2] * focal_px(rig.left)
