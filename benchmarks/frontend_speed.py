@@ -75,7 +75,7 @@ def measure(euroc, tracker_name, frames, overrides=()):
         descriptor_matching._MATCHER = TimedObject(matcher, clock, "BFMatcher")
         for name, fn in sparse.items():
             setattr(descriptor_matching, name, numpy_clock.wrap("sparse Hamming matching (numpy)", fn))
-        for attr, label in (("brisk", "BRISK"), ("_clahe", "CLAHE")):
+        for attr, label in (("detector", tracker_name.upper()), ("_clahe", "CLAHE")):
             if hasattr(tracker, attr):
                 setattr(tracker, attr, TimedObject(getattr(tracker, attr), clock, label))
         t0 = time.process_time()

@@ -27,13 +27,13 @@ class BriskTracker(StereoFrontend):
 
     def __init__(self, rig, settings):
         super().__init__(rig, settings)
-        self.brisk = cv2.BRISK_create(thresh=settings.brisk_threshold, octaves=settings.brisk_octaves)
+        self.detector = cv2.BRISK_create(thresh=settings.brisk_threshold, octaves=settings.brisk_octaves)
         self._previous = None  # (ids, uv_left, uv_right, desc_left, desc_right) of the last frame's landmarks
 
     def detect(self, image):
-        keypoints, desc = self.brisk.detectAndCompute(image, None)
+        keypoints, desc = self.detector.detectAndCompute(image, None)
         uv = np.array([k.pt for k in keypoints], dtype=float).reshape(-1, 2)
-        return uv, desc if desc is not None else np.empty((0, 64), np.uint8)
+        return uv, desc if desc is not None else np.empty((0, self.detector.descriptorSize()), np.uint8)
 
     def stereo_features(self, left, right, stats):
         """Stereo-matched keypoints: ``(uv_left, uv_right, desc_left, desc_right)``."""

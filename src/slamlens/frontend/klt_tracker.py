@@ -34,6 +34,8 @@ class KltTracker(StereoFrontend):
         self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
         self._lk = dict(winSize=(settings.klt_window, settings.klt_window), maxLevel=settings.klt_levels,
                         criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, settings.klt_iterations, 0.01))
+        # The way back starts at the answer, so one level above the image is enough to see a track that fails.
+        self._lk_back = {**self._lk, "maxLevel": min(1, settings.klt_levels)}
 
     def flow(self, image_a, image_b, uv_a, guess_b=None):
         """Forward-backward KLT: pixels in ``image_b`` and a mask of tracks whose round trip returns within
@@ -50,7 +52,7 @@ class KltTracker(StereoFrontend):
         uv_b = p1.reshape(-1, 2).astype(float)
         h, w = image_b.shape
         p0r, st2, _ = cv2.calcOpticalFlowPyrLK(image_b, image_a, p1, p0.copy(), flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
-                                               **self._lk)  # fmt: skip
+                                               **self._lk_back)  # fmt: skip
         ok = (st1.ravel() == 1) & (st2.ravel() == 1)
         ok &= np.linalg.norm(p0r.reshape(-1, 2) - p0.reshape(-1, 2), axis=1) <= self.settings.klt_max_fb_px
         ok &= (uv_b[:, 0] >= 0) & (uv_b[:, 1] >= 0) & (uv_b[:, 0] <= w - 1) & (uv_b[:, 1] <= h - 1)

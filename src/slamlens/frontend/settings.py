@@ -26,7 +26,7 @@ class FrontendSettings:
     pixel_sigma: float = 1.0  # written to the stream's calibration.yaml for the back ends
     # BRISK (P1 Appendix D2).
     brisk_threshold: int = 30  # OpenCV's default FAST/AGAST score threshold
-    brisk_octaves: int = 3
+    brisk_octaves: int = 3  # P1's (OpenCV's default); 0 detects on one scale at a third of the cost (docs/frontend.md)
     max_hamming: int = 90  # of 512 bits; mutual best matches further apart are not matches
     max_track_motion_px: float = 120.0  # frame-to-frame search radius at 20 Hz
     # KLT.
