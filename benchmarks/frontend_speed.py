@@ -1,14 +1,15 @@
 """CPU time per stereo frame of the two front ends on one core, with OpenCV's own calls timed alone as the floor.
 
-Runs ``brisk`` and ``klt`` over the first ``--frames`` stereo pairs of a EuRoC folder (default: the shared real
-V1_01_easy_head). Every OpenCV call the trackers make (BRISK detect+describe, CLAHE, pyramidal LK,
-Shi-Tomasi, Hamming distance matrices, PnP RANSAC and refinement) is wrapped and its CPU time
-(``time.process_time``) summed: that is the floor no Python glue can go under. Prints per tracker the CPU ms per
-frame, the OpenCV floor, the ratio, the split per call, and the target of issue 22 (KLT <= 8 ms, BRISK <= 25 ms).
-Image decoding (PNG) is outside the timed part, as it is outside a tracker.
+Runs ``brisk`` and ``klt`` over the first ``--frames`` stereo pairs (default: all 95) of a EuRoC folder (default:
+the shared real V1_01_easy_head), with OpenCV and numpy's BLAS on one thread. Every OpenCV call the trackers make
+(BRISK detect+describe, CLAHE, pyramidal LK, Shi-Tomasi, BFMatcher, PnP RANSAC and refinement) is wrapped and its
+CPU time (``time.process_time``) summed: that is the floor no Python glue can go under. BRISK's sparse stereo
+matching (numpy) is timed too and shown as part of the glue. Prints per tracker the CPU ms per frame, the OpenCV
+floor, the ratio, the split per call, and the target of issue 22 (KLT <= 8 ms, BRISK <= 25 ms). Image decoding
+(PNG) is outside the timed part, as it is outside a tracker. ``--set key=value`` changes a front-end setting.
 
-Run: ``.venv/bin/python benchmarks/frontend_speed.py [--euroc DIR] [--frames 40]``
-"""
+Run: ``.venv/bin/python benchmarks/frontend_speed.py [--euroc DIR] [--frames 95] [--trackers klt brisk]
+[--set brisk_octaves=0]``"""
 
 import bench_common  # noqa: F401  (pins BLAS to one thread first)
 
