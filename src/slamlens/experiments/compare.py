@@ -34,7 +34,7 @@ from slamlens.experiments.estimators import Entry
 from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.figures import plot_nees_histories, plot_pareto
 from slamlens.experiments.metrics import count_text, run_ate
-from slamlens.experiments.report import made_by, size_notes
+from slamlens.experiments.report import REPORT_NOTE, made_by, row_report, size_notes
 from slamlens.experiments.sequences import euroc_sequences, flight_window, select
 from slamlens.experiments.streams import replay_spec, torus_spec
 from slamlens.experiments.tables import Table, write_table
@@ -277,21 +277,6 @@ def _band_text(cell, component):
     return f"[{low:.2f}, {high:.2f}]"
 
 
-def write_cell_report(out, scene, combination, records):
-    """``reports/<scene>_<combination>.html`` (``slamlens report``'s page) of a cell's runs that wrote a
-    trajectory; its Markdown link for the row, or None when no run did."""
-    from slamlens.eval.report_html import write_report
-
-    run_dirs = [r.run_dir for r in records if r.status != "error" and (Path(r.run_dir) / "trajectory.txt").is_file()]
-    if not run_dirs:
-        return None
-    stem = "_".join((scene.replace(":", "_"), *combination.label.replace("=", "-").split()))
-    path = Path(out) / "reports" / f"{stem}.html"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_report(run_dirs, path, title=f"slamlens compare: {combination.label} on {scene}")
-    return f"[report](reports/{path.name})"
-
-
 def row(scene, combination, cell, skipped=None, report=None):
     estimator = combination.estimator
     chart = combination.chart or "-"
@@ -355,7 +340,9 @@ def compare(options, scenes, combos):
                 cell = summarize(cell_records)
                 k += len(dirs)
                 cells.append((c, cell))
-                rows.append(row(scene.name, c, cell, report=write_cell_report(out, scene.name, c, cell_records)))
+                report = row_report(out, f"{scene.name} {c.label}", f"slamlens compare: {c.label} on {scene.name}",
+                                    cell_records)  # fmt: skip
+                rows.append(row(scene.name, c, cell, report=report))
             written += _scene_figures(out, scene, cells, options.quick)
     runs = max((len(s.stream_specs) or len(s.stream_dirs)) for s in scenes)
     table = Table(COLUMNS, rows, size_notes(options, runs_per_scene=runs) + notes + [
@@ -371,8 +358,7 @@ def compare(options, scenes, combos):
         "CPU ms/frame: process CPU time of each frame (time.process_time; the peers: adapter + update + estimate, "
         "covariance queries excluded), median and 90th percentile over the frames of the ok runs",
         f"peers: GTSAM's smoothers fed the same streams, covariance at every {PEER_COVARIANCE_EVERY}th frame",
-        "report: the combination's runs on the scene as one `slamlens report` page (trajectories, error, NEES, "
-        "timing, settings)",
+        REPORT_NOTE,
     ])  # fmt: skip
     title = "slamlens compare: accuracy, consistency and cost on the same streams" + (
         " (QUICK)" if options.quick else "")  # fmt: skip

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 from pathlib import PurePath
 
 
-def _safe(text):
-    """A folder-name-safe version of ``text``."""
+def safe_name(text):
+    """A file- and folder-name-safe version of ``text`` (runs of other characters become one ``_``)."""
     return re.sub(r"[^A-Za-z0-9._+-]+", "_", str(text)).strip("_") or "_"
 
 
@@ -40,7 +40,7 @@ class RunSpec:
     def folder(self):
         """Relative output folder of this run."""
         stem = PurePath(self.input).stem if self.input else "none"
-        return PurePath(_safe(self.estimator), _safe(stem), f"seed{int(self.seed):04d}-{self.key()[:10]}")
+        return PurePath(safe_name(self.estimator), safe_name(stem), f"seed{int(self.seed):04d}-{self.key()[:10]}")
 
 
 def seeded_specs(estimator, input, runs, settings=None, first_seed=0):

@@ -13,7 +13,7 @@ from slamlens.experiments.estimators import preset
 from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.figures import plot_drift_curves
 from slamlens.experiments.metrics import count_text, mean_or_none, run_ate, run_drift
-from slamlens.experiments.report import made_by, size_notes
+from slamlens.experiments.report import REPORT_NOTE, made_by, row_report, size_notes
 from slamlens.experiments.sequences import (REAL_IMU_SEQUENCE, euroc_sequences, flight_window, real_imu_file,
                                             rest_before_takeoff, select)  # fmt: skip
 from slamlens.experiments.streams import render_spec, replay_spec
@@ -81,8 +81,9 @@ def _streams(options, sizes):
     return out
 
 
-def _table(streams, records):
-    """One row per (sequence, IMU, estimator): runs ok, mean translation and rotation RMSE."""
+def _table(out, streams, records):
+    """One row per (sequence, IMU, estimator): runs ok, mean translation and rotation RMSE, and the link to the
+    ``slamlens report`` page of its runs."""
     groups = {}
     for (sequence, imu, _spec), runs in zip(streams, records):
         for entry, record in zip(ESTIMATORS, runs):
@@ -90,14 +91,17 @@ def _table(streams, records):
     rows = []
     for (short, imu, label), group in groups.items():
         ates = [run_ate(r.run_dir, ALIGN) for r in group if run_ok(r)]
+        report = row_report(out, f"table1 {short} {imu} {label}", f"P1 Table I: {label} on {short} ({imu} IMU)",
+                            group)  # fmt: skip
         rows.append([short, imu, label, count_text(len(ates), len(group)),
                      mean_or_none([a.translation_rmse_m for a in ates]),
-                     mean_or_none([a.rotation_rmse_deg for a in ates])])  # fmt: skip
-    return Table(["sequence", "imu", "estimator", "runs ok", "translation_m", "rotation_deg"], rows)
+                     mean_or_none([a.rotation_rmse_deg for a in ates]), report])  # fmt: skip
+    return Table(["sequence", "imu", "estimator", "runs ok", "translation_m", "rotation_deg", "report"], rows)
 
 
 def _layout(table):
-    """P1's layout: a row per sequence, a column per estimator, cells "ours (paper)" as "0.14 m, 0.83 deg"."""
+    """P1's layout: a row per sequence, a column per estimator, cells "ours (paper)" as "0.14 m, 0.83 deg", each
+    followed by the link to its report page."""
     h = table.header
     col = {name: h.index(name) for name in h}
 
@@ -108,7 +112,8 @@ def _layout(table):
     by_sequence = {}
     for row in table.rows:
         key = f"{row[col['sequence']]} ({row[col['imu']]} IMU)"
-        by_sequence.setdefault(key, {})[row[col["estimator"]]] = f"{cell(row)} (paper {cell(row, ' (paper)')})"
+        link = f" {row[col['report']]}" if row[col["report"]] else ""
+        by_sequence.setdefault(key, {})[row[col["estimator"]]] = f"{cell(row)} (paper {cell(row, ' (paper)')}){link}"
     labels = [e.label for e in ESTIMATORS]
     rows = [[key, *[cells.get(label, "-") for label in labels]] for key, cells in by_sequence.items()]
     return Table(["sequence", *labels], rows, notes=list(table.notes))
@@ -135,11 +140,12 @@ def reproduce(options):
         flat = session.runs([s for row in specs for s in row])
     n = len(ESTIMATORS)
     records = [flat[k * n:(k + 1) * n] for k in range(len(streams))]
-    ours = _table(streams, records)
+    ours = _table(options.out, streams, records)
     ours.notes = size_notes(options, runs=sizes["runs"], duration_s=sizes["duration"] or "full",
                             landmarks_per_frame=sizes["landmarks"],
                             sequences=", ".join(sorted({s.short for s, _, _ in streams}))) + [
         f"ATE after Umeyama {ALIGN.upper()} alignment, mean over the successful runs; '-' = no successful run",
+        REPORT_NOTE,
         VISION_NOTES[options.vision].format(tracker=options.tracker)]  # fmt: skip
     table = with_published(ours, read_published("p1_table1_ate"), ["sequence", "estimator"])
     seeds = [spec.seed for _, _, spec in streams]

@@ -17,7 +17,7 @@ from slamlens.experiments.estimators import peer, preset
 from slamlens.experiments.execution import Session
 from slamlens.experiments.figures import plot_nees_histories, plot_rmse_per_axis
 from slamlens.experiments.metrics import count_text
-from slamlens.experiments.report import made_by, size_notes
+from slamlens.experiments.report import REPORT_NOTE, made_by, row_report, size_notes
 from slamlens.experiments.streams import torus_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
 
@@ -54,7 +54,7 @@ FIG4 = ("RI-FLS", "RI-FLS exact", "RI-FLS smart")
 FULL = {"runs": 100, "duration": 300.0, "landmarks": 40}
 QUICK = {"runs": 2, "duration": 8.0, "landmarks": 30}
 COLUMNS = ["estimator", "successful runs", "position", "orientation", "pose", "rmse position [m]",
-           "rmse orientation [deg]"]  # fmt: skip
+           "rmse orientation [deg]", "report"]  # fmt: skip
 
 
 def _monte_carlo(records):
@@ -68,24 +68,24 @@ def _monte_carlo(records):
         return None, str(exc)
 
 
-def _row(entry, mc, reason, available):
+def _row(entry, mc, reason, available, report):
     runs = entry.runs(available)
     if mc is None:
-        return [entry.label, count_text(0, runs), None, None, None, None, None], f"{entry.label}: {reason}"
+        return [entry.label, count_text(0, runs), None, None, None, None, None, report], f"{entry.label}: {reason}"
     s = mc.summary(last_seconds=LAST_SECONDS)
     row = [entry.label, count_text(mc.successful, runs), s["nees_position"], s["nees_orientation"], s["nees_pose"],
-           s["rmse_position"], s["rmse_orientation"]]  # fmt: skip
+           s["rmse_position"], s["rmse_orientation"], report]  # fmt: skip
     return row, None
 
 
-def _table(results, runs):
-    rows, notes = [["Reference", "", 3.0, 3.0, 6.0, None, None]], []
+def _table(results, runs, reports):
+    rows, notes = [["Reference", "", 3.0, 3.0, 6.0, None, None, None]], []
     for entry in ESTIMATORS:
         if not entry.implemented:
-            rows.append([entry.label, "not implemented", None, None, None, None, None])
+            rows.append([entry.label, "not implemented", None, None, None, None, None, None])
             notes.append(f"{entry.label}: not implemented ({entry.note})")
             continue
-        row, why = _row(entry, *results[entry.label], runs)
+        row, why = _row(entry, *results[entry.label], runs, reports[entry.label])
         rows.append(row)
         notes += [why] if why else []
         notes += [f"{entry.label}: {entry.note}"] if entry.note else []
@@ -127,8 +127,12 @@ def reproduce(options):
         owners = [e for e in implemented for _ in range(e.runs(runs))]
         specs = [e.spec(d, s.seed) for e in implemented for d, s in list(zip(dirs, stream_specs))[:e.runs(runs)]]
         records = session.runs(specs)
-    results = {e.label: _monte_carlo([r for r, o in zip(records, owners) if o is e]) for e in implemented}
-    ours = _table(results, runs)
+    out = Path(options.out)
+    mine = {e.label: [r for r, o in zip(records, owners) if o is e] for e in implemented}
+    results = {label: _monte_carlo(group) for label, group in mine.items()}
+    reports = {label: row_report(out, f"table2 {label}", f"P2 Table 2: {label}, simulated torus runs", group)
+               for label, group in mine.items()}  # fmt: skip
+    ours = _table(results, runs, reports)
     ours.notes = size_notes(options, runs=runs, duration_s=sizes["duration"], landmarks_per_frame=sizes["landmarks"]) + [
         f"NEES (P2 eq. 26) averaged over the last {LAST_SECONDS:g} s (expected 3, 3, 6); RMSE (eq. 27) likewise",
         f"successful = status ok and final position error <= {MAX_FINAL_POSITION_ERROR_M:g} m; only those count",
@@ -137,11 +141,11 @@ def reproduce(options):
         f"the GTSAM peers' covariances are queried at every {PEER_COVARIANCE_EVERY}th frame and the last (their "
         "states at every frame), so their NEES and RMSE averages and histories use those frames of the same "
         "window; slamlens' rows use every frame",
+        REPORT_NOTE,
     ] + ours.notes  # fmt: skip
     table = with_published(ours, read_published("p2_table2_nees"), ["estimator"])
     title = f"P2 Table 2: NEES averaged over the last {LAST_SECONDS:g} s, {runs} simulated torus runs" + (
         " (QUICK)" if options.quick else "")  # fmt: skip
-    out = Path(options.out)
     provenance = made_by(options, [s.seed for s in stream_specs], records)
     written = list(write_table(out, "table2", title, table, provenance))
     return written + _figures(out, results, options.quick)

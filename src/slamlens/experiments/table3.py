@@ -12,7 +12,7 @@ from pathlib import Path
 from slamlens.experiments.estimators import peer, preset
 from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.metrics import count_text, mean_or_none, run_ate
-from slamlens.experiments.report import made_by, size_notes
+from slamlens.experiments.report import REPORT_NOTE, made_by, row_report, size_notes
 from slamlens.experiments.sequences import euroc_sequences, flight_window, select
 from slamlens.experiments.streams import replay_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
@@ -38,20 +38,24 @@ FULL = {"runs": 3, "start": "flight", "duration": None, "landmarks": 100, "seque
 QUICK = {"runs": 1, "start": 15.0, "duration": 4.0, "landmarks": 30, "sequences": ["V1_02", "MH_01"]}
 
 
-def _table(sequences, runs, records):
-    """A row per estimator, a column of mean ATE per sequence (P2's layout), and the count of successful runs."""
-    header = ["estimator", "successful runs", *[s.short for s in sequences]]
+def _table(out, sequences, runs, records):
+    """A row per estimator, a column of mean ATE per sequence (P2's layout), the count of successful runs, and
+    per sequence the link to the ``slamlens report`` page of its runs (one page per sequence: a page draws one
+    ground truth)."""
+    header = ["estimator", "successful runs", *[s.short for s in sequences], "report"]
     rows = []
     per_estimator = len(sequences) * runs
     for k, entry in enumerate(ESTIMATORS):
         mine = records[k * per_estimator:(k + 1) * per_estimator]
-        cells, ok = [], 0
-        for j in range(len(sequences)):
+        cells, links, ok = [], [], 0
+        for j, sequence in enumerate(sequences):
             group = mine[j * runs:(j + 1) * runs]
             ates = [run_ate(r.run_dir, ALIGN).translation_rmse_m for r in group if run_ok(r)]
             ok += len(ates)
             cells.append(mean_or_none(ates))
-        rows.append([entry.label, count_text(ok, per_estimator), *cells])
+            links.append(row_report(out, f"table3 {entry.label} {sequence.short}",
+                                    f"P2 Table 3: {entry.label} on {sequence.short}", group, text=sequence.short))
+        rows.append([entry.label, count_text(ok, per_estimator), *cells, " ".join(filter(None, links)) or None])
     return Table(header, rows)
 
 
@@ -83,7 +87,7 @@ def reproduce(options):
     with Session(options) as session:
         dirs = session.streams(stream_specs)
         records = session.runs([e.spec(d, s.seed) for e in ESTIMATORS for d, s in zip(dirs, stream_specs)])
-    ours = _table(sequences, runs, records)
+    ours = _table(Path(options.out), sequences, runs, records)
     published = read_published("p2_table3_ate")
     missing = [c for c in published.header[1:] if c not in ours.header]
     flights = ", ".join(f"{s.short} {_window_text(spec.settings['config'])}"
@@ -94,6 +98,7 @@ def reproduce(options):
         + (" -- each sequence's flight, between the stand-stills on the floor (a monocular VIO sees no parallax "
            "there)" if sizes["start"] == "flight" else ""),
         f"mean ATE RMS [m] over the successful runs after {ALIGN} alignment; '-' = no successful run",
+        REPORT_NOTE + ", one page per sequence",
         "replayed EuRoC trajectories (simulated mono observations, synthetic IMU); P2 ran on the real images",
         "every row uses smart factors, as in P2: GTSAM's IncrementalFixedLagSmoother with smart projection "
         f"factors (Inc. FLS; a landmark's factor enters after {PEER_MIN_TRACK_LENGTH} frames: shorter mono tracks "
