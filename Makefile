@@ -39,7 +39,15 @@ CPP_TESTS = ls build/*/slamlens_cpp_tests 2>/dev/null | head -1
 $(DOCTEST_HEADER):
 	apt-get install -y -q doctest-dev || (apt-get update -q && apt-get install -y -q doctest-dev)
 
-test: $(DOCTEST_HEADER) install
+# The HTML report's test opens the page in headless Chromium (Debian chromium: ~125 MB download, ~410 MB on disk,
+# half a minute), installed here only if missing, without the recommended extras.
+CHROMIUM := /usr/bin/chromium
+
+$(CHROMIUM):
+	apt-get install -y -q --no-install-recommends chromium || \
+		(apt-get update -q && apt-get install -y -q --no-install-recommends chromium)
+
+test: $(DOCTEST_HEADER) $(CHROMIUM) install
 	@test -n "$$($(CPP_TESTS))" || { rm -f $(VENV)/.installed; $(MAKE) install; }
 	"$$($(CPP_TESTS))"
 	$(BIN)/python -m pytest -q

@@ -1,6 +1,7 @@
 """``slamlens report`` writes one self-contained HTML page holding every figure (checked with html5lib's strict
-HTML5 parser, and each embedded PNG decoded); ``slamlens view --save`` writes a rerun recording without a display,
-which reads back with the trajectories, the ellipsoids, the landmarks and the per-frame plots."""
+HTML5 parser, each embedded PNG decoded, and the page opened in headless Chromium: no console error, every image
+decoded and drawn); ``slamlens view --save`` writes a rerun recording without a display, which reads back with
+the trajectories, the ellipsoids, the landmarks and the per-frame plots."""
 
 import base64
 import re
@@ -9,6 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
+from headless_browser import chromium, load_page
 from slamlens.cli.main import main
 from slamlens.io.landmarks import read_landmarks_csv
 from slamlens.io.stream import Stream
@@ -26,6 +28,13 @@ def runs(noisy_replay, tmp_path_factory):
     return out
 
 
+def embedded_pngs(text):
+    """{figure id: decoded BGR image} of a report page's embedded figures, in page order."""
+    figures = re.findall(r'<figure id="(\w+)"><img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
+    return {name: cv2.imdecode(np.frombuffer(base64.b64decode(data), np.uint8), cv2.IMREAD_COLOR)
+            for name, data in figures}  # fmt: skip
+
+
 def test_report_page_is_valid_html_and_holds_every_figure(runs, tmp_path, capsys):
     html5lib = pytest.importorskip("html5lib")
     page = tmp_path / "report.html"
@@ -33,14 +42,55 @@ def test_report_page_is_valid_html_and_holds_every_figure(runs, tmp_path, capsys
     assert "figures: trajectories, error, nees, timing" in capsys.readouterr().out
     text = page.read_text()
     html5lib.HTMLParser(strict=True).parse(text)  # raises on any HTML5 parse error
-    figures = re.findall(r'<figure id="(\w+)"><img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
-    assert [name for name, _ in figures] == ["trajectories", "error", "nees", "timing"]
-    for name, data in figures:
-        image = cv2.imdecode(np.frombuffer(base64.b64decode(data), np.uint8), cv2.IMREAD_COLOR)
+    figures = embedded_pngs(text)
+    assert list(figures) == ["trajectories", "error", "nees", "timing"]
+    for name, image in figures.items():
         assert image is not None and image.shape[0] > 200 and image.std() > 5, name
     # Self-contained: nothing loaded from elsewhere; both runs in the table and their settings.
     assert not re.search(r'(src|href)="(?!data:)', text)
     assert text.count("<tr><td>msckf</td><td>msckf</td><td>ok</td>") == 1 and "<summary>swf (swf) settings" in text
+
+
+needs_chromium = pytest.mark.skipif(chromium() is None, reason="chromium is not installed (make test installs it)")
+
+
+@needs_chromium
+def test_report_page_opens_in_headless_chromium_and_draws_every_figure(runs, tmp_path):
+    page = tmp_path / "report.html"
+    assert main(["report", *map(str, runs), "--out", str(page), "--title", "two runs"]) == 0
+    pngs = embedded_pngs(page.read_text())
+    load = load_page(page)
+    assert load.errors == [] and load.title == "two runs"
+    assert [image["figure"] for image in load.images] == list(pngs) == ["trajectories", "error", "nees", "timing"]
+    for image in load.images:
+        png = pngs[image["figure"]]
+        assert image["decoded"] and (image["height"], image["width"]) == png.shape[:2], image
+        # Drawn where the layout put it, at its own size (the page is wider than the figures): the screenshot's
+        # pixels there are the figure's.
+        x, y, w, h = (round(v) for v in image["box"])
+        assert (h, w) == png.shape[:2], image
+        drawn = load.screenshot[y:y + h, x:x + w].astype(float)
+        assert drawn.shape[:2] == (h, w) and drawn.std() > 5
+        assert np.abs(drawn - png).mean() < 3, image["figure"]
+    below = load.screenshot[max(round(i["box"][1] + i["box"][3]) for i in load.images):]
+    assert below.std() > 5  # the settings below the figures are drawn too
+
+
+@needs_chromium
+def test_headless_chromium_reports_broken_images_and_script_errors(tmp_path):
+    """The check above can fail: a PNG that does not decode, a missing file and a script error are all seen."""
+    good = base64.b64encode(cv2.imencode(".png", np.full((20, 30, 3), 128, np.uint8))[1].tobytes()).decode()
+    page = tmp_path / "broken.html"
+    page.write_text(f'<!DOCTYPE html><html><head><title>t</title></head><body>'
+                    f'<figure id="good"><img src="data:image/png;base64,{good}" alt=""></figure>'
+                    f'<figure id="bad"><img src="data:image/png;base64,{good[:40]}" alt=""></figure>'
+                    f'<img src="missing.png" alt=""><script>console.error("boom"); notAFunction();</script>'
+                    f"</body></html>")  # fmt: skip
+    load = load_page(page)
+    assert [(i["figure"], i["decoded"], i["width"]) for i in load.images] == [("good", True, 30), ("bad", False, 0),
+                                                                             ("", False, 0)]  # fmt: skip
+    assert any("ERR_FILE_NOT_FOUND" in e for e in load.errors)
+    assert "console: boom" in load.errors and any("notAFunction is not defined" in e for e in load.errors)
 
 
 def test_report_without_ground_truth_says_why(runs, tmp_path):

@@ -56,6 +56,9 @@ def nees_figure(runs):
                 band = r.nees.band[name]
         if band is not None:
             ax.axhspan(*band, color="g", alpha=0.2, label="95 % band (one run)")
+            # A run that starts at the ground truth has a first NEES near 0 (1e-20 and less), which would stretch
+            # the log axis over decades of nothing: it starts two decades below the band.
+            ax.set_ylim(bottom=max(ax.get_ylim()[0], band[0] / 100))
         ax.set(ylabel=f"{name} NEES")
         ax.legend(loc="upper left", fontsize="small")
     axes[-1].set(xlabel="t [s]")
