@@ -6,11 +6,17 @@ import io
 
 import numpy as np
 from matplotlib.figure import Figure
+from PIL import Image
 
 
 def png_bytes(fig):
+    """The figure as a PNG of 256 colours at most: a plot of lines and text shows no difference, and the file is
+    a third of the RGBA one's size (a page embeds four; compare and reproduce write one per table row)."""
+    rendered = io.BytesIO()
+    fig.savefig(rendered, format="png", dpi=100)
+    image = Image.open(rendered).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT)
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100)
+    image.save(buffer, format="PNG", optimize=True)
     return buffer.getvalue()
 
 
