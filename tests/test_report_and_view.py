@@ -189,3 +189,22 @@ def test_run_save_needs_an_rrd_name(noisy_replay, tmp_path, capsys):
                  "--save", str(tmp_path / "live.txt")]) != 0  # fmt: skip
     assert "expected a rerun recording file name ending in .rrd" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_a_legend_of_many_runs_names_the_first_and_counts_the_rest():
+    from matplotlib.figure import Figure
+
+    from slamlens.eval.report_figures import BAND, GROUND_TRUTH, LEGEND_RUNS, legend
+
+    ax = Figure().subplots()
+    ax.plot([0, 1], [0, 1], label=GROUND_TRUTH)
+    for k in range(LEGEND_RUNS + 4):
+        ax.plot([0, 1], [k, k], label=f"run {k}")
+    ax.axhspan(0, 1, label=BAND)
+    legend(ax, "best")
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts == [GROUND_TRUTH, BAND, *[f"run {k}" for k in range(LEGEND_RUNS)],
+                     "and 4 more runs (the table lists all)"]  # fmt: skip
+    empty = Figure().subplots()
+    legend(empty, "best")  # nothing plotted: an empty legend, no error
+    assert empty.get_legend().get_texts() == []

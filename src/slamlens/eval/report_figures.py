@@ -6,7 +6,14 @@ import io
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from PIL import Image
+
+GROUND_TRUTH = "ground truth"
+BAND = "95 % band (one run)"
+# More lines than this in a legend cover the plot (compare and reproduce pages hold 25 or 100 runs); the page's
+# table lists every run.
+LEGEND_RUNS = 8
 
 
 def png_bytes(fig):
@@ -20,19 +27,31 @@ def png_bytes(fig):
     return buffer.getvalue()
 
 
+def legend(ax, loc):
+    """The axes' legend with the ground truth, the band and the first LEGEND_RUNS runs, and a count of the rest."""
+    entries = list(zip(*ax.get_legend_handles_labels()))
+    fixed = [e for e in entries if e[1] in (GROUND_TRUTH, BAND)]
+    runs = [e for e in entries if e[1] not in (GROUND_TRUTH, BAND)]
+    if len(runs) > LEGEND_RUNS:
+        more = len(runs) - LEGEND_RUNS
+        runs = runs[:LEGEND_RUNS] + [(Line2D([], [], linestyle="none"), f"and {more} more runs (the table lists all)")]
+    handles, labels = zip(*(fixed + runs)) if fixed or runs else ((), ())
+    ax.legend(handles, labels, loc=loc, fontsize="small")
+
+
 def trajectories_figure(runs):
     """Top view (x, y) of each run's aligned estimate, and of the ground truth of the first run that has one."""
     fig = Figure(figsize=(7, 6), layout="constrained")
     ax = fig.subplots()
     reference = next((r.ate for r in runs if r.ate is not None), None)
     if reference is not None:
-        ax.plot(reference.ref.p[:, 0], reference.ref.p[:, 1], "k-", lw=2, label="ground truth")
+        ax.plot(reference.ref.p[:, 0], reference.ref.p[:, 1], "k-", lw=2, label=GROUND_TRUTH)
     for r in runs:
         p = r.ate.est_aligned.p if r.ate is not None else r.trajectory.p
         label = f"{r.label} ({r.ate.alignment.method} aligned)" if r.ate is not None else f"{r.label} (not aligned)"
         ax.plot(p[:, 0], p[:, 1], "-", label=label)
     ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="trajectories (top view)")
-    ax.legend(loc="best", fontsize="small")
+    legend(ax, "best")
     return png_bytes(fig)
 
 
@@ -45,7 +64,7 @@ def error_figure(runs):
             t = r.ate.errors.t - r.ate.errors.t[0]
             ax.plot(t, r.ate.errors.translation_m, "-", label=f"{r.label}: RMSE {r.ate.translation_rmse_m:.3f} m")
     ax.set(xlabel="t [s]", ylabel="translation error [m]", title="absolute trajectory error over time")
-    ax.legend(loc="upper left", fontsize="small")
+    legend(ax, "upper left")
     return png_bytes(fig)
 
 
@@ -61,12 +80,12 @@ def nees_figure(runs):
                 ax.semilogy(r.nees.t, r.nees.nees[name], "-", label=r.label)
                 band = r.nees.band[name]
         if band is not None:
-            ax.axhspan(*band, color="g", alpha=0.2, label="95 % band (one run)")
+            ax.axhspan(*band, color="g", alpha=0.2, label=BAND)
             # A run that starts at the ground truth has a first NEES near 0 (1e-20 and less), which would stretch
             # the log axis over decades of nothing: it starts two decades below the band.
             ax.set_ylim(bottom=max(ax.get_ylim()[0], band[0] / 100))
         ax.set(ylabel=f"{name} NEES")
-        ax.legend(loc="upper left", fontsize="small")
+        legend(ax, "upper left")
     axes[-1].set(xlabel="t [s]")
     return png_bytes(fig)
 
@@ -82,7 +101,7 @@ def timing_figure(runs):
             ax.hist(np.clip(r.frame_ms, 0, bins[-1]), bins=bins, histtype="step", lw=1.5,
                     label=f"{r.label}: median {np.median(r.frame_ms):.2f} ms")  # fmt: skip
     ax.set(xlabel="time per frame [ms] (last bin: everything above)", ylabel="frames", title="timing")
-    ax.legend(loc="upper right", fontsize="small")
+    legend(ax, "upper right")
     return png_bytes(fig)
 
 
