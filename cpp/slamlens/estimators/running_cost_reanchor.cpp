@@ -10,27 +10,20 @@
 // an exact change of variables of the nonlinear cost: same minimum, same Hessian after elimination. x_a is then
 // marginalized with its view of l' (now an ordinary two-state reprojection) and l' stays in the window, now in
 // x_a's prior. x_b is the oldest staying state observing l (so l' usually goes with the next marginalization).
-// Measured on 6 x 30 s mono torus runs (ri-fls): ATE 0.073 -> 0.068 m, NEES position/orientation/pose
-// 2.51/2.34/5.36 -> 2.99/2.46/5.72, 1.5 -> 2.2 ms/frame. The newest observer instead (l' lives ~1 s longer,
-// entangled with ever older linearization points of the prior) gives the same ATE (0.068 m) at NEES
-// 4.37/3.27/7.31 and 7.6 ms/frame: worse on both counts.
+// The oldest staying observer is chosen rather than the newest: l' then leaves with the next marginalization
+// instead of living on, entangled with ever older linearization points of the prior (measured: docs/settings.md).
 //
 // A landmark already in a prior is marginalized with its anchor, unless settings.reanchor_in_prior: then the
 // prior's columns are rewritten by the change of variables too, to first order at the prior's linearization
 // point (landmark_reanchoring.hpp), and the landmark lives until no window state observes it, as GTSAM's points
-// do. Measured on the same runs: ATE 0.068 -> 0.067 m, NEES 2.99/2.46/5.72 -> 4.47/3.51/7.58, about 2.5x the
-// time per frame (every such landmark joins the dense prior and the reduced system): not worth it, so off in
-// the presets. World points with FEJ, kept as long, measure the same (0.066 m, NEES 4.32/3.45/7.40), and FEJ does
-// not help here either (4.37/3.52/7.49), so it is not a mismatch of Jacobians. A guess, weakly supported (NEES
-// 4.06/3.38/7.11 when new landmarks need 4 degrees of parallax instead of 1): the prior keeps the landmark
-// linearized where it was when its first observer left (a few views, a poor depth), while its estimate moves on.
-#include "slamlens/estimators/engine.hpp"
-#include "slamlens/cost/linear_prior.hpp"
+// do. The presets leave it off: it costs about 2.5x the time per frame (every such landmark joins the dense prior
+// and the reduced system) and measured no better (docs/settings.md).
+#include "slamlens/estimators/running_cost.hpp"
 #include "slamlens/estimators/landmark_reanchoring.hpp"
 
 namespace slamlens::estimators {
 
-void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
+void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
   std::vector<Reanchoring> items;
   std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
   for (auto& [landmark, track] : tracks_) {
@@ -47,7 +40,7 @@ void Engine::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     if (new_anchor < 0) continue;
     std::size_t priors = 0;
     for (cost::ResidualId r : problem_.variable(lm).residuals) {
-      priors += dynamic_cast<const cost::LinearPriorResidual*>(problem_.residual(r).block.get()) != nullptr;
+      priors += is_linear_prior(problem_, r);
     }
     if (problem_.variable(lm).residuals.size() != reprojections + priors) continue;  // another kind of term
     if (priors > 0 && !settings_.reanchor_in_prior) continue;

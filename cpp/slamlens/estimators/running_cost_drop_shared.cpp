@@ -1,4 +1,4 @@
-// Engine::drop_shared_observations (EngineSettings::drop_shared_observations, an opt-in approximation) and the
+// RunningCost::drop_shared_observations (EngineSettings::drop_shared_observations, an opt-in approximation) and the
 // count of landmarks held by priors that shows what it avoids.
 //
 // Marginalizing a state x_M that observed landmarks l still seen by staying states leaves a prior over x_K =
@@ -9,11 +9,11 @@
 // price of their information: the sparsification of VINS-Mono-style windows, never the default.
 #include <algorithm>
 
-#include "slamlens/estimators/engine.hpp"
+#include "slamlens/estimators/running_cost.hpp"
 
 namespace slamlens::estimators {
 
-void Engine::drop_shared_observations(const std::set<std::int64_t>& leaving) {
+void RunningCost::drop_shared_observations(const std::set<std::int64_t>& leaving) {
   for (auto& [landmark, track] : tracks_) {
     // An inverse-depth landmark anchored in a leaving state is marginalized with it (marginalize_frames).
     if (!track.in_problem || leaving.count(track.anchor) > 0) continue;
@@ -34,7 +34,7 @@ void Engine::drop_shared_observations(const std::set<std::int64_t>& leaving) {
 
 // From the priors marginalizations left (a handful: each usually absorbs the previous one), not by scanning every
 // landmark's residuals, so that it costs next to nothing per frame.
-int Engine::landmarks_in_priors() {
+int RunningCost::landmarks_in_priors() {
   std::vector<cost::VariableId> landmarks;
   marginalization_priors_.erase(std::remove_if(marginalization_priors_.begin(), marginalization_priors_.end(),
                                                [&](cost::ResidualId r) { return !problem_.has_residual(r); }),

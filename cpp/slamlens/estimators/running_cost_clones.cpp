@@ -11,22 +11,22 @@
 
 #include "slamlens/cost/split_nav_state_residual.hpp"
 #include "slamlens/cost/storage.hpp"
-#include "slamlens/estimators/engine.hpp"
+#include "slamlens/estimators/running_cost.hpp"
 
 namespace slamlens::estimators {
 
-cost::VariableId Engine::body_id(std::int64_t frame) const {
+cost::VariableId RunningCost::body_id(std::int64_t frame) const {
   return problem_.has_variable(nav_id(frame)) ? nav_id(frame) : pose_id(frame);
 }
 
-cost::VariableKind Engine::body_kind(std::int64_t frame) const { return problem_.variable(body_id(frame)).kind; }
+cost::VariableKind RunningCost::body_kind(std::int64_t frame) const { return problem_.variable(body_id(frame)).kind; }
 
-manifold::Pose Engine::body_pose(std::int64_t frame) const {
+manifold::Pose RunningCost::body_pose(std::int64_t frame) const {
   const cost::Variable& v = problem_.variable(body_id(frame));
   return cost::load_body_pose(v.kind, v.value.data());
 }
 
-void Engine::make_pose_clone(std::int64_t frame) {
+void RunningCost::make_pose_clone(std::int64_t frame) {
   if (frame < 0 || !problem_.has_variable(nav_id(frame))) return;
   cost::split_nav_state(problem_, nav_id(frame), pose_id(frame), velocity_id(frame));
   solver_.marginalize(problem_, {velocity_id(frame), bias_id(frame)}, marginalization_options());
