@@ -1,5 +1,5 @@
 """Why the exact sliding-window filter is slow, and the opt-in approximation that avoids it (setting
-``drop_shared_observations``, engine_drop_shared.cpp).
+``drop_shared_observations``, running_cost_drop_shared.cpp).
 
 Marginalizing the oldest state of ``swf`` leaves a prior that is dense over every landmark that state saw and a
 staying state still sees (P1 eq. 9); the landmarks in it leave the 3x3 Schur blocks, and with long tracks they are

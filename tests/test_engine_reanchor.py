@@ -1,4 +1,4 @@
-"""Re-anchoring inverse-depth landmarks (setting ``reanchor``, engine_reanchor.cpp): a landmark still observed
+"""Re-anchoring inverse-depth landmarks (setting ``reanchor``, running_cost_reanchor.cpp): a landmark still observed
 when its anchor state leaves the smoother's horizon moves to the oldest staying state observing it instead of
 being marginalized with the anchor. Here: the landmarks really outlive their anchors (more of them in the window
 than without). That the change of variables is exact (a noise-free trajectory is still recovered) and P2's

@@ -1,5 +1,5 @@
 """IMU intervals are re-preintegrated when a bias estimate moves far from their linearization point
-(settings reintegrate_gyro / reintegrate_accel; engine_imu.cpp), and only then."""
+(settings reintegrate_gyro / reintegrate_accel; running_cost_imu.cpp), and only then."""
 
 import numpy as np
 import pytest

@@ -5,7 +5,7 @@ On the four-state window of vio_window.py, through cost.Problem and solve.Solver
 
 - ekf / iekf / swf: marginalize the oldest state (NavState_0, Bias_0);
 - msckf / imsckf: that, then the pose clone of state 1 (Problem.split_nav_state into Pose + Velocity, and the
-  velocity and bias marginalized, engine_msckf.cpp), in the right-invariant chart an SE(3) pose with a
+  velocity and bias marginalized, running_cost_clones.cpp), in the right-invariant chart an SE(3) pose with a
   right-invariant error (the decoupled right-invariant MSCKF's clones, cost/split_nav_state_residual.hpp).
 
 Then the remaining estimates drift along the unobservable directions and off them (P2's s1 -> s2) and the

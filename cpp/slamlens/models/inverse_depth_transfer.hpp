@@ -6,7 +6,7 @@
 // with the Jacobians of l_t w.r.t. l_s and w.r.t. both body poses in the traditional-global chart (dtheta, dp):
 // R = exp(dtheta) R_bar, p = p_bar + dp -- the chart ReprojectionResidual differentiates in; convert with
 // chart_jacobians.hpp. The engine uses it to re-anchor a landmark whose anchor leaves the window
-// (engine_reanchor.cpp): l_s -> l_t is a bijection for fixed poses, so it is an exact change of variables.
+// (running_cost_reanchor.cpp): l_s -> l_t is a bijection for fixed poses, so it is an exact change of variables.
 #include "slamlens/lie/types.hpp"
 #include "slamlens/manifold/pose.hpp"
 
