@@ -5,24 +5,12 @@
 
 #include "slamlens/estimators/engine.hpp"
 #include "slamlens/estimators/settings_schema.hpp"
+#include "refusal.hpp"
 
 using namespace slamlens;
 using namespace slamlens::estimators;
 
 namespace {
-
-// The message of the std::invalid_argument that `f` throws ("" if it throws none).
-template <class F>
-std::string refusal(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 EngineSettings stereo_settings() {
   EngineSettings s;

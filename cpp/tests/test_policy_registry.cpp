@@ -9,6 +9,7 @@
 
 #include "slamlens/estimators/policies.hpp"
 #include "slamlens/estimators/settings_schema.hpp"
+#include "refusal.hpp"
 
 using namespace slamlens;
 using namespace slamlens::estimators;
@@ -20,24 +21,6 @@ EngineSettings with_choice(const std::string& setting, const std::string& choice
   const SettingSpec& spec = setting_spec(setting);
   spec.put(s, parse_setting(spec, choice));
   return s;
-}
-
-std::string refusal_of(Landmarks value) {
-  try {
-    make_landmark_policy(value);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
-std::string refusal_of(Marginalize value) {
-  try {
-    make_marginalization_policy(value);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // A running cost holding frames 0..n-1 (0.1 s apart, at rest), none a keyframe but frame 0.
@@ -55,30 +38,32 @@ EngineSettings sensors(EngineSettings s) {
 
 }  // namespace
 
+// How many distinct policy classes the setting's choices construct (`make` from the settings with that choice).
+template <class Make>
+std::size_t distinct_policies(const std::string& setting, Make make) {
+  std::set<std::string> classes;
+  for (const std::string& choice : setting_spec(setting).choices) {
+    CAPTURE(choice);
+    const auto policy = make(with_choice(setting, choice));
+    REQUIRE(policy != nullptr);
+    classes.insert(typeid(*policy).name());
+  }
+  return classes.size();
+}
+
 TEST_CASE("every landmarks and marginalize choice of the schema names a policy of its own") {
-  std::set<std::string> landmark_policies;
-  for (const std::string& choice : setting_spec("landmarks").choices) {
-    CAPTURE(choice);
-    const auto policy = make_landmark_policy(with_choice("landmarks", choice).landmarks);
-    REQUIRE(policy != nullptr);
-    landmark_policies.insert(typeid(*policy).name());
-  }
-  CHECK(landmark_policies.size() == setting_spec("landmarks").choices.size());
-  std::set<std::string> marginalization_policies;
-  for (const std::string& choice : setting_spec("marginalize").choices) {
-    CAPTURE(choice);
-    const auto policy = make_marginalization_policy(with_choice("marginalize", choice).marginalize);
-    REQUIRE(policy != nullptr);
-    marginalization_policies.insert(typeid(*policy).name());
-  }
-  CHECK(marginalization_policies.size() == setting_spec("marginalize").choices.size());
+  CHECK(distinct_policies("landmarks", [](const EngineSettings& s) { return make_landmark_policy(s.landmarks); }) ==
+        setting_spec("landmarks").choices.size());
+  CHECK(distinct_policies("marginalize", [](const EngineSettings& s) {
+          return make_marginalization_policy(s.marginalize);
+        }) == setting_spec("marginalize").choices.size());
 }
 
 TEST_CASE("a value that names no policy is refused with the setting's choices") {
-  const std::string landmarks = refusal_of(static_cast<Landmarks>(42));
-  CHECK(landmarks.find("landmarks=42: no such policy; expected one of state, msckf, smart") == 0);
-  const std::string marginalize = refusal_of(static_cast<Marginalize>(42));
-  CHECK(marginalize.find("marginalize=42: no such policy; expected one of oldest, msckf_third") == 0);
+  CHECK(refusal([] { make_landmark_policy(static_cast<Landmarks>(42)); }) ==
+        "landmarks=42: no such policy; expected one of state, msckf, smart");
+  CHECK(refusal([] { make_marginalization_policy(static_cast<Marginalize>(42)); }) ==
+        "marginalize=42: no such policy; expected one of oldest, msckf_third, msckf_sliding, okvis, none");
 }
 
 TEST_CASE("each marginalization policy lets go the states it documents") {

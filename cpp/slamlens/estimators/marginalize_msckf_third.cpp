@@ -10,12 +10,8 @@ namespace {
 class MsckfThird final : public MarginalizationPolicy {
  public:
   Departures departures(const RunningCost& cost) const override {
-    Departures d;
     const std::size_t max_clones = static_cast<std::size_t>(cost.settings().window);
-    for (std::size_t i : msckf_clones_to_drop(cost.window().size(), max_clones)) {
-      d.after_update.push_back(cost.window()[i].frame);
-    }
-    return d;
+    return after_update(cost, msckf_clones_to_drop(cost.window().size(), max_clones));
   }
 };
 

@@ -5,6 +5,7 @@
 //   - a marginalization policy (setting `marginalize`): which states leave this frame, before or after the step.
 // Engine::process_frame (engine.cpp) calls them in P1's order of moves. A new policy is a class in its own file
 // (landmarks_*.cpp, marginalize_*.cpp) and a line in policy_registry.cpp.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -19,6 +20,13 @@ struct Departures {
   std::vector<std::vector<std::int64_t>> before_update;  // marginalized before the step, group after group
   std::vector<std::int64_t> after_update;  // marginalized after it (the MSCKF's dropped clones)
 };
+
+// The window entries at `indices` (0 = oldest) leaving after the step: the MSCKF's dropped clones.
+inline Departures after_update(const RunningCost& cost, const std::vector<std::size_t>& indices) {
+  Departures d;
+  for (std::size_t i : indices) d.after_update.push_back(cost.window()[i].frame);
+  return d;
+}
 
 class MarginalizationPolicy {
  public:
