@@ -31,6 +31,8 @@ class KltTracker(StereoFrontend):
     def __init__(self, rig, settings):
         super().__init__(rig, settings)
         self._previous = None  # (left image, landmark ids, left pixels, right pixels) of the last frame
+        self._short_after = None  # per grid cell: its corner count after a search that came back short, else -1
+        self._searched_at = None  # per grid cell: the frame of its last search
         self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
         self._lk = dict(winSize=(settings.klt_window, settings.klt_window), maxLevel=settings.klt_levels,
                         criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, settings.klt_iterations, 0.01))
@@ -75,7 +77,9 @@ class KltTracker(StereoFrontend):
     def detect(self, image, existing):
         """New corners in the grid cells (``klt_grid_columns`` x ``klt_grid_rows``) holding fewer than their share of
         ``klt_target_features``, at least ``klt_min_distance_px`` from each other and from ``existing``; each cell
-        is searched alone (Shi-Tomasi's eigenvalue image costs per pixel searched)."""
+        is searched alone (Shi-Tomasi's eigenvalue image costs per pixel searched). A cell whose last search came
+        back short is searched again only once it has lost a corner since, or after ``klt_retry_frames``: a
+        textureless cell would otherwise be searched in vain every frame."""
         s = self.settings
         cols, rows = s.klt_grid_columns, s.klt_grid_rows
         h, w = image.shape
@@ -85,13 +89,18 @@ class KltTracker(StereoFrontend):
         cell_v = np.clip((existing[:, 1] * rows / h).astype(int), 0, rows - 1)
         counts = np.bincount(cell_v * cols + cell_u, minlength=cols * rows)
         budget = s.klt_target_features - len(existing)
-        if budget <= 0 or counts.min() >= per_cell:
+        if self._short_after is None:
+            self._short_after = np.full(cols * rows, -1)
+            self._searched_at = np.full(cols * rows, -s.klt_retry_frames)
+        due = (counts < self._short_after) | (self.frame_index - self._searched_at >= s.klt_retry_frames)
+        cells = np.flatnonzero((counts < per_cell) & due)
+        if budget <= 0 or cells.size == 0:
             return np.empty((0, 2))
         mask = np.full(image.shape, 255, dtype=np.uint8)
-        for u, v in existing:
-            cv2.circle(mask, (int(round(u)), int(round(v))), s.klt_min_distance_px, 0, -1)
+        for u, v in np.rint(existing).astype(int).tolist():
+            cv2.circle(mask, (u, v), s.klt_min_distance_px, 0, -1)
         found = []
-        for cell in np.flatnonzero(counts < per_cell):
+        for cell in cells.tolist():
             if budget <= 0:
                 break
             r, c = divmod(int(cell), cols)
@@ -99,9 +108,12 @@ class KltTracker(StereoFrontend):
             want = min(per_cell - int(counts[cell]), budget)
             corners = cv2.goodFeaturesToTrack(image[v0:v1, u0:u1], want, s.klt_quality, s.klt_min_distance_px,
                                               mask=mask[v0:v1, u0:u1])  # fmt: skip
-            if corners is not None:
+            n = 0 if corners is None else len(corners)
+            self._searched_at[cell] = self.frame_index
+            self._short_after[cell] = int(counts[cell]) + n if n < want else -1
+            if n:
                 found.append(corners.reshape(-1, 2) + (u0, v0))
-                budget -= len(corners)
+                budget -= n
         return np.vstack(found).astype(float) if found else np.empty((0, 2))
 
     def process(self, t_ns, left, right, predicted_T_WB=None):

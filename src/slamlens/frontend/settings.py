@@ -7,7 +7,7 @@ from slamlens.settings_overrides import parse_overrides
 
 TRACKERS = ("brisk", "klt")
 # Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
-FRONTEND_VERSION = 3
+FRONTEND_VERSION = 4
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,7 @@ class FrontendSettings:
     klt_quality: float = 0.001  # relative to the best corner; 0.01 finds only ~180 corners on V1_01
     klt_grid_columns: int = 8  # detection cells; each holds at most its share of the target
     klt_grid_rows: int = 5
+    klt_retry_frames: int = 2  # a cell found short of corners is searched again after this many frames
     # Every flow starts from a prediction, so a 15 px window and 10 iterations converge; on rendered flights they
     # track with less drift than 31 px and 30 (docs/frontend.md, "Speed").
     klt_window: int = 15
