@@ -9,6 +9,7 @@ import pytest
 
 from slamlens.cli.main import main
 from slamlens.estimators.presets import PRESETS
+from slamlens.experiments.metrics import run_ate
 from slamlens.io.run_output import read_run_output
 
 
@@ -47,10 +48,7 @@ def wrong_first_matches_stream(tmp_path_factory):
 
 
 def _ate(out):
-    from slamlens.eval import absolute_trajectory_error
-
-    run = read_run_output(out)
-    return run, absolute_trajectory_error(run.groundtruth.trajectory(), run.trajectory, "none").translation_rmse_m
+    return read_run_output(out), run_ate(out, "none").translation_rmse_m
 
 
 @pytest.mark.parametrize("preset", ["swf", "iekf"])

@@ -69,20 +69,25 @@ def _with_imu(data, keep=None, omega=None, accel=None, t_ns=None):
 
 
 # -- the faults ---------------------------------------------------------------------------------------------
+def _wrong_matches(data, rng, ids, left, right, bad):
+    """One frame's observations with those marked ``bad`` moved to a uniformly random pixel (a stereo one keeps the
+    right pixel on the left one's row, as a bad match would); copies, the inputs are left as they are."""
+    left, right = left.copy(), right.copy()
+    left[bad] = rng.uniform([0, 0], [data.width, data.height], (int(bad.sum()), 2))
+    stereo = bad & np.isfinite(right[:, 0])
+    right[stereo, 0] = rng.uniform(0, data.width, int(stereo.sum()))
+    right[stereo, 1] = left[stereo, 1]
+    return ids, left, right
+
+
 def outliers(data, rate=0.1, start_s=0.0, end_s=np.inf, seed=0):
     """A fraction ``rate`` of the observations of frames in [start_s, end_s) moved to a uniformly random pixel
     (both cameras; a stereo outlier keeps the right pixel on the left one's row, as a bad match would)."""
     rng = np.random.default_rng(seed)
     observations = list(data.observations)
     for k in data.frames_between(start_s, end_s):
-        ids, left, right = (a.copy() for a in observations[k])
-        bad = rng.random(ids.size) < rate
-        n = int(bad.sum())
-        left[bad] = rng.uniform([0, 0], [data.width, data.height], (n, 2))
-        stereo = bad & np.isfinite(right[:, 0])
-        right[stereo, 0] = rng.uniform(0, data.width, int(stereo.sum()))
-        right[stereo, 1] = left[stereo, 1]
-        observations[k] = (ids, left, right)
+        ids, left, right = observations[k]
+        observations[k] = _wrong_matches(data, rng, ids, left, right, rng.random(ids.size) < rate)
     return replace(data, observations=observations)
 
 
@@ -92,16 +97,9 @@ def wrong_first_matches(data, rate=0.1, seed=0):
     rng = np.random.default_rng(seed)
     seen, observations = set(), []
     for ids, left, right in data.observations:
-        left, right = left.copy(), right.copy()
         new = np.array([i not in seen for i in ids.tolist()], dtype=bool)
         seen.update(ids.tolist())
-        bad = new & (rng.random(ids.size) < rate)
-        n = int(bad.sum())
-        left[bad] = rng.uniform([0, 0], [data.width, data.height], (n, 2))
-        stereo = bad & np.isfinite(right[:, 0])
-        right[stereo, 0] = rng.uniform(0, data.width, int(stereo.sum()))
-        right[stereo, 1] = left[stereo, 1]
-        observations.append((ids, left, right))
+        observations.append(_wrong_matches(data, rng, ids, left, right, new & (rng.random(ids.size) < rate)))
     return replace(data, observations=observations)
 
 
