@@ -176,6 +176,7 @@ def combinations(presets, charts, fejs, peers):
     from slamlens.estimators.presets import PRESETS, preset_settings, resolve
 
     out, seen = [], {}
+    named = {p: preset_settings(p) for p in PRESETS}
     for name in presets:
         for chart in charts:
             for fej in fejs:
@@ -183,7 +184,7 @@ def combinations(presets, charts, fejs, peers):
                 settings = resolve(name, overrides)
                 if settings in seen:
                     continue
-                same = tuple(p for p in PRESETS if preset_settings(p) == settings)
+                same = tuple(p for p, s in named.items() if s == settings)
                 seen[settings] = len(out)
                 out.append(Combination(name, chart, fej, overrides, same))
     return out + [Combination(p) for p in peers]
