@@ -24,7 +24,18 @@ def test_identical_combinations_run_once_and_name_their_preset():
     assert same[("traditional", "on")] == ("fej-fls",)
     assert same[("right_invariant", "on")] == ()
     assert combos[-1].is_peer and combos[-1].estimator == "gtsam-inc-fls"
-    assert "batch" not in parse_presets("all")
+    assert "batch" in parse_presets("all")
+
+
+def test_batch_runs_on_the_first_streams_and_its_rows_say_so(tmp_path):
+    out = tmp_path / "cmp"
+    assert main(["compare", "--quick", "--scenes", "torus", "--presets", "batch,msckf", "--charts", "traditional",
+                 "--fej", "off", "--batch-runs", "1", "--out", str(out), "--jobs", "1", "--no-progress"]) == 0
+    by = {r["estimator"]: r for r in _rows(out / "compare.csv")}
+    assert by["batch"]["runs ok"] == "1/1" and "on the first 1 of the 2 streams" in by["batch"]["note"]
+    assert by["msckf"]["runs ok"] == "2/2" and "first" not in by["msckf"]["note"]
+    assert len(list((out / "runs" / "batch").iterdir())) == 1 and len(list((out / "runs" / "msckf").iterdir())) == 2
+    assert main(["compare", "--quick", "--batch-runs", "0", "--out", str(out)]) == 1
 
 
 def test_bad_axes_and_scenes_are_named(capsys, tmp_path):

@@ -10,7 +10,7 @@ processes or a Dask cluster. ``--quick`` is a smoke test of a few seconds of CPU
 import shlex
 from pathlib import Path
 
-from slamlens.experiments.compare import DEFAULT_STEREO_BASELINE_M, SCENE_KINDS
+from slamlens.experiments.compare import BATCH_RUNS, DEFAULT_STEREO_BASELINE_M, SCENE_KINDS
 from slamlens.cli.reproduce import check_run_counts
 from slamlens.experiments.runner import BACKENDS
 
@@ -21,7 +21,10 @@ def register(subparsers):
                               description=__doc__.split("\n\n")[0])  # fmt: skip
     p.add_argument("--scenes", default="torus", help=f"comma-separated: {', '.join(SCENE_KINDS)} (default torus)")
     p.add_argument("--runs", type=int, default=None, help="streams per simulated scene (default 25, quick 2)")
-    p.add_argument("--presets", default="all", help="comma-separated presets, or all (every preset but batch)")
+    p.add_argument("--presets", default="all", help="comma-separated presets, or all")
+    p.add_argument("--batch-runs", type=int, default=None,
+                   help=f"batch runs on the first N streams of a scene (default {BATCH_RUNS}: its cost grows with "
+                        "the square of a run's length)")
     p.add_argument("--charts", default="traditional,right_invariant", help="traditional, right_invariant")
     p.add_argument("--fej", default="off,on", help="off, on (on: first-estimate Jacobians + body-frame IMU error)")
     p.add_argument("--peers", default="none",
@@ -43,9 +46,9 @@ def command(args):
     """The command line that makes this table again (the parsed options spelled out; not --no-progress)."""
     words = ["slamlens", "compare", "--scenes", args.scenes, "--presets", args.presets, "--charts", args.charts,
              "--fej", args.fej, "--peers", args.peers, "--out", str(args.out)]  # fmt: skip
-    for name in ("runs", "duration", "landmarks", "jobs", "scheduler"):
+    for name in ("runs", "batch_runs", "duration", "landmarks", "jobs", "scheduler"):
         if getattr(args, name) is not None:
-            words += [f"--{name}", str(getattr(args, name))]
+            words += [f"--{name.replace('_', '-')}", str(getattr(args, name))]
     if args.stereo_baseline != DEFAULT_STEREO_BASELINE_M:
         words += ["--stereo-baseline", str(args.stereo_baseline)]
     if args.backend != "processes":
@@ -66,7 +69,8 @@ def run(args):
                       scheduler=args.scheduler, progress=not args.no_progress, duration=args.duration,
                       landmarks=args.landmarks, command=command(args))  # fmt: skip
     charts, fejs = cmp.parse_axes(args.charts, args.fej)
-    combos = cmp.combinations(cmp.parse_presets(args.presets), charts, fejs, cmp.parse_peers(args.peers))
+    batch_runs = cmp.BATCH_RUNS if args.batch_runs is None else args.batch_runs
+    combos = cmp.combinations(cmp.parse_presets(args.presets), charts, fejs, cmp.parse_peers(args.peers), batch_runs)
     scenes = cmp.parse_scenes(args.scenes, options.sizes(cmp.FULL, cmp.QUICK), args.stereo_baseline)
     for path in cmp.compare(options, scenes, combos):
         print(path)

@@ -60,10 +60,10 @@ def command(args):
 
 def check_run_counts(args):
     """The options ``reproduce`` and ``compare`` share: counts of at least 1 and a positive duration."""
-    for name in ("runs", "jobs", "landmarks"):
-        value = getattr(args, name)
+    for name in ("runs", "jobs", "landmarks", "batch_runs"):
+        value = getattr(args, name, None)
         if value is not None and value < 1:
-            raise ValueError(f"--{name} must be at least 1, got {value}")
+            raise ValueError(f"--{name.replace('_', '-')} must be at least 1, got {value}")
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration must be positive, got {args.duration}")
 

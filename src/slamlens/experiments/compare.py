@@ -47,9 +47,10 @@ FEJ_SETTINGS = {
     "off": ("fej=false", "imu_error=world"),
     "on": ("fej=true", "imu_error=body"),
 }
-# batch marginalizes nothing (neither chart nor FEJ changes its information) and its cost grows with the square
-# of the run's length: only when asked for by name.
-ALL_PRESETS = ("ekf", "iekf", "msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "fej-fls")
+ALL_PRESETS = ("ekf", "iekf", "msckf", "imsckf", "swf", "okvis", "fls", "ri-fls", "fej-fls", "batch")
+# batch re-solves the whole run every frame, so a run costs the square of its length (a 30 s stereo replay:
+# 80 ms per frame against fls' 5): by default it runs on the first BATCH_RUNS streams of a scene, which its rows say.
+BATCH_RUNS = 5
 PEERS = ("gtsam-inc-fls", "gtsam-batch-fls", "gtsam-isam2")
 PEER_COVARIANCE_EVERY = 5  # as results/table2: the 15x15 marginal at every 5th frame and the last
 SCENE_KINDS = ("torus", "torus-stereo", "replay:SEQUENCE_OR_FILE", "stream:DIR")
@@ -81,6 +82,7 @@ class Combination:
     fej: str = ""
     overrides: tuple = ()
     same_as: tuple = field(default=(), compare=False)  # presets whose own settings these are
+    max_runs: int | None = None  # run on the first max_runs streams of a scene only
 
     @property
     def is_peer(self):
@@ -95,7 +97,7 @@ class Combination:
     def entry(self):
         if self.is_peer:
             return Entry(self.label, self.estimator, {"covariance_every": PEER_COVARIANCE_EVERY})
-        return Entry(self.label, self.estimator, {"overrides": list(self.overrides)})
+        return Entry(self.label, self.estimator, {"overrides": list(self.overrides)}, max_runs=self.max_runs)
 
 
 def _split_list(text, what, allowed=None):
@@ -171,8 +173,9 @@ def _replay_scene(arg, runs, duration, landmarks, data_dir):
                                               f"{landmarks} landmarks per frame")  # fmt: skip
 
 
-def combinations(presets, charts, fejs, peers):
-    """Every preset x chart x FEJ (identical settings merged into the first) and the peers, in order."""
+def combinations(presets, charts, fejs, peers, batch_runs=BATCH_RUNS):
+    """Every preset x chart x FEJ (identical settings merged into the first) and the peers, in order; batch
+    combinations run on the first ``batch_runs`` streams of a scene."""
     from slamlens.estimators.presets import PRESETS, preset_settings, resolve
 
     out, seen = [], {}
@@ -186,7 +189,8 @@ def combinations(presets, charts, fejs, peers):
                     continue
                 same = tuple(p for p, s in named.items() if s == settings)
                 seen[settings] = len(out)
-                out.append(Combination(name, chart, fej, overrides, same))
+                max_runs = batch_runs if settings.batch else None
+                out.append(Combination(name, chart, fej, overrides, same, max_runs))
     return out + [Combination(p) for p in peers]
 
 
@@ -327,19 +331,22 @@ def compare(options, scenes, combos):
             stream_seeds = [s.seed for s in scene.stream_specs] or [0] * len(dirs)
             seeds += stream_seeds
             calibration = Stream.open(dirs[0]).calibration
-            runnable = [(c, refusal(c, calibration)) for c in combos]
-            specs = [c.entry().spec(d, seed) for c, why in runnable if why is None
-                     for d, seed in zip(dirs, stream_seeds)]  # fmt: skip
+            runnable = [(c, refusal(c, calibration), c.entry().runs(len(dirs))) for c in combos]
+            specs = [c.entry().spec(d, seed) for c, why, count in runnable if why is None
+                     for d, seed in list(zip(dirs, stream_seeds))[:count]]  # fmt: skip
             records = session.runs(specs)
             all_records += records
             cells, k = [], 0
-            for c, why in runnable:
+            for c, why, count in runnable:
                 if why is not None:
                     rows.append(row(scene.name, c, None, skipped=why))
                     continue
-                cell_records = records[k:k + len(dirs)]
+                cell_records = records[k:k + count]
+                k += count
                 cell = summarize(cell_records)
-                k += len(dirs)
+                if count < len(dirs):
+                    fewer = f"on the first {count} of the {len(dirs)} streams (--batch-runs)"
+                    cell.note = f"{fewer}; {cell.note}" if cell.note else fewer
                 cells.append((c, cell))
                 report = row_report(out, f"{scene.name} {c.label}", f"slamlens compare: {c.label} on {scene.name}",
                                     cell_records)  # fmt: skip
