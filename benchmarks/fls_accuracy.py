@@ -43,6 +43,9 @@ import numpy as np
 
 from slamlens.estimators.runner import run_stream
 from slamlens.eval import monte_carlo_from_dirs
+from slamlens.eval.association import associate_indices
+from slamlens.io.run_output import read_run_output
+from slamlens.lie import rotation_logs, rotations_from_quaternions
 from slamlens.sim.torus import simulate_torus
 
 # label -> (back end or preset, overrides)
@@ -74,7 +77,8 @@ def parse_variant(label):
 
 
 def run_variant(label, backend, overrides, streams, out, last_seconds):
-    """Mean ATE [m], NEES summary and mean per-frame median [ms] of one variant over the streams."""
+    """Mean ATE [m], NEES summary (with ``rmse_yaw`` [deg]: the world-z axis of the orientation error, the
+    unobservable one, over the last seconds) and mean per-frame median [ms] of one variant over the streams."""
     ates, medians, dirs = [], [], []
     for seed, stream in streams.items():
         run_dir = out / f"{label.replace(' ', '_')}_{seed}"
@@ -89,7 +93,20 @@ def run_variant(label, backend, overrides, streams, out, last_seconds):
         medians.append(row["per_frame"]["median_ms"])
         dirs.append(run_dir)
     summary = monte_carlo_from_dirs(dirs).summary(last_seconds=last_seconds)
+    summary["rmse_yaw"] = float(np.sqrt(np.mean(np.concatenate([world_yaw_errors(d, last_seconds) for d in dirs])**2)))
     return float(np.mean(ates)), summary, float(np.mean(medians))
+
+
+def world_yaw_errors(run_dir, last_seconds):
+    """World-z components [deg] of Log(R_true R_est^T) at the run's states of its last seconds: the yaw error,
+    the same quantity whatever chart the estimator's covariance is in (a peer's body-frame z is not yaw)."""
+    run = read_run_output(run_dir)
+    i_truth, i_est = associate_indices(run.groundtruth.t, run.states.t)
+    R_true = rotations_from_quaternions(run.groundtruth.q_wxyz[i_truth])
+    R_est = rotations_from_quaternions(run.states.q_wxyz[i_est])
+    t = run.states.t[i_est]
+    last = t >= t[-1] - last_seconds
+    return np.degrees(rotation_logs(R_true[last] @ np.transpose(R_est[last], (0, 2, 1)))[:, 2])
 
 
 def main():
@@ -108,11 +125,13 @@ def main():
             simulate_torus(streams[seed], seed=seed, duration=args.duration, progress=False)
     variants = [(label, *parse_variant(label)) for label in (v.strip() for v in args.variants.split(","))]
     print(f"{len(streams)} torus runs of {args.duration:g} s; NEES over the last {args.last:g} s (expected 3 / 3 / 6)")
-    print("| variant | ATE [m] | NEES pos | NEES ori | NEES pose | median ms/frame |\n|---|---|---|---|---|---|")
+    print("| variant | ATE [m] | RMSE pos [m] | RMSE ori [deg] | RMSE yaw [deg] | NEES pos | NEES ori | NEES pose "
+          "| median ms/frame |\n|---|---|---|---|---|---|---|---|---|")
     for label, backend, overrides in variants:
         ate, s, ms = run_variant(label, backend, overrides, streams, args.out, args.last)
-        print(f"| {label} | {ate:.4f} | {s['nees_position']:.2f} | {s['nees_orientation']:.2f} | {s['nees_pose']:.2f} "
-              f"| {ms:.2f} |", flush=True)
+        print(f"| {label} | {ate:.4f} | {s['rmse_position']:.4f} | {s['rmse_orientation']:.3f} | {s['rmse_yaw']:.3f} "
+              f"| {s['nees_position']:.2f} | {s['nees_orientation']:.2f} | {s['nees_pose']:.2f} | {ms:.2f} |",
+              flush=True)
 
 
 if __name__ == "__main__":
