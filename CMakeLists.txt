@@ -23,7 +23,7 @@ execute_process(
   OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE)
 find_package(nanobind CONFIG REQUIRED)
 
-# The C++ core: one folder per layer of DESIGN.md (lie, manifold, models, cost, solve, estimators).
+# The C++ core: one folder per layer of DESIGN.md (lie, manifold, cost, models, solve, estimators, sim).
 file(GLOB_RECURSE SLAMLENS_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/slamlens/*.cpp")
 add_library(slamlens_core STATIC ${SLAMLENS_CORE_SOURCES})
 target_include_directories(slamlens_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/cpp")

@@ -45,10 +45,13 @@ def measure(groundtruth, frames, start, seed=0):
             ok, _ = cv2.imencode(".png", image, [cv2.IMWRITE_PNG_COMPRESSION, config.png_compression])
             png_s += time.process_time() - c
             render_s, sensor_s, subframes = render_s + b - a, sensor_s + c - b, subframes + n
-    maps = np.random.default_rng(1).uniform(0, 2000, size=(2, 480, 752)).astype(np.float32)
+    # A texture of the scene's size: the floor's cost depends on the sizes, not on the texels.
+    side = config.scene.texture_size
+    texture = np.random.default_rng(1).random((side, side), np.float32)
+    maps = np.random.default_rng(1).uniform(0, side - 1, size=(2, 480, 752)).astype(np.float32)
     a = time.process_time()
     for _ in range(20):
-        cv2.remap(renderer.atlas.image, maps[0], maps[1], cv2.INTER_LINEAR)
+        cv2.remap(texture, maps[0], maps[1], cv2.INTER_LINEAR)
     remap_ms = (time.process_time() - a) / 20 * 1e3
     per_frame = (render_s + sensor_s + png_s) / len(t_frames)
     per_render_ms = render_s / subframes * 1e3

@@ -10,7 +10,7 @@ from slamlens.datasets.euroc import read_euroc
 from slamlens.sim.euroc_calibration import euroc_cameras
 from slamlens.sim.euroc_replay import ReplayConfig, builtin_trajectory
 from slamlens.sim.image_replay import RenderConfig, SceneConfig, render_euroc_replay
-from slamlens.sim.raycast import MipAtlas, PixelRays, camera_pose, cast, render_radiance
+from slamlens.sim.raycast import SceneRenderer, camera_pose
 from slamlens.sim.render import CameraView
 from slamlens.sim.textured_scene import TexturedScene
 from slamlens.sim.textures import mipmaps
@@ -26,17 +26,24 @@ def _room_only(texel_m=0.004, size=256):
                          face_offset=np.zeros((6, 2)), face_texel_m=np.full(6, texel_m), face_albedo=np.ones(6))
 
 
+def _renderer(scene, texture, calibration):
+    return SceneRenderer(scene, mipmaps(texture), [calibration])
+
+
 @pytest.mark.parametrize("cam", [0, 1])
 def test_every_hit_lies_on_its_face_and_projects_back_to_its_pixel(cam):
     calibration = euroc_cameras()[cam]
-    rays = PixelRays(calibration)
     boxes_lo, boxes_hi = np.array([[3.3, -0.4, 1.0], [3.1, 0.6, 0.0]]), np.array([[3.6, 0.3, 1.5], [3.5, 1.5, 0.9]])
     scene = replace(_room_only(), boxes_lo=boxes_lo, boxes_hi=boxes_hi, face_offset=np.zeros((18, 2)),
                     face_texel_m=np.full(18, 0.004), face_albedo=np.ones(18))  # fmt: skip
-    R_WC, origin = camera_pose(R_WB, P_WB, calibration.T_BC)
-    t, face, d = cast(scene, rays, R_WC, origin)
+    renderer = _renderer(scene, np.full((8, 8), 0.5, np.float32), calibration)
+    shape = (calibration.height, calibration.width)
+    t, face = np.empty(shape, np.float32), np.empty(shape, np.int32)
+    renderer.radiance(0, R_WB, P_WB, distance=t, face=face)
     assert (face >= 6).mean() > 0.05, "both boxes stand in view"
-    points = np.stack([origin[i] + t.astype(float) * d[i] for i in range(3)], axis=-1).reshape(-1, 3)
+    R_WC, origin = camera_pose(R_WB, P_WB, calibration.T_BC)
+    d = renderer.rays[0].directions.reshape(-1, 3).astype(float) @ R_WC.T
+    points = origin + t.astype(float).reshape(-1, 1) * d
     # The camera frame from the feature replay's own pose code, then the C++ camera model's projection.
     points_C = CameraView(calibration).points_in_camera(R_WB, P_WB, points)
     uv, visible = calibration.camera().project(points_C)
@@ -73,8 +80,7 @@ def test_a_texture_dot_is_drawn_where_the_camera_model_projects_it(target):
     j, i = np.meshgrid(np.arange(size), np.arange(size))
     ds, dr = (j - s0 + size / 2) % size - size / 2, (i - r0 + size / 2) % size - size / 2
     texture = (0.2 + 0.8 * np.exp(-(ds**2 + dr**2) / (2 * 1.2**2))).astype(np.float32)
-    image, _ = render_radiance(_room_only(texel_m, size), MipAtlas(mipmaps(texture)), PixelRays(calibration), R_WC,
-                               origin)  # fmt: skip
+    image = _renderer(_room_only(texel_m, size), texture, calibration).radiance(0, R_WB, P_WB)
     expected, visible = CameraView(calibration, border=0.0).project(R_WB, P_WB, point[None])
     assert visible[0]
     cu, cv = np.rint(expected[0]).astype(int)
@@ -90,9 +96,7 @@ def test_mipmapping_keeps_a_far_fine_texture_from_aliasing():
     size = 256
     checker = (np.indices((size, size)).sum(axis=0) % 2).astype(np.float32)
     calibration = euroc_cameras()[0]
-    R_WC, origin = camera_pose(R_WB, P_WB, calibration.T_BC)
-    image, depth = render_radiance(_room_only(0.0005, size), MipAtlas(mipmaps(checker)), PixelRays(calibration),
-                                   R_WC, origin)  # fmt: skip
+    image = _renderer(_room_only(0.0005, size), checker, calibration).radiance(0, R_WB, P_WB)
     centre = image[200:280, 330:420]
     assert abs(centre.mean() - 0.5) < 0.02 and centre.std() < 0.05
 
@@ -188,3 +192,37 @@ def test_lighting_change_darkens_the_later_frames():
     config = SensorConfig(lighting_change_s=1.0, lighting_factor=0.5, lighting_ramp_s=2.0)
     assert lighting(config, 0.5) == 1.0 and lighting(config, 2.0) == pytest.approx(0.75)
     assert lighting(config, 5.0) == pytest.approx(0.5) and lighting(SensorConfig(), 5.0) == 1.0
+
+
+def test_vignetting_darkens_the_corners_by_the_cosine_power():
+    from slamlens.sim.photometry import SensorConfig, vignette
+    from slamlens.sim.raycast import pixel_rays
+
+    rays = pixel_rays(euroc_cameras()[0])
+    falloff = vignette(SensorConfig(vignetting=3.0), rays)
+    assert falloff.shape == (480, 752) and vignette(SensorConfig(), rays) is None
+    assert falloff.max() > 0.9999 and falloff[0, 0] < 0.3  # cos^3 of the ~50 degree corner ray
+    np.testing.assert_allclose(falloff, rays.directions[:, :, 2] ** 3.0, rtol=1e-6)
+
+
+def test_a_ray_stops_at_the_first_box_face_or_the_wall():
+    from slamlens.sim.raycast import box_room
+
+    room = box_room(ROOM_LO, ROOM_HI, [[1.0, -0.5, 0.0]], [[2.0, 0.5, 2.0]])
+    origin = np.array([0.0, 0.0, 1.0])
+    t, face = room.cast(origin, np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]))
+    np.testing.assert_allclose(t, [1.0, 4.0, 2.0], rtol=1e-6)
+    assert face.tolist() == [6 + 0, 0, 5]  # the box's low-x face, the room's x- wall, the ceiling
+
+
+def test_bad_render_input_is_refused_in_user_terms():
+    calibration = euroc_cameras()[0]
+    renderer = _renderer(_room_only(), np.full((8, 8), 0.5, np.float32), calibration)
+    with pytest.raises(ValueError, match="outside the room"):
+        renderer.radiance(0, R_WB, np.array([9.0, 0.0, 1.0]))
+    with pytest.raises(ValueError, match="shape"):
+        renderer.radiance(0, R_WB, P_WB, out=np.empty((10, 10), np.float32))
+    with pytest.raises(TypeError):  # a float64 plane would be written through a silent copy
+        renderer.radiance(0, R_WB, P_WB, out=np.empty((480, 752)))
+    with pytest.raises(ValueError, match="powers of two"):
+        SceneRenderer(_room_only(), [np.zeros((6, 6), np.float32)], [calibration])

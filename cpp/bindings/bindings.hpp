@@ -10,5 +10,6 @@ void bind_models(nanobind::module_& m);
 void bind_cost(nanobind::module_& m);
 void bind_solve(nanobind::module_& m);
 void bind_estimators(nanobind::module_& m);
+void bind_sim(nanobind::module_& m);
 
 }  // namespace slamlens::bindings

@@ -14,4 +14,6 @@ NB_MODULE(_core, m) {
   slamlens::bindings::bind_solve(solve);
   auto estimators = m.def_submodule("estimators", "the engine and its settings");
   slamlens::bindings::bind_estimators(estimators);
+  auto sim = m.def_submodule("sim", "the photometric replay's renderer: pixel rays, box room, textures");
+  slamlens::bindings::bind_sim(sim);
 }

@@ -18,7 +18,7 @@ from slamlens import lie
 from slamlens.frontend.stereo_geometry import epipolar_error_px, rays as pixel_rays
 from slamlens.io.calibration import read_yaml, stereo_rig
 from slamlens.io.stream import Stream
-from slamlens.sim.raycast import box_entry, room_exit, camera_pose
+from slamlens.sim.raycast import box_room, camera_pose
 from slamlens.sim.render import CameraView
 
 OUTLIER_PX = 3.0
@@ -30,17 +30,13 @@ class RenderedGeometry:
     def __init__(self, folder):
         record = read_yaml(Path(folder) / "render.yaml")
         summary = record["summary"]
-        self.room_lo, self.room_hi = (np.asarray(x, float) for x in summary["room"])
-        self.boxes = [(np.asarray(lo, float), np.asarray(hi, float)) for lo, hi in summary.get("boxes", [])]
+        boxes = summary.get("boxes", [])
+        self.room = box_room(*summary["room"], [lo for lo, _ in boxes], [hi for _, hi in boxes])
 
     def hit_points(self, origin, directions):
-        """First surface point along each world ray (N, 3) from ``origin``."""
-        d = [np.ascontiguousarray(directions[:, i], np.float32) for i in range(3)]
-        t, _ = room_exit(origin, d, self.room_lo, self.room_hi)
-        for lo, hi in self.boxes:
-            t_box, _ = box_entry(origin, d, lo, hi)
-            t = np.minimum(t, t_box)
-        return origin + t.astype(float)[:, None] * directions
+        """First surface point along each unit world ray (N, 3) from ``origin``."""
+        t, _ = self.room.cast(origin, directions)
+        return origin + t[:, None] * directions
 
 
 def _robust_sigma(residuals):

@@ -25,7 +25,7 @@ from slamlens.sim.euroc_folder import (folder_written_atomically, write_camera_f
 from slamlens.sim.euroc_replay import ReplayConfig, replay_signals, room_box
 from slamlens.sim.observe import yaml_safe
 from slamlens.sim.photometry import SensorConfig, expose, exposure_series, lighting, subframe_count, vignette
-from slamlens.sim.raycast import MipAtlas, PixelRays, camera_pose, render_radiance
+from slamlens.sim.raycast import SceneRenderer
 from slamlens.sim.textured_scene import build_scene
 from slamlens.sim.textures import mipmaps, patch_canvas, real_frames, synthetic_frames
 
@@ -86,19 +86,6 @@ def default_texture_source():
     return folder if folder is not None and folder.is_dir() else None
 
 
-class SceneRenderer:
-    """A scene with its mipmapped texture, and one :class:`PixelRays` per camera."""
-
-    def __init__(self, scene, levels, cameras):
-        self.scene, self.atlas, self.cameras = scene, MipAtlas(levels), cameras
-        self.rays = [PixelRays(cam) for cam in cameras]
-
-    def radiance(self, cam, R_WB, p_WB):
-        """Radiance (H, W) and ray depth (H, W) of camera ``cam`` at body pose (R_WB, p_WB)."""
-        R_WC, origin = camera_pose(R_WB, p_WB, self.cameras[cam].T_BC)
-        return render_radiance(self.scene, self.atlas, self.rays[cam], R_WC, origin)
-
-
 def make_renderer(config, trajectory, lo, hi, rng):
     """Scene + texture for a flight through ``trajectory`` (positions) in the room [lo, hi]."""
     sc = config.scene
@@ -121,9 +108,9 @@ def render_frame(renderer, sensor, spline, t_s, exposure_ms, cam, light):
     q = spline.quaternions(times)
     total = None
     for i in range(n):
-        image, _ = renderer.radiance(cam, lie.quat_to_rot(q[i]), sub.p[i])
-        total = image if total is None else total + image
-    return total * (light / n), n
+        total = renderer.radiance(cam, lie.quat_to_rot(q[i]), sub.p[i], out=total, accumulate=i > 0)
+    total *= np.float32(light / n)
+    return total, n
 
 
 def render_euroc_replay(out, groundtruth, seed=0, config=None, real_imu=None, progress=True, meta=None):

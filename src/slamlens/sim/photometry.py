@@ -65,10 +65,10 @@ def subframe_count(config, exposure_ms, omega_B, v_W, focal_px):
 
 
 def vignette(config, rays):
-    """Per-pixel factor (H, W) of the lens falloff for :class:`~slamlens.sim.raycast.PixelRays`."""
+    """Per-pixel factor (H, W) of the lens falloff for a camera's :func:`~slamlens.sim.raycast.pixel_rays`."""
     if config.vignetting <= 0:
         return None
-    cos_theta = rays.rays[:, 2].reshape(rays.height, rays.width)
+    cos_theta = rays.directions[:, :, 2]  # unit rays: z is the cosine of the angle to the optical axis
     return (cos_theta**config.vignetting).astype(np.float32)
 
 
