@@ -29,6 +29,15 @@ add_library(slamlens_core STATIC ${SLAMLENS_CORE_SOURCES})
 target_include_directories(slamlens_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/cpp")
 target_link_libraries(slamlens_core PUBLIC Eigen3::Eigen)
 target_compile_options(slamlens_core PRIVATE -Wall -Wextra)
+# The renderer's kernel (cpp/slamlens/sim/render_kernels.hpp) in two copies, chosen at run time: the build's own
+# flags and, on x86-64, AVX2. Neither contracts multiply-adds, so both compute the same bits.
+set(SLAMLENS_SIM_KERNELS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/slamlens/sim/render_kernel_baseline.cpp"
+                         "${CMAKE_CURRENT_SOURCE_DIR}/cpp/slamlens/sim/render_kernel_wide.cpp")
+set_source_files_properties(${SLAMLENS_SIM_KERNELS} PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/cpp/slamlens/sim/render_kernel_wide.cpp"
+                              PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-mavx2")
+endif()
 # Opt-in: code for this machine's CPU (AVX2/FMA where present). Off by default so wheels run on any x86-64;
 # build with `SLAMLENS_NATIVE=1 make install` (Makefile) or `pip install . -Ccmake.define.SLAMLENS_NATIVE=ON`.
 option(SLAMLENS_NATIVE "Compile the C++ core with -march=native (not portable)" OFF)

@@ -1,6 +1,6 @@
 """The front end over rendered flights beside the real frames: stereo matches, track lengths, pixel errors.
 
-For each ``--sequences`` ground truth: render ``--duration`` s from ``--start`` s into ``WORK/rendered/<seq>`` (kept, reused when present), run the BRISK and KLT front ends,
+For each ``--sequences`` ground truth: render ``--duration`` s from ``--start`` s into ``WORK/rendered/<seq>`` (kept, reused when this renderer version wrote it), run the BRISK and KLT front ends,
 and compute ``slamlens.eval.track_accuracy.tracking_statistics`` (errors against the true projections); then the
 same front ends and statistics (no truth) on the 95 real V1_01_easy_head frames. Writes
 ``OUT/frontend_tracking.md`` / ``.csv`` with the CPU seconds of each step (``time.process_time``).
@@ -22,7 +22,7 @@ from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.eval.track_accuracy import tracking_statistics  # noqa: E402
 from slamlens.frontend import run_frontend  # noqa: E402
 from slamlens.sim.euroc_replay import ReplayConfig  # noqa: E402
-from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file  # noqa: E402
+from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file, rendered_by_this_version  # noqa: E402
 
 COLUMNS = [("stereo_matches_mean", "stereo/frame", 0), ("stereo_matches_min", "min", 0),
            ("track_length_median", "track len median", 1), ("track_length_p90", "p90", 1),
@@ -60,8 +60,9 @@ def main():
                      None])  # fmt: skip
     for name in args.sequences:
         folder = args.work / "rendered" / name
-        render_cpu = None  # the rendered folder of an earlier run is reused
-        if not (folder / "render.yaml").is_file():
+        render_cpu = None  # the rendered folder of an earlier run is reused if this renderer version wrote it
+        if not rendered_by_this_version(folder):
+            shutil.rmtree(folder, ignore_errors=True)
             t0 = time.process_time()
             config = RenderConfig(replay=ReplayConfig(start=args.start, duration=args.duration))
             render_euroc_replay_file(folder, groundtruth_file(data, name), seed=0, config=config)

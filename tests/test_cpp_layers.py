@@ -1,12 +1,13 @@
-"""The C++ core's layers (DESIGN.md Sec. 2): lie -> manifold -> cost -> models -> solve -> estimators. A file
-includes only its own layer and the ones above it; this reads every #include line of cpp/slamlens and fails on
-one that reaches a layer below."""
+"""The C++ core's layers (DESIGN.md Sec. 2): lie -> manifold -> cost -> models -> solve -> estimators -> sim (the
+photometric replay's renderer, DESIGN.md's "sim: Python + C++ where speed needs it"). A file includes only its own
+layer and the ones above it; this reads every #include line of cpp/slamlens and fails on one that reaches a layer
+below."""
 
 import re
 from pathlib import Path
 
 CORE = Path(__file__).resolve().parents[1] / "cpp" / "slamlens"
-LAYERS = ("lie", "manifold", "cost", "models", "solve", "estimators")
+LAYERS = ("lie", "manifold", "cost", "models", "solve", "estimators", "sim")
 INCLUDE = re.compile(r'^\s*#\s*include\s*"slamlens/([a-z_]+)/', re.MULTILINE)
 
 

@@ -123,6 +123,10 @@ def test_same_seed_same_bytes_and_a_folder_the_euroc_reader_takes(tmp_path):
     c = _render(tmp_path, "c", seed=5)
     assert _digest(a) == _digest(b)
     assert _digest(a) != _digest(c)
+    from slamlens.sim.image_replay import RENDER_VERSION, rendered_by_this_version
+
+    assert rendered_by_this_version(a) and not rendered_by_this_version(tmp_path)
+    assert f"renderer_version: {RENDER_VERSION}" in (a / "render.yaml").read_text()
     seq = read_euroc(a)
     assert len(seq.images) == 11 and not seq.images.unpaired
     assert seq.groundtruth is not None and seq.groundtruth.b_g is not None

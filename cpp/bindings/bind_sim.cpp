@@ -106,7 +106,8 @@ void bind_sim(nb::module_& m) {
           [](const sim::BoxRoom& room, const Vec3& origin, const RowMatrixX3& directions) {
             Eigen::VectorXf t(directions.rows());
             Eigen::Matrix<std::int32_t, Eigen::Dynamic, 1> face(directions.rows());
-            room.cast(origin, directions.data(), static_cast<std::size_t>(directions.rows()), t.data(), face.data());
+            sim::cast_rays(room, origin, directions.data(), static_cast<std::size_t>(directions.rows()), t.data(),
+                           face.data());
             return std::make_pair(Eigen::VectorXd(t.cast<double>()), face);
           },
           "origin"_a, "directions"_a,

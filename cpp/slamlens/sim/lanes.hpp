@@ -1,13 +1,24 @@
 #pragma once
-// Eight pixels at a time: GCC/Clang vector types (SSE2 pairs on a plain x86-64 build, one AVX register with
-// -march=native). The renderer's passes are written on these so that every arithmetic step is one vector
-// instruction; only the texel fetches and the per-face table reads are done lane by lane.
+// Several pixels at a time: GCC/Clang vector types, one SSE register (4 lanes) or, in a file compiled for AVX,
+// one AVX register (8 lanes). The renderer's kernel is written on these so that every arithmetic step is one
+// vector instruction; only the texel fetches and the per-face table reads go lane by lane. The kernel is
+// compiled once per instruction set (render_kernel_*.cpp), each copy in its own namespace
+// SLAMLENS_SIM_KERNEL, so the copies' lane types never meet. Only IEEE add, multiply, divide and compare are
+// used (no fused multiply-add), so every copy computes the same bits.
 #include <cstdint>
 #include <cstring>
 
-namespace slamlens::sim {
+#ifndef SLAMLENS_SIM_KERNEL
+#error "lanes.hpp is included by a render_kernel_*.cpp file that names its kernel (SLAMLENS_SIM_KERNEL)"
+#endif
 
+namespace slamlens::sim::SLAMLENS_SIM_KERNEL {
+
+#if defined(__AVX__)
+inline constexpr int kLanes = 8;
+#else
 inline constexpr int kLanes = 4;
+#endif
 using FloatLanes = float __attribute__((vector_size(4 * kLanes)));
 using IntLanes = std::int32_t __attribute__((vector_size(4 * kLanes)));  // comparisons give -1 (true) or 0
 
@@ -74,4 +85,4 @@ inline FloatLanes log2_lanes(FloatLanes x) {
   return to_float(exponent) + ln_m * 1.44269504089f;
 }
 
-}  // namespace slamlens::sim
+}  // namespace slamlens::sim::SLAMLENS_SIM_KERNEL

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "slamlens/models/camera.hpp"
-#include "slamlens/sim/lanes.hpp"
 
 namespace slamlens::sim {
 
@@ -16,8 +15,9 @@ class PixelRays {
 
   int width() const { return width_; }
   int height() const { return height_; }
-  // Rows are stored ``row_stride`` floats apart: the width rounded up to whole lanes, the last pixel's values
-  // repeated in the padding, so every row is read eight pixels at a time.
+  // Rows are stored ``row_stride`` floats apart: the width rounded up to a multiple of kRowMultiple, the last
+  // pixel's values repeated in the padding, so the renderer reads every row several pixels at a time.
+  static constexpr int kRowMultiple = 8;
   int row_stride() const { return row_stride_; }
   // Component k (x, y, z) of the unit rays: a (height, row_stride) plane.
   const float* component(int k) const { return directions_.data() + k * plane_size(); }

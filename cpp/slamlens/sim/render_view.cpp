@@ -5,49 +5,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "slamlens/sim/render_kernels.hpp"
+
 namespace slamlens::sim {
 
 namespace {
 
 constexpr int kCoarse = 8;  // pixel step of the grid on which box view cones are tested
-
-// Eight pixels' texture lookup on their hit faces: level-0 texel coordinates wrapped into [0, size), the level
-// of detail, and the faces' albedo.
-struct TextureLookup {
-  FloatLanes s, r, lod, albedo;
-};
-
-TextureLookup texture_lookup(const float o[3], const FloatLanes d[3], const HitLanes& hit,
-                             const std::vector<FaceLook>& looks, FloatLanes pixel_angle, float size) {
-  FloatLanes texels_per_m, offset_s, offset_r, albedo;
-  IntLanes axis;
-  if (all_equal(hit.face)) {  // the common case: neighbouring pixels see one face
-    const FaceLook& look = looks[hit.face[0]];
-    texels_per_m = splat(look.texels_per_m), offset_s = splat(look.offset_s), offset_r = splat(look.offset_r);
-    albedo = splat(look.albedo);
-    axis = splat((hit.face[0] % 6) / 2);
-  } else {
-    for (int k = 0; k < kLanes; ++k) {
-      const FaceLook& look = looks[hit.face[k]];
-      texels_per_m[k] = look.texels_per_m, offset_s[k] = look.offset_s, offset_r[k] = look.offset_r;
-      albedo[k] = look.albedo;
-      axis[k] = (hit.face[k] % 6) / 2;
-    }
-  }
-  const FloatLanes px = o[0] + hit.t * d[0], py = o[1] + hit.t * d[1], pz = o[2] + hit.t * d[2];
-  // Texture axes: a face at constant x reads (y, -z), at constant y (x, -z), floor and ceiling (x, y).
-  const IntLanes on_x = axis == splat(0), on_y = axis == splat(1), on_z = axis == splat(2);
-  FloatLanes s = on_x ? py : px, r = on_z ? py : -pz;
-  s = s * texels_per_m + offset_s;
-  r = r * texels_per_m + offset_r;
-  const float inv_size = static_cast<float>(1.0 / size);
-  s -= size * floor_lanes(s * inv_size);
-  r -= size * floor_lanes(r * inv_size);
-  const FloatLanes cos_incidence = abs_lanes(on_x ? d[0] : (on_y ? d[1] : d[2]));
-  const FloatLanes footprint =
-      max_lanes(hit.t * pixel_angle / max_lanes(cos_incidence, splat(0.05f)) * texels_per_m, splat(1e-6f));
-  return {s, r, log2_lanes(footprint), albedo};
-}
 
 }  // namespace
 
@@ -86,58 +50,25 @@ void render_view(const BoxRoom& room, const FaceTextures& faces, const PixelRays
     throw std::invalid_argument("the scene has " + std::to_string(room.face_count()) + " faces but " +
                                 std::to_string(faces.looks.size()) + " face looks");
   }
-  std::vector<CentredBox> centred;
-  room.centre_on(origin, &centred);
+  room.check_inside(origin);
   std::vector<PixelRectangle> cones;
   for (int b = 0; b < room.box_count(); ++b) {
     cones.push_back(view_cone_rectangle(rays, R_WC, origin, room.box_lo(b), room.box_hi(b)));
   }
-  const Eigen::Matrix3f R = R_WC.cast<float>();
-  const float o[3] = {static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z())};
-  const float size = static_cast<float>(faces.texture.size());
-  const int width = rays.width(), height = rays.height();
-  IntLanes lane;
-  for (int k = 0; k < kLanes; ++k) lane[k] = k;
-  std::vector<int> row_boxes;
-  row_boxes.reserve(cones.size());
-  for (int row = 0; row < height; ++row) {
-    row_boxes.clear();
-    for (int b = 0; b < room.box_count(); ++b) {
-      if (cones[b].r0 <= row && row < cones[b].r1) row_boxes.push_back(b);
-    }
-    for (int col = 0; col < width; col += kLanes) {
-      const std::size_t in = static_cast<std::size_t>(row) * rays.row_stride() + col;
-      const FloatLanes c[3] = {load_lanes(rays.component(0) + in), load_lanes(rays.component(1) + in),
-                               load_lanes(rays.component(2) + in)};
-      FloatLanes d[3];
-      for (int k = 0; k < 3; ++k) d[k] = R(k, 0) * c[0] + R(k, 1) * c[1] + R(k, 2) * c[2];
-      HitLanes hit = room_exit(centred[0], d);
-      bool inverted = false;
-      FloatLanes inv_d[3];
-      for (const int b : row_boxes) {
-        if (cones[b].c1 <= col || cones[b].c0 >= col + kLanes) continue;
-        if (!inverted) {
-          for (int k = 0; k < 3; ++k) inv_d[k] = 1.0f / d[k];
-          inverted = true;
-        }
-        const IntLanes columns = lane + col;
-        enter_box(centred[1 + b], b, d, inv_d, (columns >= cones[b].c0) & (columns < cones[b].c1), &hit);
-      }
-      const TextureLookup at = texture_lookup(o, d, hit, faces.looks, load_lanes(rays.pixel_angle() + in), size);
-      const FloatLanes value = faces.texture.trilinear(at.s, at.r, at.lod) * at.albedo;
-      const std::size_t at_out = static_cast<std::size_t>(row) * width + col;
-      if (col + kLanes <= width) {
-        store_lanes(out.radiance + at_out, out.accumulate ? load_lanes(out.radiance + at_out) + value : value);
-        if (out.distance != nullptr) store_lanes(out.distance + at_out, hit.t);
-        if (out.face != nullptr) store_lanes(out.face + at_out, hit.face);
-        continue;
-      }
-      for (int k = 0; k < width - col; ++k) {  // the row's last, partial chunk
-        out.radiance[at_out + k] = out.accumulate ? out.radiance[at_out + k] + value[k] : value[k];
-        if (out.distance != nullptr) out.distance[at_out + k] = hit.t[k];
-        if (out.face != nullptr) out.face[at_out + k] = hit.face[k];
-      }
-    }
+  std::vector<int> row_boxes(cones.size());
+  if (wide_kernel_runs()) {
+    wide::render_rows(room, faces, rays, R_WC, origin, cones.data(), row_boxes.data(), out);
+  } else {
+    baseline::render_rows(room, faces, rays, R_WC, origin, cones.data(), row_boxes.data(), out);
+  }
+}
+
+void cast_rays(const BoxRoom& room, const Vec3& origin, const double* directions, std::size_t n, float* t,
+               std::int32_t* face) {
+  if (wide_kernel_runs()) {
+    wide::cast_chunks(room, origin, directions, n, t, face);
+  } else {
+    baseline::cast_chunks(room, origin, directions, n, t, face);
   }
 }
 

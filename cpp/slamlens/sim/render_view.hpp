@@ -3,10 +3,12 @@
 // world, the nearest hit taken (room exit, then each clutter box whose view cone covers the pixel, slab test),
 // the hit's level-0 texel coordinates computed on its face, and the texture sampled trilinearly at the level of
 // the pixel's footprint on the surface, distance * pixel angle / cos(incidence) in texels (the major axis of the
-// footprint ellipse, so slanted and far surfaces are low-passed rather than aliased). One call per image.
+// footprint ellipse, so slanted and far surfaces are low-passed rather than aliased). One call per image; the
+// per-pixel work is render_kernel.hpp's, run by the copy compiled for the widest vectors the CPU has.
 //
 // Texture axes keep walls upright: a face at constant x reads (y, -z), at constant y (x, -z), floor and ceiling
 // (x, y); each face reads the one periodic texture at its own offset, scale and albedo.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -41,6 +43,11 @@ struct PixelRectangle {
 };
 PixelRectangle view_cone_rectangle(const PixelRays& rays, const Mat3& R_WC, const Vec3& origin, const Vec3& lo,
                                    const Vec3& hi);
+
+// Nearest hit (distance along the unit ray, face id) of each of ``n`` world rays (row-major n x 3) from
+// ``origin`` inside the room. Throws std::invalid_argument when ``origin`` is outside the room.
+void cast_rays(const BoxRoom& room, const Vec3& origin, const double* directions, std::size_t n, float* t,
+               std::int32_t* face);
 
 // Renders camera (R_WC, origin) into ``out``. Throws std::invalid_argument when ``faces`` does not hold one look
 // per face of ``room`` or the camera centre is outside the room.

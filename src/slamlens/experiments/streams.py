@@ -26,8 +26,11 @@ def replay_spec(groundtruth_file, seed, imu_file=None, **config):
 
 def render_spec(groundtruth_file, seed, tracker, **config):
     """A rendered EuRoC folder of a ground truth (ReplayConfig fields ``config``) run through the ``tracker``
-    front end: the stream is the front end's."""
-    return RunSpec("euroc-render", str(groundtruth_file), seed, {"config": dict(config), "tracker": tracker})
+    front end: the stream is the front end's. The renderer's version is part of the key."""
+    from slamlens.sim.image_replay import RENDER_VERSION
+
+    settings = {"config": dict(config), "tracker": tracker, "renderer_version": RENDER_VERSION}
+    return RunSpec("euroc-render", str(groundtruth_file), seed, settings)
 
 
 def make_stream(spec, run_dir):

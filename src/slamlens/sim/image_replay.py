@@ -30,6 +30,20 @@ from slamlens.sim.textured_scene import build_scene
 from slamlens.sim.textures import mipmaps, patch_canvas, real_frames, synthetic_frames
 
 
+# The renderer's version, in every render.yaml and in the key of every cached rendered stream: bumped whenever
+# the same seed and settings give different images, so that no folder or stream of an older renderer is reused.
+RENDER_VERSION = 2
+
+
+def rendered_by_this_version(folder):
+    """Whether ``folder`` is a complete rendered EuRoC folder written by this RENDER_VERSION."""
+    path = Path(folder) / "render.yaml"
+    if not path.is_file():
+        return False
+    record = yaml.safe_load(path.read_text()) or {}
+    return record.get("renderer_version") == RENDER_VERSION
+
+
 @dataclass
 class SceneConfig:
     """The textured scene: clutter boxes, their clearance from the flight, texture scale and source."""
@@ -167,8 +181,9 @@ def render_euroc_replay(out, groundtruth, seed=0, config=None, real_imu=None, pr
                    "boxes": [[b_lo.tolist(), b_hi.tolist()]
                              for b_lo, b_hi in zip(renderer.scene.boxes_lo, renderer.scene.boxes_hi, strict=True)],
                    "texture_source": texture_source}  # fmt: skip
-        record = {"renderer": "slamlens photometric euroc-replay", "seed": int(seed),
-                  "config": yaml_safe(asdict(config)), "summary": summary, **(meta or {})}  # fmt: skip
+        record = {"renderer": "slamlens photometric euroc-replay", "renderer_version": RENDER_VERSION,
+                  "seed": int(seed), "config": yaml_safe(asdict(config)), "summary": summary,
+                  **(meta or {})}  # fmt: skip
         (folder / "render.yaml").write_text(yaml.safe_dump(record, sort_keys=False))
     return summary
 

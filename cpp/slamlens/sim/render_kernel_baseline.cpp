@@ -1,0 +1,3 @@
+// The renderer's kernel compiled with the build's own flags (4 lanes on a plain x86-64 build).
+#define SLAMLENS_SIM_KERNEL baseline
+#include "slamlens/sim/render_kernel.hpp"
