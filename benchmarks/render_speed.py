@@ -4,7 +4,12 @@ Renders ``--frames`` stereo frames of a real ground truth from ``--start`` s (de
 among the fastest of the Vicon-room flights) and splits the CPU time (``time.process_time``) into ray casting +
 texture sampling, sub-frame count, sensor model and PNG encoding; prints ms per stereo frame and the projected
 CPU minutes for a 140 s flight (2,800 stereo frames). The floor beside it: one bilinear ``cv2.remap`` of a full
-752 x 480 image, OpenCV's own cost for the texture lookup alone, with the ratio of one render to it.
+752 x 480 image from a texture of the scene's size, OpenCV's own cost for one texture lookup alone, with the ratio
+of one sub-frame render (the C++ renderer, cpp/slamlens/sim: ray cast + trilinear lookup, two levels) to it.
+
+Measured (--frames 30, shared 2-core machine under load, alternating with the numpy renderer it replaced):
+5.3-5.6 ms per sub-frame against a 2.1-2.8 ms remap (ratio 1.9-2.6; numpy: 17.5-17.9 ms, ratio 5.6-6.5, 3.2-3.4x
+slower); 56-58 ms per stereo frame (render 30, sensor 13, PNG 14; numpy 124-127); ~2.7 CPU-min per 140 s flight.
 
 Run: ``.venv/bin/python benchmarks/render_speed.py [--groundtruth FILE] [--frames 40] [--start 20]``
 """

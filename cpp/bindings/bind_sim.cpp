@@ -36,7 +36,8 @@ std::vector<Vec3> rows_of(const RowMatrixX3& m) {
 
 template <typename Plane>
 void check_plane(const Plane& plane, const sim::PixelRays& rays, const char* name) {
-  if (plane.shape(0) != static_cast<std::size_t>(rays.height()) || plane.shape(1) != static_cast<std::size_t>(rays.width())) {
+  if (plane.shape(0) != static_cast<std::size_t>(rays.height()) ||
+      plane.shape(1) != static_cast<std::size_t>(rays.width())) {
     throw std::invalid_argument(std::string(name) + " has shape (" + std::to_string(plane.shape(0)) + ", " +
                                 std::to_string(plane.shape(1)) + "); the camera's image is (" +
                                 std::to_string(rays.height()) + ", " + std::to_string(rays.width()) + ")");

@@ -5,7 +5,9 @@
 namespace slamlens::sim {
 
 PixelRays::PixelRays(const models::Camera& camera)
-    : width_(camera.width()), height_(camera.height()), row_stride_((camera.width() + kRowMultiple - 1) / kRowMultiple * kRowMultiple) {
+    : width_(camera.width()),
+      height_(camera.height()),
+      row_stride_((camera.width() + kRowMultiple - 1) / kRowMultiple * kRowMultiple) {
   std::vector<Vec3> rays(static_cast<std::size_t>(width_) * height_);
   auto at = [&](int row, int col) -> Vec3& { return rays[static_cast<std::size_t>(row) * width_ + col]; };
   for (int row = 0; row < height_; ++row) {

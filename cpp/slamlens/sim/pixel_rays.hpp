@@ -27,7 +27,9 @@ class PixelRays {
   float max_pixel_angle() const { return max_pixel_angle_; }
   std::size_t plane_size() const { return static_cast<std::size_t>(height_) * row_stride_; }
   // Unit ray of one pixel, component k.
-  float direction(int row, int col, int k) const { return component(k)[static_cast<std::size_t>(row) * row_stride_ + col]; }
+  float direction(int row, int col, int k) const {
+    return component(k)[static_cast<std::size_t>(row) * row_stride_ + col];
+  }
 
  private:
   int width_, height_, row_stride_;

@@ -101,7 +101,6 @@ void render_rows(const BoxRoom& room, const FaceTextures& faces, const PixelRays
   }
 }
 
-
 // A chunk of rays at a time; the last chunk repeats the last ray.
 void cast_chunks(const BoxRoom& room, const Vec3& origin, const double* directions, std::size_t n, float* t,
                         std::int32_t* face) {
