@@ -39,7 +39,8 @@ struct Scene {
 }  // namespace
 
 TEST_CASE("both render kernels write the same radiance, distance and faces") {
-  if (!sim::wide_kernel_runs()) {
+  const sim::RenderKernel& wide = sim::render_kernel();
+  if (&wide == &sim::kBaselineKernel) {
     MESSAGE("this CPU runs only the baseline kernel");
     return;
   }
@@ -59,8 +60,8 @@ TEST_CASE("both render kernels write the same radiance, distance and faces") {
   std::vector<int> row_boxes(cones.size());
   for (int k = 0; k < 2; ++k) {
     const sim::ViewOutputs out{radiance[k].data(), distance[k].data(), face[k].data()};
-    (k == 0 ? sim::baseline::render_rows : sim::wide::render_rows)(scene.room, scene.faces, scene.rays, R_WC, origin,
-                                                                   cones.data(), row_boxes.data(), out);
+    (k == 0 ? sim::kBaselineKernel : wide)
+        .render_rows(scene.room, scene.faces, scene.rays, R_WC, origin, cones.data(), row_boxes.data(), out);
   }
   CHECK(radiance[0] == radiance[1]);
   CHECK(distance[0] == distance[1]);

@@ -1,6 +1,6 @@
 #pragma once
-// The renderer's per-pixel work (render_view.hpp), several pixels at a time (lanes.hpp): the definitions of
-// render_kernels.hpp, included by render_kernel_baseline.cpp and render_kernel_wide.cpp.
+// The renderer's per-pixel work (render_view.hpp), several pixels at a time (lanes.hpp): a RenderKernel's
+// functions (render_kernels.hpp), included by render_kernel_baseline.cpp and render_kernel_wide.cpp.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -50,8 +50,8 @@ inline TextureLookup texture_lookup(const float o[3], const FloatLanes d[3], con
   return {s, r, log2_lanes(footprint), albedo};
 }
 
-void render_rows(const BoxRoom& room, const FaceTextures& faces, const PixelRays& rays, const Mat3& R_WC,
-                 const Vec3& origin, const PixelRectangle* cones, int* row_boxes, const ViewOutputs& out) {
+inline void render_rows(const BoxRoom& room, const FaceTextures& faces, const PixelRays& rays, const Mat3& R_WC,
+                        const Vec3& origin, const PixelRectangle* cones, int* row_boxes, const ViewOutputs& out) {
   const std::vector<CentredBox> centred = centre_on(room, origin);
   const Eigen::Matrix3f R = R_WC.cast<float>();
   const float o[3] = {static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z())};

@@ -1,5 +1,7 @@
 // The renderer's kernel for CPUs with AVX2 (8 lanes): CMake compiles this file with -mavx2 on x86-64 (and
-// without fused multiply-add, so it computes the baseline kernel's bits). Elsewhere it forwards to baseline.
+// without fused multiply-adds, so it computes the baseline kernel's bits). Elsewhere only the baseline runs.
+#include "slamlens/sim/render_kernels.hpp"
+
 #if defined(__AVX2__)
 
 #define SLAMLENS_SIM_KERNEL wide
@@ -7,34 +9,22 @@
 
 namespace slamlens::sim {
 
-bool wide_kernel_runs() {
-  static const bool runs = __builtin_cpu_supports("avx2");
-  return runs;
+namespace {
+const RenderKernel kWideKernel = {"avx2", &wide::render_rows, &wide::cast_chunks};
+}  // namespace
+
+const RenderKernel& render_kernel() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2 ? kWideKernel : kBaselineKernel;
 }
 
 }  // namespace slamlens::sim
 
 #else
 
-#include "slamlens/sim/render_kernels.hpp"
-
 namespace slamlens::sim {
 
-bool wide_kernel_runs() { return false; }
-
-namespace wide {
-
-void render_rows(const BoxRoom& room, const FaceTextures& faces, const PixelRays& rays, const Mat3& R_WC,
-                 const Vec3& origin, const PixelRectangle* cones, int* row_boxes, const ViewOutputs& out) {
-  baseline::render_rows(room, faces, rays, R_WC, origin, cones, row_boxes, out);
-}
-
-void cast_chunks(const BoxRoom& room, const Vec3& origin, const double* directions, std::size_t n, float* t,
-                 std::int32_t* face) {
-  baseline::cast_chunks(room, origin, directions, n, t, face);
-}
-
-}  // namespace wide
+const RenderKernel& render_kernel() { return kBaselineKernel; }
 
 }  // namespace slamlens::sim
 

@@ -56,20 +56,12 @@ void render_view(const BoxRoom& room, const FaceTextures& faces, const PixelRays
     cones.push_back(view_cone_rectangle(rays, R_WC, origin, room.box_lo(b), room.box_hi(b)));
   }
   std::vector<int> row_boxes(cones.size());
-  if (wide_kernel_runs()) {
-    wide::render_rows(room, faces, rays, R_WC, origin, cones.data(), row_boxes.data(), out);
-  } else {
-    baseline::render_rows(room, faces, rays, R_WC, origin, cones.data(), row_boxes.data(), out);
-  }
+  render_kernel().render_rows(room, faces, rays, R_WC, origin, cones.data(), row_boxes.data(), out);
 }
 
 void cast_rays(const BoxRoom& room, const Vec3& origin, const double* directions, std::size_t n, float* t,
                std::int32_t* face) {
-  if (wide_kernel_runs()) {
-    wide::cast_chunks(room, origin, directions, n, t, face);
-  } else {
-    baseline::cast_chunks(room, origin, directions, n, t, face);
-  }
+  render_kernel().cast_chunks(room, origin, directions, n, t, face);
 }
 
 }  // namespace slamlens::sim
