@@ -35,6 +35,20 @@ class ImuSamples:
         return 1e9 / float(np.median(np.diff(self.t_ns))) if len(self) > 1 else 0.0
 
 
+def interval_readings(t_ns, readings, t_start_ns, t_end_ns):
+    """The readings over ``[t_start_ns, t_end_ns]`` as pieces cut at every sample time: ``(dt (M,), values (M, K))``,
+    each piece's value the readings (``(N, K)`` at ``t_ns``) linearly interpolated at its midpoint -- second-order
+    accurate, exact for readings that vary linearly in time; beyond the first or last sample the reading is held.
+    """
+    times = (np.asarray(t_ns, dtype=np.int64) - int(t_start_ns)) * 1e-9
+    readings = np.asarray(readings, dtype=float)
+    duration = (int(t_end_ns) - int(t_start_ns)) * 1e-9
+    cuts = np.concatenate(([0.0], times[(times > 0) & (times < duration)], [duration]))
+    mid = 0.5 * (cuts[:-1] + cuts[1:])
+    values = np.column_stack([np.interp(mid, times, readings[:, j]) for j in range(readings.shape[1])])
+    return np.diff(cuts), values
+
+
 def read_imu_csv(path, euroc=False):
     """Read an IMU table; ``euroc=True`` accepts EuRoC's header names (checked by count) and any final newline."""
     table = read_table(path, time_table_spec(IMU_COLUMNS, external=euroc))

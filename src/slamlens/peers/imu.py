@@ -17,6 +17,7 @@ tests/test_imu_preintegration.py checks that both give the same deltas).
 import numpy as np
 
 from slamlens import lie
+from slamlens.io.imu import interval_readings
 from slamlens.peers.settings import nonzero
 
 
@@ -68,15 +69,10 @@ class ImuIntervals:
         self.remember(samples)
         if not times:
             return None
-        times = (np.asarray(times, dtype=np.int64) - t_start_ns) * 1e-9
-        readings = np.asarray(readings)
-        duration = (t_end_ns - t_start_ns) * 1e-9
-        cuts = np.concatenate(([0.0], times[(times > 0) & (times < duration)], [duration]))
-        mid = 0.5 * (cuts[:-1] + cuts[1:])
-        values = np.column_stack([np.interp(mid, times, readings[:, j]) for j in range(6)])
+        steps, values = interval_readings(times, np.asarray(readings), t_start_ns, t_end_ns)
         pim = self.gtsam.PreintegratedCombinedMeasurements(self.params, bias)
         b_g, b_a = bias.gyroscope(), bias.accelerometer()
-        for (omega, accel), dt in zip(zip(values[:, :3], values[:, 3:]), np.diff(cuts)):
+        for (omega, accel), dt in zip(zip(values[:, :3], values[:, 3:]), steps):
             if dt > 0:
                 accel_mid = lie.so3_exp((omega - b_g) * (0.5 * dt)) @ (accel - b_a) + b_a
                 pim.integrateMeasurement(accel_mid, omega, dt)
