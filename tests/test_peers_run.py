@@ -8,7 +8,9 @@ import pytest
 
 from peer_streams import hover, torus, with_right_camera, without_observations
 from slamlens import lie
+from slamlens.eval.ate import absolute_trajectory_error
 from slamlens.io.run_output import read_run_output
+from slamlens.io.stream import Stream
 from slamlens.peers import PEER_NAMES, run_peer
 from slamlens.peers.gtsam_import import PeerUnavailableError, require_gtsam
 from slamlens.peers.prior import PriorUnavailableError
@@ -54,7 +56,7 @@ def test_noise_free_stream_is_recovered_nearly_exactly(name, exact_stream, tmp_p
     assert r_err.max() < 1e-3
     assert run.covariance is not None and run.info["covariance_chart"] == "traditional_global"
     assert run.covariance.covariance.shape == (101, 15, 15)
-    assert run.info["settings"]["prior_source"] == "initial_state.yaml"
+    assert run.info["settings"]["prior_source"] == "stream initial_state.yaml"
     # Per-peer relinearization default, recorded as used (the batch smoother has none).
     assert run.info["settings"]["relinearize_skip"] == {"gtsam-isam2": 10, "gtsam-inc-fls": 1}.get(name)
     timing = run.timing
@@ -118,16 +120,39 @@ def test_ungated_degenerate_tracks_are_reported_as_a_failure(name, tmp_path):
 
 
 def test_without_initial_state_a_peer_starts_like_the_presets_never_from_groundtruth(exact_stream, tmp_path):
-    """No initial_state.yaml (a front-end stream): static initialization from the IMU, as our presets do; this
-    simulated stream starts in motion, so the peer refuses with the static check's reason although the stream
-    holds the ground truth."""
+    """No initial_state.yaml and no ground truth (a front-end stream): the stereo torus starts in motion, so the
+    peer starts by initialization in motion -- the presets' start_for_stream -- and follows the truth kept aside.
+    Measured: ATE 0.7 mm."""
+    from slamlens.frontend.initialization import start_for_stream
+
+    stream = with_right_camera(exact_stream, tmp_path / "stereo")
+    truth = Stream.open(stream).groundtruth_states
+    for name in ("initial_state.yaml", "groundtruth_states.csv", "groundtruth.txt", "landmarks.csv"):
+        (stream / name).unlink(missing_ok=True)
+    opened = Stream.open(stream)
+    assert opened.groundtruth_states is None and opened.initial_state is None
+    result = run_peer("gtsam-inc-fls", stream, tmp_path / "run")
+    assert result.ok, result.message
+    run = read_run_output(tmp_path / "run")
+    start = start_for_stream(opened, 0.0)
+    assert run.info["settings"]["prior_source"] == start.source
+    assert start.source.startswith("initialization in motion")
+    ate = absolute_trajectory_error(truth.trajectory(), run.states.trajectory(), align_method="se3")
+    assert ate.translation_rmse_m < 5e-3
+
+
+def test_a_mono_stream_in_motion_without_initial_state_is_refused_with_both_reasons(exact_stream, tmp_path):
+    """A mono stream cannot be aligned (no metric odometry) and the torus is not at rest: the refusal names the
+    seconds looked at and why each start fails, although the stream holds the ground truth."""
     import shutil
 
     stream = tmp_path / "no-prior"
     shutil.copytree(exact_stream, stream)
     (stream / "initial_state.yaml").unlink()
     assert (stream / "groundtruth_states.csv").is_file()
-    with pytest.raises(PriorUnavailableError, match="no initial_state.yaml, and static initialization"):
+    with pytest.raises(PriorUnavailableError, match=r"no initial_state.yaml, and cannot initialize from the first "
+                       r"1 s \(t = 0.00-1.00 s\): not at rest \(static initialization: .*\), and no initialization "
+                       r"in motion: stereo odometry needs a stereo stream"):  # fmt: skip
         run_peer("gtsam-isam2", stream, tmp_path / "run")
 
 

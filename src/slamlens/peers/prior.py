@@ -1,11 +1,13 @@
 """The state a peer starts from, the same as our presets': the stream's ``initial_state.yaml``, or when there is
-none (a front-end stream of real or rendered images) static initialization from the stream's IMU
-(:func:`slamlens.frontend.initialization.start_for_stream`; run.json's ``prior_source`` says which). Never the
-ground truth.
+none (a front-end stream of real or rendered images) static initialization at rest or initialization in motion
+(:func:`slamlens.frontend.initialization.start_for_stream`, the very function the presets start from; run.json's
+``prior_source`` says which). Never the ground truth.
 """
 
 import numpy as np
 
+from slamlens import lie
+from slamlens.frontend.initialization import start_for_stream
 from slamlens.io.initial_state import InitialState
 from slamlens.peers.settings import nonzero
 
@@ -17,31 +19,24 @@ class PriorUnavailableError(ValueError):
 
 
 def initial_prior(stream, settings):
-    """``(InitialState, source)`` for the first frame of ``stream``; ``source`` is written to run.json."""
+    """``(InitialState, source)`` for the first frame of ``stream`` from the presets' start
+    (:func:`~slamlens.frontend.initialization.start_for_stream`), as GTSAM's prior wants it; ``source`` is
+    written to run.json."""
     if not len(stream):
         raise PriorUnavailableError(f"{stream.path}: the stream has no frames")
     t_first = int(stream.frame_times_ns[0])
-    prior = stream.initial_state
-    if prior is not None:
-        source = "initial_state.yaml"
-    else:
-        from slamlens import lie
-        from slamlens.frontend.initialization import start_for_stream
-
-        try:
-            start = start_for_stream(stream, stream.seconds(t_first))
-        except ValueError as exc:
-            raise PriorUnavailableError(f"{stream.path}: no initial_state.yaml, and {exc}") from exc
-        b = np.asarray(start.bias, float)
-        prior = InitialState(t_ns=t_first, p=start.p, q_wxyz=lie.rot_to_quat(start.R), v=start.v, b_g=b[:3],
-                             b_a=b[3:], sigma=np.sqrt(np.diag(start.covariance)))  # fmt: skip
-        source = start.source
-    offset = prior.t_ns - t_first
+    try:
+        start = start_for_stream(stream, stream.seconds(t_first))
+    except ValueError as exc:
+        raise PriorUnavailableError(f"{stream.path}: no initial_state.yaml, and {exc}") from exc
+    written = stream.initial_state
+    offset = 0 if written is None else written.t_ns - t_first
     if abs(offset) > MAX_PRIOR_OFFSET_NS:
-        raise PriorUnavailableError(f"{stream.path}: the initial state is at t_ns={prior.t_ns}, "
+        raise PriorUnavailableError(f"{stream.path}: the initial state is at t_ns={written.t_ns}, "
                                     f"{offset * 1e-6:.3f} ms from the first frame (at most "
                                     f"{MAX_PRIOR_OFFSET_NS * 1e-6} ms allowed)")  # fmt: skip
-    sigma = nonzero(prior.sigma, settings.prior_sigma_if_zero)
-    prior = InitialState(t_ns=prior.t_ns, p=prior.p, q_wxyz=prior.q_wxyz, v=prior.v, b_g=prior.b_g, b_a=prior.b_a,
+    b = np.asarray(start.bias, float)
+    sigma = nonzero(np.sqrt(np.diag(start.covariance)), settings.prior_sigma_if_zero)
+    prior = InitialState(t_ns=t_first, p=start.p, q_wxyz=lie.rot_to_quat(start.R), v=start.v, b_g=b[:3], b_a=b[3:],
                          sigma=sigma)  # fmt: skip
-    return prior, source
+    return prior, start.source
