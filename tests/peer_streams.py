@@ -98,5 +98,6 @@ def without_observations(src, out, frames):
             keep = slice(0, 0) if frame.index in frames else slice(None)
             writer.add_frame(frame.t_ns, frame.landmark_ids[keep], frame.uv[keep])
         writer.set_groundtruth(stream.groundtruth_states)
-        writer.set_initial_state(stream.initial_state)
+        if stream.initial_state is not None:
+            writer.set_initial_state(stream.initial_state)
     return out
