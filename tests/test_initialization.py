@@ -21,7 +21,7 @@ def stereo_torus(tmp_path_factory):
 
 def test_initialization_in_motion_recovers_velocity_tilt_and_gyro_bias(stereo_torus):
     """Exact data: what is left is the accelerometer bias the alignment does not estimate, which tilts gravity
-    by |b_a x up| / g (0.19 deg here). Measured: tilt 0.17 deg (0.19 from the bias), velocity 5.8 mm/s, gyro bias 3.5e-6 rad/s off."""
+    by |b_a x up| / g (0.19 deg here). Measured: tilt 0.17 deg, velocity 5.8 mm/s, gyro bias 3.5e-6 rad/s off."""
     stream = Stream.open(stereo_torus)
     start = start_for_stream(stream, 0.0)
     assert start.source.startswith("initialization in motion")

@@ -21,7 +21,8 @@ from slamlens.frontend.visual_inertial_alignment import align
 STATIC_PRIOR_SIGMA = np.array([0.01, 0.01, 1e-4] + [0.02] * 3 + [1e-4] * 3 + [0.005] * 3 + [0.05] * 3)
 WINDOW_S = 1.0  # both starts use the first second
 # At rest the stereo odometry of the first second stays within this of its start (measured on the real V1_01
-# frames, rotors running: a few mm); the IMU alone cannot tell rest from flight at constant velocity.
+# frames, rotors running: 2 mm with KLT, 3 mm with BRISK); the IMU alone cannot tell rest from flight at constant
+# velocity.
 REST_MAX_DISPLACEMENT_M = 0.02
 # A start in motion: the fit's standard deviations times this, but at least the floors below (the fit reuses the
 # first second's frames that the estimator then processes, and leaves out the accelerometer bias).
@@ -99,8 +100,8 @@ def start_in_motion(window, alignment):
     sigma = STATIC_PRIOR_SIGMA.copy()
     sigma[0:2] = max(MOTION_SIGMA_FACTOR * alignment.sigma_tilt, MOTION_MIN_TILT_SIGMA)
     sigma[3:6] = max(MOTION_SIGMA_FACTOR * alignment.sigma_v0, MOTION_MIN_VELOCITY_SIGMA)
-    return EngineStart(R=R_WB, v=R_WV @ alignment.v[0], p=np.zeros(3), bias=np.concatenate([alignment.b_g, np.zeros(3)]),
-                       covariance=np.diag(sigma**2),
+    return EngineStart(R=R_WB, v=R_WV @ alignment.v[0], p=np.zeros(3),
+                       bias=np.concatenate([alignment.b_g, np.zeros(3)]), covariance=np.diag(sigma**2),
                        source=f"initialization in motion: stereo odometry of frames 0-{len(window.t_ns) - 1} "
                               f"({window.seconds:.2f} s) aligned with the IMU (position residual "
                               f"{1000 * alignment.position_rms_m:.1f} mm)")  # fmt: skip

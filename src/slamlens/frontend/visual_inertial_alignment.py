@@ -102,7 +102,8 @@ def _tangent_basis(n):
 
 
 def align(window, imu, noise, gravity_norm):
-    """The :class:`Alignment` of the odometry window with the IMU; ValueError when the fit is unusable (gravity far from ``gravity_norm``, poses and IMU disagreeing)."""
+    """The :class:`Alignment` of the odometry window with the IMU; ValueError when the fit is unusable (gravity
+    far from ``gravity_norm``, poses and IMU disagreeing)."""
     b_g = gyro_bias(window, imu, noise)
     pims = _intervals(window, imu, b_g, noise)
     K = len(window.t_ns)
