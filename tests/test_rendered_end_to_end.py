@@ -17,30 +17,27 @@ DATA = shared_data_dir(required=False)
 needs_data = pytest.mark.skipif(DATA is None, reason="needs the shared EuRoC data (../shared/data)")
 
 
-@pytest.fixture(scope="module")
-def rendered_takeoff(tmp_path_factory):
+def _render(tmp_path_factory, name, groundtruth, start, duration):
+    """A EuRoC folder rendered along ``groundtruth`` (seed 0) from ``start`` for ``duration`` seconds."""
     from slamlens.sim.euroc_replay import ReplayConfig
     from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file
 
-    out = tmp_path_factory.mktemp("rendered") / "V1_01_takeoff"
-    # 3 s on the floor (static initialization takes the first second), then the first 1.5 s of the climb.
-    config = RenderConfig(replay=ReplayConfig(start=1.3, duration=4.5))
-    render_euroc_replay_file(out, DATA / "euroc" / "groundtruth" / "V1_01_easy.txt", seed=0, config=config,
-                             progress=False)  # fmt: skip
+    out = tmp_path_factory.mktemp("rendered") / name
+    config = RenderConfig(replay=ReplayConfig(start=start, duration=duration))
+    render_euroc_replay_file(out, DATA / "euroc" / "groundtruth" / groundtruth, seed=0, config=config, progress=False)
     return out
+
+
+@pytest.fixture(scope="module")
+def rendered_takeoff(tmp_path_factory):
+    """3 s on the floor (static initialization takes the first second), then the first 1.5 s of the climb."""
+    return _render(tmp_path_factory, "V1_01_takeoff", "V1_01_easy.txt", start=1.3, duration=4.5)
 
 
 @pytest.fixture(scope="module")
 def rendered_in_flight(tmp_path_factory):
     """3 s of V1_02_medium from 20 s: in flight at 1.1 m/s (measured), gently enough that the IMU alone looks static."""
-    from slamlens.sim.euroc_replay import ReplayConfig
-    from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file
-
-    out = tmp_path_factory.mktemp("rendered") / "V1_02_in_flight"
-    config = RenderConfig(replay=ReplayConfig(start=20.0, duration=3.0))
-    render_euroc_replay_file(out, DATA / "euroc" / "groundtruth" / "V1_02_medium.txt", seed=0, config=config,
-                             progress=False)  # fmt: skip
-    return out
+    return _render(tmp_path_factory, "V1_02_in_flight", "V1_02_medium.txt", start=20.0, duration=3.0)
 
 
 def _ate(folder, run_dir):

@@ -50,11 +50,11 @@ def _intervals(window, imu, b_g, noise):
     readings = np.hstack([imu.omega, imu.accel])
     densities = [max(d, 1e-9) for d in (noise.gyroscope_noise_density, noise.accelerometer_noise_density)]
     out = []
-    for a, b in zip(window.t_ns[:-1], window.t_ns[1:]):
+    for k, (a, b) in enumerate(zip(window.t_ns[:-1], window.t_ns[1:])):
         lo = max(int(np.searchsorted(imu.t_ns, a)) - 1, 0)
         hi = int(np.searchsorted(imu.t_ns, b, side="right")) + 1
         if hi - lo < 2:
-            raise ValueError(f"no IMU samples between {a} and {b} ns")
+            raise ValueError(f"no IMU samples around frames {k} and {k + 1}")
         steps, values = interval_readings(imu.t_ns[lo:hi], readings[lo:hi], a, b)
         out.append(preintegrate(steps, values[:, :3], values[:, 3:], b_g, np.zeros(3), *densities))
     return out
