@@ -4,10 +4,12 @@ For each ``--sequences`` ground truth: render ``--duration`` s from ``--start`` 
 and compute ``slamlens.eval.track_accuracy.tracking_statistics`` (errors against the true projections); then the
 same front ends and statistics (no truth) on the 95 real V1_01_easy_head frames. Writes
 ``OUT/frontend_tracking.md`` / ``.csv`` with the CPU seconds of each step (``time.process_time``).
-With ``--drop-images`` each rendered flight's PNGs are deleted once its statistics are written (disk).
+With ``--flight`` each sequence is rendered over its whole flight (take-off to landing,
+``slamlens.experiments.sequences.flight_window``) instead of ``--start``/``--duration``. With ``--drop-images``
+each rendered flight's PNGs are deleted once its statistics are written (disk).
 
 Run: ``.venv/bin/python benchmarks/frontend_tracking.py --out results/frontend_tracking --work /tmp/fe_work
---sequences V1_01_easy V1_02_medium --start 15 --duration 10``
+--sequences V1_01_easy V1_02_medium --start 15 --duration 10`` (or ``--flight --drop-images`` for whole flights)
 """
 
 import bench_common  # noqa: F401  (pins BLAS to one thread first)
@@ -20,6 +22,7 @@ from bench_common import cell, script_parser, write_table  # noqa: E402
 
 from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.eval.track_accuracy import tracking_statistics  # noqa: E402
+from slamlens.experiments.sequences import flight_window  # noqa: E402
 from slamlens.frontend import run_frontend  # noqa: E402
 from slamlens.sim.euroc_replay import ReplayConfig  # noqa: E402
 from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file, rendered_by_this_version  # noqa: E402
@@ -44,6 +47,7 @@ def main():
     parser.add_argument("--start", type=float, default=15.0)
     parser.add_argument("--duration", type=float, default=10.0)
     parser.add_argument("--trackers", nargs="+", default=["klt", "brisk"])
+    parser.add_argument("--flight", action="store_true", help="each sequence's whole flight (take-off to landing)")
     parser.add_argument("--drop-images", action="store_true")
     parser.add_argument("--work", type=Path, required=True, help="folder for the rendered flights and streams")
     args = parser.parse_args()
@@ -59,20 +63,23 @@ def main():
                      *(cell(stats.get(k), d) for k, _, d in COLUMNS), cell(fe_cpu / stats["frames"] * 1e3, 1),
                      None])  # fmt: skip
     for name in args.sequences:
-        folder = args.work / "rendered" / name
+        groundtruth = groundtruth_file(data, name)
+        start, duration = flight_window(groundtruth) if args.flight else (args.start, args.duration)
+        start, duration = round(start, 2), round(duration, 2)
+        folder = args.work / "rendered" / f"{name}_{start:g}_{duration:g}"
         render_cpu = None  # the rendered folder of an earlier run is reused if this renderer version wrote it
         if not rendered_by_this_version(folder):
             shutil.rmtree(folder, ignore_errors=True)
             t0 = time.process_time()
-            config = RenderConfig(replay=ReplayConfig(start=args.start, duration=args.duration))
-            render_euroc_replay_file(folder, groundtruth_file(data, name), seed=0, config=config)
+            config = RenderConfig(replay=ReplayConfig(start=start, duration=duration))
+            render_euroc_replay_file(folder, groundtruth, seed=0, config=config)
             render_cpu = time.process_time() - t0
         for tracker in args.trackers:
             t0 = time.process_time()
             fe = run_frontend(folder, args.work / "streams" / f"{name}-{tracker}", tracker=tracker, progress=True)
             fe_cpu = time.process_time() - t0
             stats = tracking_statistics(fe.stream_path, folder)
-            rows.append([f"{name} rendered {args.start:g}-{args.start + args.duration:g} s", tracker,
+            rows.append([f"{name} rendered {start:g}-{start + duration:g} s", tracker,
                          stats["frames"], *(cell(stats.get(k), d) for k, _, d in COLUMNS),
                          cell(fe_cpu / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
             render_cpu = None
@@ -89,7 +96,9 @@ def _write(args, rows):
                 "frames. Errors are against the true projection of the scene point each track's first left pixel "
                 "sees (drift and mismatches relative to the first detection); real frames have no scene truth.",
                 f"Command: python benchmarks/frontend_tracking.py --out {args.out} --work WORK --sequences "
-                f"{' '.join(args.sequences)} --start {args.start:g} --duration {args.duration:g}"]  # fmt: skip
+                f"{' '.join(args.sequences)} "
+                + ("--flight" if args.flight else f"--start {args.start:g} --duration {args.duration:g}")
+                + (" --drop-images" if args.drop_images else "")]  # fmt: skip
     return write_table(args.out, "frontend_tracking", header, rows, comments)
 
 
