@@ -99,7 +99,8 @@ def run_variant(label, backend, overrides, streams, out, last_seconds):
 
 def world_yaw_errors(run_dir, last_seconds):
     """World-z components [deg] of Log(R_true R_est^T) at the run's states of its last seconds: the yaw error,
-    the same quantity whatever chart the estimator's covariance is in (a peer's body-frame z is not yaw)."""
+    computed from the states, so it is the same quantity whatever chart a run's covariance is in (in the
+    traditional_local chart the error's z axis is the body's, not yaw)."""
     run = read_run_output(run_dir)
     i_truth, i_est = associate_indices(run.groundtruth.t, run.states.t)
     R_true = rotations_from_quaternions(run.groundtruth.q_wxyz[i_truth])
