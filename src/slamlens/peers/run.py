@@ -69,6 +69,7 @@ class _Recorder:
         self.timing = {key: [] for key in TIMING_KEYS}  # wall seconds per frame
         self.cpu = dict.fromkeys(TIMING_KEYS, 0.0)  # this process's CPU seconds, summed over frames
         self.cpu_per_frame = []  # CPU seconds of adapter + update + estimate, per frame
+        self.covariance_cpu_per_frame = []  # CPU seconds of the marginal query, per frame (0 without one)
 
     def add(self, t_ns, pose, velocity, bias, covariance, seconds):
         q = lie.rot_to_quat(pose.rotation().matrix())
@@ -86,6 +87,7 @@ class _Recorder:
             self.timing[key].append(wall)
             self.cpu[key] += cpu
         self.cpu_per_frame.append(sum(cpu for _, cpu in seconds[:3]))
+        self.covariance_cpu_per_frame.append(seconds[3][1])
 
     def states(self):
         if not self.rows:
@@ -104,10 +106,11 @@ class _Recorder:
         per_frame = [a + u + e for a, u, e in zip(*(self.timing[k] for k in TIMING_KEYS[:3]))]
         return {"backend": name, "frames": len(per_frame), "total_seconds": float(sum(per_frame)),
                 "per_frame_seconds": per_frame, "per_frame_cpu_seconds": self.cpu_per_frame,
+                "per_frame_covariance_cpu_seconds": self.covariance_cpu_per_frame,
                 "note": "per_frame_seconds = adapter + update + estimate (covariance excluded); update_seconds is "
                         "GTSAM's update() alone; cpu_seconds: the same parts' CPU time in total (unlike the wall "
                         "times, not inflated by other processes on a shared machine), per_frame_cpu_seconds: "
-                        "per frame",
+                        "per frame; per_frame_covariance_cpu_seconds: the newest state's marginal, per frame",
                 "cpu_seconds": dict(self.cpu), **self.timing}  # fmt: skip
 
 
