@@ -49,6 +49,7 @@ bool ResidualLinearizer::linearize(const Problem& problem, const Residual& resid
     throw std::runtime_error("residual " + std::to_string(residual.id) +
                              " has a non-finite value or Jacobian at the current values");
   }
+  squared_norm_ = s;
   cost_ = residual.loss.rho(s);
   if (residual.loss.kind != LossFunction::Kind::Trivial) {
     const double scale = std::sqrt(residual.loss.weight(s));

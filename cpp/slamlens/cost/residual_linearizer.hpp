@@ -21,10 +21,13 @@ class ResidualLinearizer {
   const double* jacobian(int k) const { return jacobian_pointers_[k]; }
   // rho(||r||^2), the block's contribution to the cost.
   double cost() const { return cost_; }
+  // ||r||^2, whitened, before the robust loss.
+  double squared_norm() const { return squared_norm_; }
 
  private:
   int dim_ = 0;
   double cost_ = 0.0;
+  double squared_norm_ = 0.0;
   std::vector<double> r_, r_scratch_, jacobians_;
   std::vector<double*> jacobian_pointers_;
   std::vector<const double*> values_, jacobian_values_;

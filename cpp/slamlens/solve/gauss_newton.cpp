@@ -43,6 +43,21 @@ void Solver::apply(cost::Problem& problem, const Ordering& o, const Eigen::Vecto
   }
 }
 
+double Solver::cost_after_step(const cost::Problem& problem, const Ordering& o, StepResult& result) const {
+  double cost = 0.0;
+  for (std::size_t i = 0; i < o.residuals.size(); ++i) {
+    const cost::LossFunction& loss = o.residual(problem, i).loss;
+    const double s1 = problem.squared_norm(o.residuals[i]);
+    cost += loss.rho(s1);
+    const double s0 = robust_norms_[i];
+    if (std::isnan(s0)) continue;
+    const double w0 = loss.weight(s0), w1 = loss.weight(s1);
+    result.robust_gap += loss.rho(s0) - loss.rho(s1) - w0 * (s0 - s1);
+    if (w1 > 0.0) result.reweighting_gain += (w1 - w0) * (w1 - w0) * s1 / w1;
+  }
+  return cost;
+}
+
 void Solver::restore(cost::Problem& problem, const Ordering& o) {
   std::size_t at = 0;
   for (const auto* ids : {&o.reduced, &o.landmarks}) {
@@ -66,7 +81,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
   equations_.reset(problem, o, dense);
   // Levenberg-Marquardt accepts a step by its cost; a plain Gauss-Newton step needs it only when asked.
   const bool want_cost = opts.evaluate_cost || lambda > 0.0;
-  result.cost_before = equations_.accumulate(problem, o, linearizer_, &active_, want_cost);
+  result.cost_before = equations_.accumulate(problem, o, linearizer_, &active_, want_cost, &robust_norms_);
   if (!want_cost) result.cost_before = std::numeric_limits<double>::quiet_NaN();
   if (o.total_size() == 0) {
     result.cost_after = result.cost_before;
@@ -93,7 +108,7 @@ StepResult Solver::step(cost::Problem& problem, const StepOptions& opts, double 
     backup_.insert(backup_.end(), v.value.begin(), v.value.begin() + v.storage());
   }
   apply(problem, o, delta_);
-  result.cost_after = want_cost ? problem.cost(o.residuals) : std::numeric_limits<double>::quiet_NaN();
+  result.cost_after = want_cost ? cost_after_step(problem, o, result) : std::numeric_limits<double>::quiet_NaN();
   if (lambda > 0.0 && !(result.cost_after < result.cost_before)) {
     restore(problem, o);  // LM: reject, back to x*
     step_factor_valid_ = false;
@@ -179,7 +194,8 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
       return s;
     }
     if (criteria.model_tolerance > 0.0 &&
-        std::abs(r.cost_before - r.cost_after - r.predicted_decrease) <= criteria.model_tolerance * r.cost_before) {
+        std::abs(r.cost_before - r.cost_after - r.robust_gap - r.predicted_decrease) + r.reweighting_gain <=
+            criteria.model_tolerance * r.cost_before) {
       s.converged = true;
       s.reason = "model";
       return s;

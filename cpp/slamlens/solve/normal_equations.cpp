@@ -1,6 +1,7 @@
 #include "slamlens/solve/normal_equations.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <typeinfo>
 
@@ -136,9 +137,11 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
 }
 
 double NormalEquations::accumulate(const cost::Problem& problem, const Ordering& o, cost::ResidualLinearizer& lin,
-                                   std::vector<cost::ResidualId>* active, bool want_cost) {
+                                   std::vector<cost::ResidualId>* active, bool want_cost,
+                                   std::vector<double>* robust_norms) {
   double cost = 0.0;
   if (active) active->clear();
+  if (robust_norms) robust_norms->assign(o.residuals.size(), std::numeric_limits<double>::quiet_NaN());
   for (std::size_t i = 0; i < o.residuals.size(); ++i) {
     const cost::Residual& r = o.residual(problem, i);
     if (typeid(*r.block) == typeid(cost::LinearPriorResidual)) {
@@ -148,6 +151,7 @@ double NormalEquations::accumulate(const cost::Problem& problem, const Ordering&
     }
     if (!lin.linearize(problem, r)) continue;
     cost += lin.cost();
+    if (robust_norms && r.loss.kind != cost::LossFunction::Kind::Trivial) (*robust_norms)[i] = lin.squared_norm();
     add(r, lin, o);
     if (active) active->push_back(r.id);
   }

@@ -34,9 +34,11 @@ class NormalEquations {
                    const cost::LinearPriorResidual& prior, const Ordering& ordering, bool want_cost = true);
   // Linearizes every residual of the ordering at the current values and adds it (linear priors through
   // add_prior); returns the cost sum rho(||r||^2) there (NaN without want_cost if a deferred prior is among them)
-  // and the ids of the residuals that could be evaluated.
+  // and the ids of the residuals that could be evaluated. With `robust_norms`, also each ordering residual's
+  // ||r||^2 where it has a robust loss and could be evaluated (NaN elsewhere), in the ordering's order.
   double accumulate(const cost::Problem& problem, const Ordering& ordering, cost::ResidualLinearizer& lin,
-                    std::vector<cost::ResidualId>* active = nullptr, bool want_cost = true);
+                    std::vector<cost::ResidualId>* active = nullptr, bool want_cost = true,
+                    std::vector<double>* robust_norms = nullptr);
   // Levenberg-Marquardt: H_ii += lambda * max(H_ii, min_diagonal) on every diagonal entry.
   void add_damping(double lambda, double min_diagonal = 1e-6);
   // Adds lambda to the diagonal of the given variables' blocks (explicit regularization).

@@ -48,6 +48,14 @@ struct StepResult {
   double cost_after = 0.0;   // of the same residuals at the new estimate (the accepted one for LM); see StepOptions
   double step_norm = 0.0;    // ||d||
   double predicted_decrease = 0.0;  // what the linearized (damped) model predicted: -b^T d + d^T Lambda d
+  // Robust residuals (with cost_after; 0 without robust losses). The model is the IRLS one, weights w0 =
+  // rho'(s0) frozen at x*: `robust_gap` = sum rho(s0) - rho(s1) - w0 (s0 - s1), the part of the actual decrease
+  // that is the loss's curvature, not the residuals' (s = ||r||^2 before / after the step). `reweighting_gain`
+  // = sum (w1 - w0)^2 s1 / w1 bounds what the next step's model would gain from the new weights w1 = rho'(s1)
+  // alone: where the frozen-weight model was exact, x1 minimizes it, the next gradient is sum (w1 - w0) J^T r1,
+  // and g^T H^-1 g <= sum ||e||^2 for g = sum A_i^T e_i with H >= sum A_i^T A_i (A_i = sqrt(w1) J_i).
+  double robust_gap = 0.0;
+  double reweighting_gain = 0.0;
   bool accepted = true;      // LM only: false if the step was rejected and the values restored
   double lambda = 0.0;       // LM: the damping used
   std::vector<cost::VariableId> ids;  // the solved variables, in the order of `information`
@@ -62,7 +70,9 @@ struct ConvergenceCriteria {
   double relative_cost_tolerance = 1e-12;   // or when (c_before - c_after) <= tol * c_before
   // Or (when > 0) after an accepted step whose decrease the linearized model predicted to within this fraction of
   // the cost: the cost is then nearly quadratic where the step went, and another linearization would gain about
-  // that mismatch (exact for a linear least-squares problem after one step). 0: off.
+  // that mismatch (exact for a linear least-squares problem after one step). With robust losses the model is the
+  // IRLS one (weights frozen at x*: StepResult::robust_gap), and what the next linearization could gain is that
+  // mismatch plus the new weights' bound StepResult::reweighting_gain. 0: off.
   double model_tolerance = 0.0;
   bool levenberg_marquardt = false;
 };
@@ -140,6 +150,9 @@ class Solver {
   const Ordering& free_ordering(const cost::Problem& problem, bool schur);
   void apply(cost::Problem& problem, const Ordering& o, const Eigen::VectorXd& delta);
   void restore(cost::Problem& problem, const Ordering& o);  // back to the values saved before apply()
+  // The cost of the ordering's residuals at the current values (the sum Problem::cost(ids) takes), and the step's
+  // robust_gap and reweighting_gain against robust_norms_ (x*'s).
+  double cost_after_step(const cost::Problem& problem, const Ordering& o, StepResult& result) const;
 
   SolverOptions options_;
   double lambda_ = 1e-4;
@@ -152,6 +165,7 @@ class Solver {
   Eigen::VectorXd delta_;
   std::vector<double> backup_;
   std::vector<cost::ResidualId> active_;
+  std::vector<double> robust_norms_;  // per residual of the step's ordering: ||r||^2 at x* (NaN: no robust loss)
   // Whether equations_ holds the factorization of a Gauss-Newton step (or a nearly undamped LM step) on the cached problem.
   bool step_factor_valid_ = false;
   std::uint64_t step_problem_ = 0, step_version_ = 0;
