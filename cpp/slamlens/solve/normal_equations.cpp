@@ -13,6 +13,19 @@ namespace slamlens::solve {
 
 namespace {
 using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
+
+// The middle three of nine columns: a NavState's velocity, which no camera sees.
+constexpr int kVelocityColumn = 3;
+constexpr int kVelocityWidth = 3;
+}  // namespace
+
+NormalEquations::ColumnSpans NormalEquations::nonzero_columns(const double* J, int rows, int columns) {
+  if (columns == 9) {
+    bool zero = true;
+    for (int i = kVelocityColumn * rows; i < (kVelocityColumn + kVelocityWidth) * rows && zero; ++i) zero = J[i] == 0.0;
+    if (zero) return {{0, kVelocityColumn + kVelocityWidth}, {kVelocityColumn, 9 - kVelocityColumn - kVelocityWidth}, 2};
+  }
+  return {{0, 0}, {columns, 0}, 1};
 }
 
 void NormalEquations::reset(const cost::Problem& problem, const Ordering& o, bool dense) {
@@ -101,7 +114,23 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
   const int m = lin.dim();
   const std::size_t n = residual.variables.size();
   block_of_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) block_of_[k] = o.find(residual.variables[k]);
+  spans_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    block_of_[k] = o.find(residual.variables[k]);
+    const int d = cost::tangent_dim(residual.block->variable_kind(static_cast<int>(k)));
+    spans_[k] = nonzero_columns(lin.jacobian(static_cast<int>(k)), m, d);
+  }
+  // Only the blocks' columns that can be nonzero are multiplied (a camera's NavState Jacobian: 4 of the 9 x 9
+  // products' 3 x 3 parts); each entry computed is the same sum as before, the others would add exact zeros.
+  auto add_product = [&](double* dst, int ld, std::size_t a, std::size_t c, const double* Ja, const double* Jc) {
+    const ColumnSpans &sa = spans_[a], &sc = spans_[c];
+    for (int p = 0; p < sa.count; ++p) {
+      for (int q = 0; q < sc.count; ++q) {
+        small_blocks::add_AtB(dst + sc.start[q] * ld + sa.start[p], ld, Ja + sa.start[p] * m, sa.width[p],
+                              Jc + sc.start[q] * m, sc.width[q], m);
+      }
+    }
+  };
   const Eigen::Map<const Eigen::VectorXd> r(lin.residual(), m);
   for (std::size_t a = 0; a < n; ++a) {
     const int sa = block_of_[a];
@@ -119,17 +148,15 @@ void NormalEquations::add(const cost::Residual& residual, const cost::ResidualLi
     for (std::size_t c = 0; c < n; ++c) {
       const int sc = block_of_[c];
       if (sc == Ordering::kNoColumn) continue;
-      const int dc = cost::tangent_dim(residual.block->variable_kind(static_cast<int>(c)));
       const double* Jc_data = lin.jacobian(static_cast<int>(c));
       // Small blocks, sizes fixed at compile time (small_blocks.hpp).
       if (sc < 0) {
-        small_blocks::add_AtB(coupling(-sc - 1, sa), da, Ja_data, da, Jc_data, 3, m);
+        add_product(coupling(-sc - 1, sa), da, a, c, Ja_data, Jc_data);
       } else if (sa <= sc) {
         if (dense_) {
-          small_blocks::add_AtB(H_.data() + o.reduced_offset[sc] * n_ + o.reduced_offset[sa], n_, Ja_data, da,
-                                Jc_data, dc, m);
+          add_product(H_.data() + o.reduced_offset[sc] * n_ + o.reduced_offset[sa], n_, a, c, Ja_data, Jc_data);
         } else {
-          small_blocks::add_AtB(blocks_.block(sa, sc), da, Ja_data, da, Jc_data, dc, m);
+          add_product(blocks_.block(sa, sc), da, a, c, Ja_data, Jc_data);
         }
       }
     }

@@ -73,6 +73,14 @@ class NormalEquations {
   const Eigen::SparseMatrix<double>& reduced_H_sparse();
 
  private:
+  // The column ranges of a Jacobian block that can be nonzero: all, or the first and last three of a 9-column
+  // block whose middle three are exactly zero.
+  struct ColumnSpans {
+    int start[2];
+    int width[2];
+    int count;
+  };
+  static ColumnSpans nonzero_columns(const double* J, int rows, int columns);
   struct Coupling {
     int reduced_index;
     int pool_offset;  // d_i x 3 block H_il, column-major
@@ -106,6 +114,7 @@ class NormalEquations {
   std::vector<std::vector<Coupling>> couplings_;
   std::vector<double> pool_;
   std::vector<int> block_of_;  // scratch: residual variable k -> slot
+  std::vector<ColumnSpans> spans_;  // scratch: residual variable k -> its Jacobian block's nonzero columns
   // add_prior scratch, grown to the largest prior and reused.
   std::vector<const double*> prior_values_;
   std::vector<manifold::ChartKind> prior_charts_;
