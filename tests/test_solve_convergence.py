@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from random_problems import linear_problem, nonlinear_problem
+from slamlens.cost import Problem
 from slamlens.solve import Solver, linearize
 
 
@@ -72,3 +73,48 @@ def test_model_tolerance_stops_a_linear_problem_after_one_step():
     assert by_model.iterations == 1 and by_model.reason == "model" and by_model.converged
     for vid in a.variable_ids():
         np.testing.assert_allclose(a.value(vid), b.value(vid), atol=1e-12)
+
+
+def huber_problem(seed):
+    """Linear residuals under a Huber loss (scale 1): point3 variables, each with three priors of which one sits
+    far (8 sigma) from the others, so its residual is beyond the loss's scale before and after a step, tied by
+    linear priors between neighbours."""
+    rng = np.random.default_rng(seed)
+    p = Problem()
+    for vid in range(4):
+        p.add_variable(vid, "point3", rng.normal(size=3))
+        for k in range(3):
+            mean = rng.normal(size=3) + (8.0 if k == 0 else 0.0)
+            p.add_prior(vid, mean, np.eye(3), loss="huber", loss_scale=1.0)
+    for vid in range(3):
+        A = np.hstack([np.eye(3), -np.eye(3)])
+        p.add_linear_prior([vid, vid + 1], A, 0.1 * rng.normal(size=3), [np.zeros(3), np.zeros(3)])
+    return p
+
+
+def test_the_irls_model_predicts_a_robust_step_on_linear_residuals():
+    # With the weights frozen at x*, linear residuals make the weighted model exact: what the actual decrease has
+    # beyond it is the loss's own curvature, robust_gap.
+    r = Solver().gn_step(huber_problem(1))
+    decrease = r.cost_before - r.cost_after
+    assert r.robust_gap > 1e-3 * r.cost_before  # the loss's curvature is at work here
+    assert abs(decrease - r.robust_gap - r.predicted_decrease) <= 1e-10 * r.cost_before
+
+
+def test_the_reweighting_gain_bounds_what_the_next_step_predicts():
+    solver, p = Solver(), huber_problem(2)
+    first = solver.gn_step(p)
+    second = solver.gn_step(p)
+    assert first.reweighting_gain > 0.0
+    assert 0.0 < second.predicted_decrease <= first.reweighting_gain * (1.0 + 1e-9)
+
+
+def test_a_robust_step_is_converged_by_the_model_test_only_when_reweighting_gains_little():
+    tight, loose = huber_problem(3), huber_problem(3)
+    first = Solver().gn_step(huber_problem(3))
+    mismatch = first.reweighting_gain / first.cost_before
+    # Below the re-weighting bound the first step cannot stop the solve; above it (and the model's mismatch) it does.
+    stopped_late = Solver().solve(tight, model_tolerance=0.5 * mismatch, relative_cost_tolerance=0.0)
+    stopped_early = Solver().solve(loose, model_tolerance=2.0 * mismatch, relative_cost_tolerance=0.0)
+    assert stopped_late.iterations > 1
+    assert stopped_early.iterations == 1 and stopped_early.reason == "model"

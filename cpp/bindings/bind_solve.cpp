@@ -36,6 +36,8 @@ void bind_solve(nb::module_& m) {
       .def_ro("cost_after", &solve::StepResult::cost_after)
       .def_ro("step_norm", &solve::StepResult::step_norm)
       .def_ro("predicted_decrease", &solve::StepResult::predicted_decrease)
+      .def_ro("robust_gap", &solve::StepResult::robust_gap)
+      .def_ro("reweighting_gain", &solve::StepResult::reweighting_gain)
       .def_ro("accepted", &solve::StepResult::accepted)
       .def_ro("damping", &solve::StepResult::lambda)
       .def_ro("ids", &solve::StepResult::ids)

@@ -174,6 +174,7 @@ double NormalEquations::accumulate(const cost::Problem& problem, const Ordering&
     if (typeid(*r.block) == typeid(cost::LinearPriorResidual)) {
       cost += add_prior(problem, r, static_cast<const cost::LinearPriorResidual&>(*r.block), o, want_cost);
       if (active) active->push_back(r.id);
+      if (robust_norms && r.loss.kind != cost::LossFunction::Kind::Trivial) (*robust_norms)[i] = problem.squared_norm(r.id);
       continue;
     }
     if (!lin.linearize(problem, r)) continue;
