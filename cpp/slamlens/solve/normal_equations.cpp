@@ -287,6 +287,17 @@ void NormalEquations::factorize(const Ordering& o, double rank_tolerance, const 
 Eigen::MatrixXd NormalEquations::reduced_inverse_block(const std::vector<int>& columns) const {
   if (!dense_ && use_envelope_) return envelope_.inverse_block(columns);
   const Eigen::Index k = static_cast<Eigen::Index>(columns.size());
+  if (dense_ && k > 0) {
+    // H = U^T U: Sigma = E^T H^{-1} E = Y^T Y with Y = U^{-T} E, whose rows above the first column asked for
+    // vanish (forward substitution), so only U's trailing block from there takes part (the newest state's
+    // columns come last: a 15 x 15 solve instead of two n x n ones).
+    const Eigen::Index top = *std::min_element(columns.begin(), columns.end());
+    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n_ - top, k);
+    for (Eigen::Index j = 0; j < k; ++j) Y(columns[j] - top, j) = 1.0;
+    llt_.matrixLLT().bottomRightCorner(n_ - top, n_ - top).triangularView<Eigen::Upper>().transpose().solveInPlace(Y);
+    const Eigen::MatrixXd Sigma = Y.transpose() * Y;
+    return 0.5 * (Sigma + Sigma.transpose());
+  }
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n_, k);
   for (Eigen::Index j = 0; j < k; ++j) E(columns[j], j) = 1.0;
   const Eigen::MatrixXd X = dense_ ? Eigen::MatrixXd(llt_.solve(E)) : Eigen::MatrixXd(ldlt_.solve(E));
