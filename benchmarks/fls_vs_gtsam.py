@@ -111,7 +111,8 @@ def main():
     results = []
     for label, stream in streams_of(args).items():
         for name in names:
-            run_dir = args.out / "runs" / stream.name / name
+            run_name = name if name.startswith("gtsam") or not args.set else f"{name}_{'_'.join(args.set)}"
+            run_dir = args.out / "runs" / stream.name / run_name
             cpu, with_cov, ate = run_estimator(name, stream, run_dir, args.set)
             scene = "torus" if label.startswith("torus") else label
             results.append(dict(scene=scene, stream=label, estimator=name, cpu=cpu, cpu_with_covariance=with_cov,
