@@ -34,9 +34,11 @@ class NormalEquations {
                    const cost::LinearPriorResidual& prior, const Ordering& ordering, bool want_cost = true);
   // Linearizes every residual of the ordering at the current values and adds it (linear priors through
   // add_prior); returns the cost sum rho(||r||^2) there (NaN without want_cost if a deferred prior is among them)
-  // and the ids of the residuals that could be evaluated.
+  // and the ids of the residuals that could be evaluated. With `robust_norms`, also each ordering residual's
+  // ||r||^2 where it has a robust loss and could be evaluated (NaN elsewhere), in the ordering's order.
   double accumulate(const cost::Problem& problem, const Ordering& ordering, cost::ResidualLinearizer& lin,
-                    std::vector<cost::ResidualId>* active = nullptr, bool want_cost = true);
+                    std::vector<cost::ResidualId>* active = nullptr, bool want_cost = true,
+                    std::vector<double>* robust_norms = nullptr);
   // Levenberg-Marquardt: H_ii += lambda * max(H_ii, min_diagonal) on every diagonal entry.
   void add_damping(double lambda, double min_diagonal = 1e-6);
   // Adds lambda to the diagonal of the given variables' blocks (explicit regularization).
@@ -71,6 +73,14 @@ class NormalEquations {
   const Eigen::SparseMatrix<double>& reduced_H_sparse();
 
  private:
+  // The column ranges of a Jacobian block that can be nonzero: all, or the first and last three of a 9-column
+  // block whose middle three are exactly zero.
+  struct ColumnSpans {
+    int start[2];
+    int width[2];
+    int count;
+  };
+  static ColumnSpans nonzero_columns(const double* J, int rows, int columns);
   struct Coupling {
     int reduced_index;
     int pool_offset;  // d_i x 3 block H_il, column-major
@@ -104,6 +114,7 @@ class NormalEquations {
   std::vector<std::vector<Coupling>> couplings_;
   std::vector<double> pool_;
   std::vector<int> block_of_;  // scratch: residual variable k -> slot
+  std::vector<ColumnSpans> spans_;  // scratch: residual variable k -> its Jacobian block's nonzero columns
   // add_prior scratch, grown to the largest prior and reused.
   std::vector<const double*> prior_values_;
   std::vector<manifold::ChartKind> prior_charts_;
