@@ -11,8 +11,11 @@ OpenVINS: its ``update_cpu_s``). Ratios are to OpenVINS's numbers from the folde
 measured in this run, OpenVINS's on the shared 2-core machine it was exported on. Times are never asserted.
 
 Run: .venv/bin/python benchmarks/openvins_stream.py --out results/benchmarks/openvins_stream
-     [--runs fej-msckf msckf "msckf n=11:msckf:window=11"] [--all-presets] [--data FOLDER]
+     [--runs fej-msckf msckf "msckf n=11:msckf:window=11"] [--all-presets] [--data FOLDER] [--batch-frames N]
 A run is ``preset`` or ``label:preset:key=value,key=value``. Outputs in ``--out``: openvins_stream.md and .csv.
+``batch`` smooths the whole run at every frame, so its time grows with the square of the frames (100 frames:
+5 CPU-s, 200: 15 CPU-s, all 1702: about 18 CPU-min); it runs on the first ``--batch-frames`` frames (600), with
+OpenVINS's numbers over the same stretch in a row of their own.
 """
 
 import sys
@@ -28,6 +31,7 @@ from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.estimators.presets import PRESETS  # noqa: E402
 from slamlens.estimators.runner import run_stream  # noqa: E402
 from slamlens.eval import absolute_trajectory_error, monte_carlo_from_dirs  # noqa: E402
+from slamlens.eval.association import subset  # noqa: E402
 from slamlens.io.csv_table import columns, read_table, TableSpec  # noqa: E402
 from slamlens.io.run_output import read_run_output  # noqa: E402
 from slamlens.io.tum import read_tum  # noqa: E402
@@ -53,21 +57,27 @@ def parse_run(text):
     return parts[0], parts[1], [kv for kv in parts[2].split(",") if kv]
 
 
-def openvins_row(data, reference):
-    """OpenVINS's numbers from the folder, scored like ours."""
+def openvins_row(data, reference, max_frames=None):
+    """OpenVINS's numbers from the folder, scored like ours (over its first ``max_frames`` updates if given)."""
     est = read_tum(data / "openvins_msckf_trajectory.txt")
-    ate = absolute_trajectory_error(reference, est, "posyaw")
     nees = read_table(data / "openvins_msckf_nees.csv", NEES_SPEC)
     cpu = read_table(data / "openvins_msckf_update_times.csv", TIMES_SPEC)["update_cpu_s"] * 1e3
-    return {"label": "OpenVINS MSCKF (from the folder)", "frames": len(est.t), "rmse_m": ate.translation_rmse_m,
+    label = "OpenVINS MSCKF (from the folder)"
+    if max_frames is not None:
+        est = subset(est, slice(0, max_frames))
+        nees = {k: v[:max_frames] for k, v in nees.items()}
+        cpu = cpu[:max_frames]
+        label = f"OpenVINS MSCKF, first {len(est.t)} frames"
+    ate = absolute_trajectory_error(reference, est, "posyaw")
+    return {"label": label, "frames": len(est.t), "rmse_m": ate.translation_rmse_m,
             "rmse_deg": ate.rotation_rmse_deg, "nees": [float(np.mean(nees[k])) for k in
                                                         ("nees_pos", "nees_rot", "nees_pose")],
             "cpu_median_ms": float(np.median(cpu)), "cpu_mean_ms": float(np.mean(cpu)), "status": "ok"}  # fmt: skip
 
 
-def our_row(label, preset, overrides, stream_dir, out_dir, reference, progress):
-    """One preset on the stream: the run folder in ``out_dir``, scored."""
-    result = run_stream(stream_dir, out_dir, preset, overrides, progress=progress)
+def our_row(label, preset, overrides, stream_dir, out_dir, reference, progress, max_frames=None):
+    """One preset on the stream (its first ``max_frames`` frames if given): the run folder in ``out_dir``, scored."""
+    result = run_stream(stream_dir, out_dir, preset, overrides, progress=progress, max_frames=max_frames)
     run = read_run_output(out_dir)
     row = {"label": label, "frames": result.frames, "status": "ok" if not result.failure else result.failure}
     cpu = np.asarray(run.timing.get("per_frame_cpu_seconds", []), dtype=float)[1:] * 1e3  # frame 0: no update
@@ -88,10 +98,12 @@ def our_row(label, preset, overrides, stream_dir, out_dir, reference, progress):
 
 
 def table_rows(rows, openvins):
+    """Table rows: OpenVINS first, then ours; a row with its own ``peer`` (a shorter stretch) is compared to it."""
     out = []
     for r in [openvins, *rows]:
-        ratio_cpu = r["cpu_median_ms"] / openvins["cpu_median_ms"] if r.get("cpu_median_ms") else None
-        ratio_rmse = r["rmse_m"] / openvins["rmse_m"] if r.get("rmse_m") else None
+        peer = r.get("peer", openvins)
+        ratio_cpu = r["cpu_median_ms"] / peer["cpu_median_ms"] if r.get("cpu_median_ms") else None
+        ratio_rmse = r["rmse_m"] / peer["rmse_m"] if r.get("rmse_m") else None
         out.append([r["label"], r["frames"], cell(r["rmse_m"], 4), cell(r["rmse_deg"], 3),
                     *[cell(v, 2) for v in r["nees"]], r.get("in_band"), cell(r["cpu_median_ms"], 2),
                     cell(r["cpu_mean_ms"], 2), cell(ratio_cpu, 3), cell(ratio_rmse, 2), r["status"]])  # fmt: skip
@@ -105,6 +117,8 @@ def main(argv=None):
     parser.add_argument("--runs", nargs="+", default=list(DEFAULT_RUNS), help="runs: 'preset' or "
                         "'label:preset:key=value,...'")  # fmt: skip
     parser.add_argument("--all-presets", action="store_true", help="run every preset (the results table)")
+    parser.add_argument("--batch-frames", type=int, default=600, help="frames the batch preset runs on "
+                        "(its time grows with their square; default 600)")  # fmt: skip
     parser.add_argument("--keep", type=Path, help="keep the run folders here (default: a temporary folder)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
@@ -118,13 +132,25 @@ def main(argv=None):
     openvins = openvins_row(data, reference)
     with tempfile.TemporaryDirectory(prefix="slamlens-openvins-") as work:
         root = args.keep or Path(work)
-        rows = [our_row(label, preset, overrides, stream_dir, root / label.replace(" ", "_").replace("=", ""),
-                        reference, not args.quiet)
-                for label, preset, overrides in tqdm(runs, desc="runs", unit="run", disable=args.quiet)]  # fmt: skip
+        rows = []
+        for label, preset, overrides in tqdm(runs, desc="runs", unit="run", disable=args.quiet):
+            short = preset == "batch" and args.batch_frames < openvins["frames"]
+            max_frames = args.batch_frames if short else None
+            if short:
+                label = f"{label}, first {max_frames} frames"
+            rows.append(our_row(label, preset, overrides, stream_dir, root / label.replace(" ", "_").replace("=", "")
+                                .replace(",", ""), reference, not args.quiet, max_frames))  # fmt: skip
+            if short:
+                peer = openvins_row(data, reference, max_frames)
+                peer["peer"] = rows[-1]["peer"] = peer
+                rows.insert(len(rows) - 1, peer)
     command = "benchmarks/openvins_stream.py " + " ".join(sys.argv[1:] if argv is None else argv)
     comments = [f"OpenVINS's stream {data.name} ({openvins['frames']} frames): RMSE after posyaw alignment, "
                 "whole-run NEES (95 % band of one run: 3 dof [0.216, 9.35], 6 dof [1.24, 14.45]), CPU per update "
                 "(ours: thread CPU of each frame's engine call; OpenVINS: update_cpu_s from the folder).",
+                f"batch runs on the first {args.batch_frames} frames (its per-frame smoothing of the whole run grows "
+                "with the square of the frames: about 18 CPU-min for all of them), beside OpenVINS over the same "
+                "frames; its ratios are to that row.",
                 f"Command: {command}"]  # fmt: skip
     markdown = write_table(args.out, "openvins_stream", HEADER, table_rows(rows, openvins), comments)
     print(markdown)

@@ -43,9 +43,14 @@ PRESETS = {
     # is lost or reaches the oldest clone), first-estimate Jacobians with Forster's body-frame IMU error (FEJ
     # evaluates the IMU residual away from zero; the world-frame error then gains yaw information), and the
     # triangulation gate of long tracks at 5 px (3 px rejects about a quarter of the tracks seen by 12 stereo
-    # clones at 1 px noise: the largest of 24 pixel errors). Measured on OpenVINS's seed-5 stream: docs/msckf.md.
+    # clones at 1 px noise: the largest of 24 pixel errors). A track's residuals are linearized at the predicted
+    # clones, so their spread is the innovation's, wider than the pixel noise: the Huber corner at 5 (not 3)
+    # whitened px and the chi-square gate at 5 x the 95 % quantile (OpenVINS's chi2_multipler) no longer
+    # down-weight or drop good views, and still bound or drop gross outliers. Measured on OpenVINS's seed-5
+    # stream and perturbed copies of it: docs/msckf.md.
     "fej-msckf": dict(window=11, landmarks="msckf", marginalize="msckf_sliding", clones="pose", gauss_newton="one",
-                      fej=True, imu_error="body", max_triangulation_px=5.0),  # fmt: skip
+                      fej=True, imu_error="body", max_triangulation_px=5.0, robust_scale=5.0,
+                      gating_chi2=29.96),  # fmt: skip
     "swf": dict(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
     "okvis": dict(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
                   **SMOOTHER_CONVERGENCE),  # fmt: skip
