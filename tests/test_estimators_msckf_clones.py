@@ -61,3 +61,16 @@ def test_the_sliding_msckf_is_as_accurate_as_the_msckf(noisy_replay, tmp_path):
     run_stream(noisy_replay, tmp_path / "third", "msckf", progress=False)
     sliding, third = (run_ate(tmp_path / k)[0].translation_rmse_m for k in ("sliding", "third"))
     assert sliding < 0.06 and sliding < 1.5 * third, (sliding, third)
+
+
+def test_the_sliding_msckf_gate_keeps_every_view_of_gaussian_noise(noisy_replay, tmp_path):
+    """fej-msckf gates at 5 x the 95 % quantile (OpenVINS's chi2_multipler): with 1 px Gaussian noise and no
+    outliers it drops nothing (P(chi2_2 > 29.96) = 3e-7 a view), where the 95 % gate drops good views."""
+    import json
+
+    def rejected(name, overrides):
+        run_stream(noisy_replay, tmp_path / name, "fej-msckf", overrides, progress=False)
+        return json.loads((tmp_path / name / "run.json").read_text())["health"]["landmarks_rejected"]
+
+    assert rejected("preset", []) == 0
+    assert rejected("gate95", ["gating_chi2=5.991"]) > 0
