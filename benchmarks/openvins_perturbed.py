@@ -5,7 +5,10 @@ four seeds (0.040-0.049 m on the others). A difference between two estimators on
 larger than what a change of realization does. The copies here change the realization without changing the
 information in expectation, or remove a known amount of it:
 
-- ``drop-rows:F`` removes each observation row (a landmark in a frame, both pixels) with probability F;
+- ``jitter:S`` adds Gaussian noise of S px to every pixel (S=0.3: 1.044 px in all, 4 % less information; the
+  realization is what changes);
+- ``drop-rows:F`` removes each observation row (a landmark in a frame, both pixels) with probability F (a gap
+  ends a track, so the tracks also get shorter);
 - ``drop-right:K`` removes K random right-camera pixels per frame (K=5 removes about 8,500: as many as the
   right-camera-only views OpenVINS had and the stream lacks, so the loss estimates their worth).
 
@@ -14,7 +17,7 @@ benchmarks/openvins_stream.py (position RMSE after posyaw alignment, whole-run N
 run and copy, and a mean and standard deviation per run over the copies of each kind.
 
 Run: .venv/bin/python benchmarks/openvins_perturbed.py --out results/benchmarks/openvins_perturbed
-     [--runs fej-msckf "full:fej-msckf:clones=full"] [--copies drop-rows:0.02 drop-right:5] [--seeds 3]
+     [--runs fej-msckf "full:fej-msckf:clones=full"] [--copies jitter:0.3 drop-rows:0.02 drop-right:5] [--seeds 3]
 """
 
 import shutil
@@ -34,26 +37,31 @@ from slamlens.io.stream import Stream  # noqa: E402
 from slamlens.io.tum import read_tum  # noqa: E402
 
 HEADER = ["run", "stream", "RMSE pos [m]", "RMSE rot [deg]", "NEES pos", "NEES ori", "NEES pose", "NEES in band"]
-DEFAULT_COPIES = ("drop-rows:0.02", "drop-right:5")
+DEFAULT_COPIES = ("jitter:0.3", "drop-rows:0.02", "drop-right:5")
 
 
 def parse_copy(text):
-    """``drop-rows:F`` (0 <= F < 1) or ``drop-right:K`` (K >= 0) -> (kind, amount)."""
+    """``jitter:S`` (S >= 0), ``drop-rows:F`` (0 <= F < 1) or ``drop-right:K`` (K >= 0) -> (kind, amount)."""
     kind, _, amount = text.partition(":")
     try:
-        value = float(amount) if kind == "drop-rows" else int(amount)
+        value = int(amount) if kind == "drop-right" else float(amount)
     except ValueError:
         value = None
+    if kind == "jitter" and value is not None and 0.0 <= value < 1e3:
+        return kind, value
     if kind == "drop-rows" and value is not None and 0.0 <= value < 1.0:
         return kind, value
     if kind == "drop-right" and value is not None and value >= 0:
         return kind, value
-    raise ValueError(f"copy {text!r}: expected 'drop-rows:F' with 0 <= F < 1 or 'drop-right:K' with K >= 0")
+    raise ValueError(f"copy {text!r}: expected 'jitter:S' with S >= 0, 'drop-rows:F' with 0 <= F < 1 or "
+                     "'drop-right:K' with K >= 0")
 
 
 def perturbed_pixels(uv, kind, amount, rng):
     """One frame's (N, C, 2) pixels with the copy's perturbation; returns (kept rows mask, pixels)."""
     uv = uv.copy()
+    if kind == "jitter":
+        return np.ones(uv.shape[0], bool), uv + rng.normal(0.0, amount, uv.shape)  # NaN stays NaN
     if kind == "drop-rows":
         return rng.random(uv.shape[0]) >= amount, uv
     right = np.flatnonzero(np.isfinite(uv[:, 1, 0]) & np.isfinite(uv[:, 0, 0]))
@@ -100,7 +108,8 @@ def main(argv=None):
                         "openvins_sim/udel_gore_seed5)")  # fmt: skip
     parser.add_argument("--runs", nargs="+", default=["fej-msckf"], help="runs: 'preset' or "
                         "'label:preset:key=value,...'")  # fmt: skip
-    parser.add_argument("--copies", nargs="+", default=list(DEFAULT_COPIES), help="'drop-rows:F' or 'drop-right:K'")
+    parser.add_argument("--copies", nargs="+", default=list(DEFAULT_COPIES), help="'jitter:S', 'drop-rows:F' or "
+                        "'drop-right:K'")  # fmt: skip
     parser.add_argument("--seeds", type=int, default=3, help="copies of each kind (seeds 1..N)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
