@@ -46,11 +46,12 @@ PRESETS = {
     # clones at 1 px noise: the largest of 24 pixel errors). A track's residuals are linearized at the predicted
     # clones, so their spread is the innovation's, wider than the pixel noise: the Huber corner at 5 (not 3)
     # whitened px and the chi-square gate at 5 x the 95 % quantile (OpenVINS's chi2_multipler) no longer
-    # down-weight or drop good views, and still bound or drop gross outliers. Measured on OpenVINS's seed-5
-    # stream and perturbed copies of it: docs/msckf.md.
+    # down-weight or drop good views, and still bound or drop gross outliers. The parallax gate at 1.5 deg is
+    # OpenVINS's triangulation check (depth at most 40 baselines: 1.4 deg). Measured on OpenVINS's seed-5 stream
+    # and perturbed copies of it: docs/msckf.md.
     "fej-msckf": dict(window=11, landmarks="msckf", marginalize="msckf_sliding", clones="pose", gauss_newton="one",
-                      fej=True, imu_error="body", max_triangulation_px=5.0, robust_scale=5.0,
-                      gating_chi2=29.96),  # fmt: skip
+                      fej=True, imu_error="body", max_triangulation_px=5.0, robust_scale=5.0, gating_chi2=29.96,
+                      min_parallax_deg=1.5),  # fmt: skip
     "swf": dict(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
     "okvis": dict(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
                   **SMOOTHER_CONVERGENCE),  # fmt: skip
