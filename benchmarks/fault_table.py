@@ -48,7 +48,8 @@ How the presets handle them:
   (`min_landmark_frames`; one stereo match triangulates a wrong match as well as a right one), and starts again
   from its newest view when its views disagree; Huber at 3 sigma bounds an outlier's pull on the step, the
   chi-square gate (on the raw squared norm) removes it, and a landmark the remaining views no longer determine is
-  dropped and counted (`health.csv` column `undetermined`), never fatal.
+  dropped and counted (`health.csv` column `undetermined`), never fatal. An MSCKF track whose views disagree
+  with one point is not used, and counted (`refused`).
 - **IMU gaps and odd rates**: a stretch without samples is integrated from its bracketing samples in pieces of
   at most 20 ms (every interval in at least three), so its covariance is positive definite and grows with the
   gap; the gap is named in the run's health.

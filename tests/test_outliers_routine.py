@@ -29,12 +29,16 @@ def test_two_percent_outliers_every_preset_completes(outlier_stream, tmp_path, p
     assert code == 0 and run.info["status"] in ("ok", "degraded"), run.info["message"]
     assert len(run.states) == 201
     health = run.info["health"]
-    assert health["landmarks_rejected"] > 0  # the outliers were seen and gated
+    # The outliers were seen: gated, or (an MSCKF with a wide gate) their tracks refused at triangulation.
+    assert health["landmarks_rejected"] + health["tracks_refused"] > 0
     rows = np.genfromtxt(out / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
                          comments=None, deletechars="")  # fmt: skip
     assert rows.size == 201
     assert int(rows["undetermined"].sum()) == health["landmarks_undetermined_dropped"]
     assert int(rows["rejected"].sum()) == health["landmarks_rejected"]
+    assert int(rows["refused"].sum()) == health["tracks_refused"]
+    if PRESETS[preset]["landmarks"] != "msckf":
+        assert health["tracks_refused"] == 0
 
 
 @pytest.fixture(scope="module")

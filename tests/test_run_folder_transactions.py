@@ -148,7 +148,8 @@ def _partial_with_frames(parent, name, frames):
 def long_stream(tmp_path_factory):
     from estimator_streams import replay_stream
 
-    return replay_stream(tmp_path_factory.mktemp("long") / "stream", seed=1, duration=20.0, landmarks=40)
+    # Long enough (1200 frames, seconds of fls) that a loaded machine still signals the run before it ends.
+    return replay_stream(tmp_path_factory.mktemp("long") / "stream", seed=1, duration=60.0, landmarks=40)
 
 
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
@@ -166,7 +167,7 @@ def test_signal_ends_run_marked_interrupted(long_stream, tmp_path, sig, code):
     assert ("SIGTERM" if sig == signal.SIGTERM else "Ctrl-C") in stderr and "stopped" in stderr
     run = read_run_output(out)
     assert run.info["status"] == "interrupted" and "after" in run.info["message"]
-    assert 5 <= len(run.states) < 400
+    assert 5 <= len(run.states) < 1200
     assert _hidden_siblings(out) == []
 
 

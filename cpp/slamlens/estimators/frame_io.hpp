@@ -38,6 +38,9 @@ struct FrameResult {
   int iterations = 0;
   int reintegrations = 0;      // IMU intervals re-preintegrated in this frame (moved bias estimates)
   int landmarks_undetermined = 0;  // landmarks dropped because the residuals left no longer determined them
+  // Msckf: ended tracks never used because their views disagree with one point (the reprojection gate of the
+  // triangulation, or a point behind a camera): outliers caught before the chi-square gate sees them.
+  int tracks_refused = 0;
   // The frame's visual terms after the update: sum of their whitened squared norms (before any robust loss) and
   // their rows (State: this frame's reprojections; Msckf: every view of the used tracks; Smart: the residuals
   // of the tracks this frame extends). The self-assessment of slamlens.estimators.health tests them.

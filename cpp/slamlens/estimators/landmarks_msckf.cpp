@@ -48,11 +48,17 @@ class MsckfTracks final : public LandmarkPolicy {
       for (const TrackObservation& o : track.observations) {
         if (cost.in_window(o.frame)) clones.insert(o.frame);
       }
-      if (clones.size() >= 2 && cost.try_add_landmark(landmark, track) == models::TriangulationStatus::Ok) {
+      const models::TriangulationStatus status =
+          clones.size() >= 2 ? cost.try_add_landmark(landmark, track) : models::TriangulationStatus::TooFewViews;
+      if (status == models::TriangulationStatus::Ok) {
         used.push_back(landmark);
         ++result.landmarks_used;
       } else if (lost) {
         finished.push_back(landmark);
+        if (status == models::TriangulationStatus::LargeReprojectionError ||
+            status == models::TriangulationStatus::BehindCamera) {
+          ++result.tracks_refused;
+        }
       }
     }
     for (std::int64_t landmark : finished) cost.tracks().erase(landmark);

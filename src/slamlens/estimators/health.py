@@ -59,20 +59,21 @@ class FrameHealth:
     used: int
     rejected: int
     undetermined: int
+    refused: int  # MSCKF tracks whose views disagree (triangulation), not a gate rejection: not in the rate
     imu_gap_s: float
     position_sigma_m: float
     reasons: list = field(default_factory=list)
 
 
-HEALTH_COLUMNS = ("frame", "t", "chi2", "dof", "used", "rejected", "undetermined", "imu_gap_s", "position_sigma_m",
-                  "flags")
+HEALTH_COLUMNS = ("frame", "t", "chi2", "dof", "used", "rejected", "undetermined", "refused", "imu_gap_s",
+                  "position_sigma_m", "flags")
 
 
 def health_row(h):
     """One line of health.csv."""
     flags = ";".join(r.split(":", 1)[0] for r in h.reasons)
-    return (f"{h.frame},{h.t:.6f},{h.chi2:.6g},{h.dof},{h.used},{h.rejected},{h.undetermined},{h.imu_gap_s:.6f},"
-            f"{h.position_sigma_m:.6g},{flags}\n")
+    return (f"{h.frame},{h.t:.6f},{h.chi2:.6g},{h.dof},{h.used},{h.rejected},{h.undetermined},{h.refused},"
+            f"{h.imu_gap_s:.6f},{h.position_sigma_m:.6g},{flags}\n")
 
 
 class ImuSaturation:
@@ -109,8 +110,8 @@ class HealthMonitor:
     def add(self, frame, t, result, imu=None):
         sigma = float(np.sqrt(max(np.max(np.linalg.eigvalsh(result.covariance[POSITION, POSITION])), 0.0)))
         h = FrameHealth(frame, float(t), float(result.visual_chi2), int(result.visual_dof), int(result.landmarks_used),
-                        int(result.landmarks_rejected), int(result.landmarks_undetermined), float(result.imu_gap_s),
-                        sigma)  # fmt: skip
+                        int(result.landmarks_rejected), int(result.landmarks_undetermined), int(result.tracks_refused),
+                        float(result.imu_gap_s), sigma)  # fmt: skip
         self.undetermined += h.undetermined
         self.window.append(h)
         h.reasons = self._reasons(h)
@@ -166,6 +167,7 @@ class HealthMonitor:
             "stretches": stretches,
             "landmarks_rejected": sum(h.rejected for h in self.frames),
             "landmarks_undetermined_dropped": self.undetermined,
+            "tracks_refused": sum(h.refused for h in self.frames),
             "max_imu_gap_s": max((h.imu_gap_s for h in self.frames), default=0.0),
             "window_frames": self.window.maxlen,
         }
