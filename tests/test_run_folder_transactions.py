@@ -148,15 +148,17 @@ def _partial_with_frames(parent, name, frames):
 def long_stream(tmp_path_factory):
     from estimator_streams import replay_stream
 
-    # Long enough (1200 frames, seconds of fls) that a loaded machine still signals the run before it ends.
-    return replay_stream(tmp_path_factory.mktemp("long") / "stream", seed=1, duration=60.0, landmarks=40)
+    return replay_stream(tmp_path_factory.mktemp("long") / "stream", seed=1, duration=20.0, landmarks=40)
 
 
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_signal_ends_run_marked_interrupted(long_stream, tmp_path, sig, code):
     out = tmp_path / "run"
+    # An ignored SIGINT is inherited and Python then keeps it ignored; in the whole suite this test's child
+    # inherited it so (which earlier test leaves it is not known): the run starts with the default, as in a terminal.
     proc = subprocess.Popen([sys.executable, "-m", "slamlens.cli.main", "run", str(long_stream), "--estimator",
-                             "fls", "--out", str(out), "--no-progress"], stderr=subprocess.PIPE, text=True)
+                             "fls", "--out", str(out), "--no-progress"], stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
     try:
         assert _wait_for(_partial_with_frames(tmp_path, "run", 5)), "the run did not start writing"
         proc.send_signal(sig)
@@ -167,7 +169,7 @@ def test_signal_ends_run_marked_interrupted(long_stream, tmp_path, sig, code):
     assert ("SIGTERM" if sig == signal.SIGTERM else "Ctrl-C") in stderr and "stopped" in stderr
     run = read_run_output(out)
     assert run.info["status"] == "interrupted" and "after" in run.info["message"]
-    assert 5 <= len(run.states) < 1200
+    assert 5 <= len(run.states) < 400
     assert _hidden_siblings(out) == []
 
 
