@@ -45,8 +45,8 @@ PRESETS = {
     # triangulation gate of long tracks at 5 px (3 px rejects about a quarter of the tracks seen by 12 stereo
     # clones at 1 px noise: the largest of 24 pixel errors). A track's residuals are linearized at the predicted
     # clones, so their spread is the innovation's, wider than the pixel noise: the Huber corner at 5 (not 3)
-    # whitened px and the chi-square gate at 5 x the 95 % quantile (OpenVINS's chi2_multipler) no longer
-    # down-weight or drop good views, and still bound or drop gross outliers. The parallax gate at 1.5 deg is
+    # whitened px and the chi-square gate at 5 x the 95 % quantile (OpenVINS's chi2_multipler) do not
+    # down-weight or drop good views, and they bound or drop gross outliers. The parallax gate at 1.5 deg is
     # OpenVINS's triangulation check (depth at most 40 baselines: 1.4 deg). Measured on OpenVINS's seed-5 stream
     # and perturbed copies of it: docs/msckf.md.
     "fej-msckf": dict(window=11, landmarks="msckf", marginalize="msckf_sliding", clones="pose", gauss_newton="one",
