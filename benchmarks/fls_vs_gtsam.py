@@ -22,8 +22,7 @@ from bench_common import script_parser, simulate_builtin, write_table  # first: 
 
 import numpy as np
 
-from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.inputs import load_reference
+from slamlens.experiments.metrics import run_ate
 from slamlens.io.run_output import read_run_output
 
 PEER = "gtsam-inc-fls"
@@ -45,8 +44,7 @@ def run_estimator(name, stream_dir, out_dir, overrides):
         raise RuntimeError(f"{name} on {stream_dir}: {run.info.get('message', '')}")
     cpu = np.asarray(run.timing["per_frame_cpu_seconds"], dtype=float)
     covariance = np.asarray(run.timing.get("per_frame_covariance_cpu_seconds", np.zeros_like(cpu)), dtype=float)
-    ate = absolute_trajectory_error(load_reference(None, out_dir), run.trajectory, align_method="posyaw")
-    return cpu, cpu + covariance, ate.translation_rmse_m
+    return cpu, cpu + covariance, run_ate(out_dir, "posyaw").translation_rmse_m
 
 
 def streams_of(args):
