@@ -23,17 +23,17 @@ Run: .venv/bin/python benchmarks/openvins_perturbed.py --out results/benchmarks/
 import shutil
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 from bench_common import cell, script_parser, write_table  # first: BLAS
 from openvins_stream import default_data, our_row, parse_run  # noqa: E402
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from slamlens.estimators.presets import PRESETS  # noqa: E402
-from slamlens.io.stream import Stream  # noqa: E402
+from slamlens.sim.faults import read_stream_data, write_stream_data  # noqa: E402
 from slamlens.io.tum import read_tum  # noqa: E402
 
 HEADER = ["run", "stream", "RMSE pos [m]", "RMSE rot [deg]", "NEES pos", "NEES ori", "NEES pose", "NEES in band"]
@@ -70,23 +70,15 @@ def perturbed_pixels(uv, kind, amount, rng):
 
 
 def write_copy(source, out, kind, amount, seed):
-    """``source`` with its observations perturbed, in ``out`` (stream format 2; every other file copied)."""
-    shutil.copytree(source, out)
-    stream = Stream.open(source)
+    """``source`` with its observations perturbed, as the stream ``out`` (sim.faults' reader and writer: the
+    calibration, prior, landmarks and ground truth of ``source``)."""
+    data = read_stream_data(source)
     rng = np.random.default_rng(seed)
-    rows = 0
-    with open(out / "observations.csv", "w") as f:
-        f.write("#frame,landmark,camera,u,v\n")
-        for frame in stream.frames():
-            keep, uv = perturbed_pixels(frame.uv, kind, amount, rng)
-            for landmark, pixels in zip(frame.landmark_ids[keep], uv[keep]):
-                for camera, (u, v) in enumerate(pixels):
-                    if np.isfinite(u):
-                        f.write(f"{frame.index},{landmark},{camera},{u:.6f},{v:.6f}\n")
-                        rows += 1
-    header = yaml.safe_load((source / "stream.yaml").read_text())
-    header.update(version=2, observations=rows)
-    (out / "stream.yaml").write_text(yaml.safe_dump(header, sort_keys=False))
+    observations = []
+    for ids, left, right in data.observations:
+        keep, uv = perturbed_pixels(np.stack([left, right], axis=1), kind, amount, rng)
+        observations.append((ids[keep], uv[keep, 0], uv[keep, 1]))
+    write_stream_data(source, out, replace(data, observations=observations), f"{kind}:{amount} seed {seed}")
 
 
 def summary_rows(rows, copies, runs):
