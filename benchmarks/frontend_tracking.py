@@ -6,7 +6,9 @@ same front ends and statistics (no truth) on the 95 real V1_01_easy_head frames.
 ``OUT/frontend_tracking.md`` / ``.csv`` with the CPU seconds of each step (``time.process_time``).
 With ``--flight`` each sequence is rendered over its whole flight (take-off to landing,
 ``slamlens.experiments.sequences.flight_window``) instead of ``--start``/``--duration``. With ``--drop-images``
-each rendered flight's PNGs are deleted once its statistics are written (disk).
+each rendered flight's PNGs are deleted once its statistics are written (disk). A rerun with the same ``--work``
+resumes: a sequence whose front-end streams are complete is not rendered or tracked again (its CPU times are
+the ones recorded then), one whose images were dropped before its streams were written is rendered again.
 
 Run: ``.venv/bin/python benchmarks/frontend_tracking.py --out results/frontend_tracking --work /tmp/fe_work
 --sequences V1_01_easy V1_02_medium --start 15 --duration 10`` (or ``--flight --drop-images`` for whole flights)
@@ -14,6 +16,7 @@ Run: ``.venv/bin/python benchmarks/frontend_tracking.py --out results/frontend_t
 
 import bench_common  # noqa: F401  (pins BLAS to one thread first)
 
+import json  # noqa: E402
 import shutil  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -67,27 +70,43 @@ def main():
         start, duration = flight_window(groundtruth) if args.flight else (args.start, args.duration)
         start, duration = round(start, 2), round(duration, 2)
         folder = args.work / "rendered" / f"{name}_{start:g}_{duration:g}"
+        streams = {tracker: args.work / "streams" / f"{name}-{tracker}" for tracker in args.trackers}
+        missing = [tracker for tracker, path in streams.items() if _recorded_cpu(path) is None]
         render_cpu = None  # the rendered folder of an earlier run is reused if this renderer version wrote it
-        if not rendered_by_this_version(folder):
+        if missing and not (rendered_by_this_version(folder) and (folder / "mav0" / "cam0" / "data").is_dir()):
             shutil.rmtree(folder, ignore_errors=True)
             t0 = time.process_time()
             config = RenderConfig(replay=ReplayConfig(start=start, duration=duration))
             render_euroc_replay_file(folder, groundtruth, seed=0, config=config)
             render_cpu = time.process_time() - t0
         for tracker in args.trackers:
-            t0 = time.process_time()
-            fe = run_frontend(folder, args.work / "streams" / f"{name}-{tracker}", tracker=tracker, progress=True)
-            fe_cpu = time.process_time() - t0
-            stats = tracking_statistics(fe.stream_path, folder)
+            if tracker in missing:
+                t0 = time.process_time()
+                run_frontend(folder, streams[tracker], tracker=tracker, progress=True)
+                _record_cpu(streams[tracker], time.process_time() - t0)
+            stats = tracking_statistics(streams[tracker], folder)
             rows.append([f"{name} rendered {start:g}-{start + duration:g} s", tracker,
                          stats["frames"], *(cell(stats.get(k), d) for k, _, d in COLUMNS),
-                         cell(fe_cpu / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
+                         cell(_recorded_cpu(streams[tracker]) / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
             render_cpu = None
         if args.drop_images:
             for cam in ("cam0", "cam1"):
                 shutil.rmtree(folder / "mav0" / cam / "data", ignore_errors=True)
         _write(args, rows)
     print(_write(args, rows))
+
+
+CPU_RECORD = "frontend_cpu.json"  # the benchmark's CPU seconds of the front end that wrote the stream beside it
+
+
+def _record_cpu(stream_dir, seconds):
+    (stream_dir / CPU_RECORD).write_text(json.dumps({"cpu_s": seconds}))
+
+
+def _recorded_cpu(stream_dir):
+    """CPU seconds of the complete front-end stream in ``stream_dir`` (recorded after it was written), else None."""
+    path = stream_dir / CPU_RECORD
+    return json.loads(path.read_text())["cpu_s"] if path.is_file() and (stream_dir / "stream.yaml").is_file() else None
 
 
 def _write(args, rows):
