@@ -39,9 +39,11 @@ def test_fej_fls_differs_from_fls_only_in_fej_and_the_imu_error():
 
 def test_fej_msckf_is_the_msckf_with_sliding_clones_and_first_estimates():
     msckf, fej = resolve("msckf"), resolve("fej-msckf")
-    assert differing(msckf, fej) == {"window", "marginalize", "fej", "imu_error", "max_triangulation_px",
-                                     "robust_scale", "gating_chi2", "min_parallax_deg"}  # fmt: skip
-    assert (fej.window, fej.marginalize, fej.fej) == (11, "msckf_sliding", True)
+    assert differing(msckf, fej) == {"window", "marginalize", "clones", "fej", "imu_error", "max_triangulation_px",
+                                     "robust_scale", "gating_chi2", "min_parallax_deg", "min_depth",
+                                     "max_depth"}  # fmt: skip
+    assert (fej.window, fej.marginalize, fej.clones, fej.fej) == (11, "msckf_sliding", "full", True)
+    assert (fej.min_depth, fej.max_depth) == (0.25, 40.0)  # OpenVINS's min_dist / max_dist
     assert fej.gating_chi2 == pytest.approx(5 * msckf.gating_chi2, rel=1e-3)  # OpenVINS's chi2_multipler
     assert not caveats(fej)
 

@@ -46,12 +46,14 @@ PRESETS = {
     # clones at 1 px noise: the largest of 24 pixel errors). A track's residuals are linearized at the predicted
     # clones, so their spread is the innovation's, wider than the pixel noise: the Huber corner at 5 (not 3)
     # whitened px and the chi-square gate at 5 x the 95 % quantile (OpenVINS's chi2_multipler) do not
-    # down-weight or drop good views, and they bound or drop gross outliers. The parallax gate at 1.5 deg is
-    # OpenVINS's triangulation check (depth at most 40 baselines: 1.4 deg). Measured on OpenVINS's seed-5 stream
-    # and perturbed copies of it: docs/msckf.md.
-    "fej-msckf": dict(window=11, landmarks="msckf", marginalize="msckf_sliding", clones="pose", gauss_newton="one",
+    # down-weight or drop good views, and they bound or drop gross outliers. The parallax gate at 1.5 deg and the
+    # depths 0.25-40 m are OpenVINS's triangulation checks (depth at most 40 baselines: 1.4 deg). One departure
+    # from OpenVINS's state (one IMU state and pose clones): every clone keeps its velocity and bias, tied by the
+    # IMU residuals (clones=full), which is 2-3 % more accurate on every copy of its stream at 1.5x the CPU.
+    # Measured on OpenVINS's seed-5 stream and perturbed copies of it: docs/msckf.md.
+    "fej-msckf": dict(window=11, landmarks="msckf", marginalize="msckf_sliding", clones="full", gauss_newton="one",
                       fej=True, imu_error="body", max_triangulation_px=5.0, robust_scale=5.0, gating_chi2=29.96,
-                      min_parallax_deg=1.5),  # fmt: skip
+                      min_parallax_deg=1.5, min_depth=0.25, max_depth=40.0),  # fmt: skip
     "swf": dict(window=10, landmarks="state", marginalize="oldest", gauss_newton="one"),
     "okvis": dict(window=3, keyframes=5, landmarks="state", marginalize="okvis", gauss_newton="converged",
                   **SMOOTHER_CONVERGENCE),  # fmt: skip
@@ -70,8 +72,8 @@ DESCRIPTIONS = {
     "iekf": "iterated EKF: the EKF with GN until convergence",
     "msckf": "MSCKF: IMU state + pose-only clones; landmarks triangulated, used, then marginalized (P1 Alg. 2/9)",
     "imsckf": "iterated MSCKF: the MSCKF with GN until convergence",
-    "fej-msckf": "OpenVINS-class MSCKF: 11 pose clones sliding one per frame, tracks used when lost or at the "
-                 "oldest clone, first-estimate Jacobians (not in P1's tables)",
+    "fej-msckf": "OpenVINS-class MSCKF: 11 clones (pose, velocity, bias) sliding one per frame, tracks used when "
+                 "lost or at the oldest clone, first-estimate Jacobians (not in P1's tables)",
     "swf": "sliding-window filter: n states with their landmarks; the oldest state is marginalized",
     "okvis": "OKVIS: IMU window n + keyframe window k; non-keyframes' visual terms dropped (Leutenegger 2015)",
     "fls": "fixed-lag smoother: 1 s horizon, LM until converged, traditional chart, anchored landmarks",
