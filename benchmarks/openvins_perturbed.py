@@ -20,6 +20,7 @@ Run: .venv/bin/python benchmarks/openvins_perturbed.py --out results/benchmarks/
      [--runs fej-msckf "full:fej-msckf:clones=full"] [--copies jitter:0.3 drop-rows:0.02 drop-right:5] [--seeds 3]
 """
 
+import shlex
 import shutil
 import sys
 import tempfile
@@ -138,7 +139,7 @@ def main(argv=None):
     table = [[r["label"], r["stream"], cell(r["rmse_m"], 4), cell(r["rmse_deg"], 3), *[cell(v, 2) for v in r["nees"]],
               r["in_band"]] for r in rows]  # fmt: skip
     table += summary_rows(rows, [c[0] for c in copies], runs)
-    command = "benchmarks/openvins_perturbed.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    command = "benchmarks/openvins_perturbed.py " + shlex.join(sys.argv[1:] if argv is None else argv)
     comments = ["Runs on perturbed copies of OpenVINS's seed-5 stream: RMSE after posyaw alignment, whole-run NEES "
                 "(95 % band of one run: 3 dof [0.216, 9.35], 6 dof [1.24, 14.45]).",
                 f"Command: {command}"]  # fmt: skip

@@ -18,6 +18,7 @@ A run is ``preset`` or ``label:preset:key=value,key=value``. Outputs in ``--out`
 OpenVINS's numbers over the same stretch in a row of their own.
 """
 
+import shlex
 import sys
 import tempfile
 from pathlib import Path
@@ -144,7 +145,7 @@ def main(argv=None):
                 peer = openvins_row(data, reference, max_frames)
                 peer["peer"] = rows[-1]["peer"] = peer
                 rows.insert(len(rows) - 1, peer)
-    command = "benchmarks/openvins_stream.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    command = "benchmarks/openvins_stream.py " + shlex.join(sys.argv[1:] if argv is None else argv)
     comments = [f"OpenVINS's stream {data.name} ({openvins['frames']} frames): RMSE after posyaw alignment, "
                 "whole-run NEES (95 % band of one run: 3 dof [0.216, 9.35], 6 dof [1.24, 14.45]), CPU per update "
                 "(ours: thread CPU of each frame's engine call; OpenVINS: update_cpu_s from the folder).",
