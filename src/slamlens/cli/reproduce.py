@@ -35,9 +35,10 @@ def register(subparsers):
                    help="EuRoC sequences to replay (names or prefixes, e.g. V1_01 MH_01; default: all, or the "
                         "quick subset)")  # fmt: skip
     p.add_argument("--vision", choices=("simulated", "images"), default="simulated",
-                   help="table1: simulated feature observations (default), or images rendered along each "
+                   help="table1, table3: simulated feature observations (default), or images rendered along each "
                         "trajectory and run through the front end (docs/rendered-replay.md)")  # fmt: skip
-    p.add_argument("--tracker", choices=("klt", "brisk"), default="klt", help="front end for --vision images")
+    p.add_argument("--tracker", choices=("klt", "brisk"), default=None,
+                   help="front end for --vision images (default: klt)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 
@@ -52,7 +53,7 @@ def command(args):
     if args.sequences:
         words += ["--sequences", *args.sequences]
     if getattr(args, "vision", "simulated") != "simulated":
-        words += ["--vision", args.vision, "--tracker", args.tracker]
+        words += ["--vision", args.vision, "--tracker", args.tracker or "klt"]
     if args.quick:
         words.append("--quick")
     return shlex.join(words)
@@ -73,12 +74,12 @@ def run(args):
     from slamlens.experiments.registry import reproduce
 
     check_run_counts(args)
+    if args.tracker is not None and args.vision != "images":
+        raise ValueError("--tracker picks the front end of --vision images; the simulated observations have none")
     options = Options(out=Path(args.out), runs=args.runs, jobs=args.jobs, quick=args.quick, backend=args.backend,
                       scheduler=args.scheduler, progress=not args.no_progress, duration=args.duration,
                       landmarks=args.landmarks, sequences=list(args.sequences), command=command(args),
-                      vision=args.vision, tracker=args.tracker)  # fmt: skip
-    if args.vision != "simulated" and args.experiment != "table1":
-        raise ValueError("--vision images is implemented for table1 only")
+                      vision=args.vision, tracker=args.tracker or "klt")  # fmt: skip
     for path in reproduce(args.experiment, options):
         print(path)
     return 0

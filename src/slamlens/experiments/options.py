@@ -3,6 +3,9 @@
 from dataclasses import dataclass, field
 from pathlib import Path
 
+VISIONS = ("simulated", "images")
+TRACKERS = ("klt", "brisk")
+
 
 @dataclass
 class Options:
@@ -20,8 +23,17 @@ class Options:
     landmarks: int | None = None  # target landmarks observed per frame
     sequences: list = field(default_factory=list)  # subset of EuRoC sequences (names or prefixes, e.g. V1_01)
     command: str | None = None  # recorded in the tables; default: this process's command line
-    vision: str = "simulated"  # table1: simulated feature observations, or "images" (rendered + front end)
+    vision: str = "simulated"  # simulated feature observations, or "images" (rendered + front end; table1, table3)
     tracker: str = "klt"  # the front end on rendered images (vision="images")
+
+    def __post_init__(self):
+        if self.vision not in VISIONS:
+            raise ValueError(f"--vision must be one of {', '.join(VISIONS)}, got {self.vision!r}")
+        if self.tracker not in TRACKERS:
+            raise ValueError(f"--tracker must be one of {', '.join(TRACKERS)}, got {self.tracker!r}")
+        if self.vision == "images" and self.landmarks is not None:
+            raise ValueError("--landmarks sets the simulated observations per frame; with --vision images the front "
+                             "end finds its own features: leave --landmarks out")  # fmt: skip
 
     def sizes(self, full, quick):
         """An experiment's sizes: its ``quick`` or ``full`` defaults (dicts with any of runs, duration,

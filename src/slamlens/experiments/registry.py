@@ -15,14 +15,27 @@ EXPERIMENTS = {
 ALL = ("table1", "table2", "table3")
 
 
+def _module(name):
+    return importlib.import_module(f"slamlens.experiments.{EXPERIMENTS[name][0]}")
+
+
+def visions(name):
+    """What experiment ``name`` runs on (``Options.vision``): its module's VISIONS, else simulated observations."""
+    return getattr(_module(name), "VISIONS", ("simulated",))
+
+
 def reproduce(name, options):
     """Run experiment ``name`` ("all" for every table) with ``options``; returns the paths written."""
     names = ALL if name == "all" else (name,)
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
         raise ValueError(f"unknown experiment '{unknown[0]}': expected one of {', '.join([*EXPERIMENTS, 'all'])}")
-    modules = dict.fromkeys(EXPERIMENTS[n][0] for n in names)  # each module once, in order
+    unable = [n for n in names if options.vision not in visions(n)]
+    if unable:
+        able = [n for n in EXPERIMENTS if options.vision in visions(n)]
+        raise ValueError(f"--vision {options.vision} is implemented for {', '.join(able)} only, not for "
+                         f"{', '.join(unable)}")  # fmt: skip
     written = []
-    for module in modules:
-        written += importlib.import_module(f"slamlens.experiments.{module}").reproduce(options)
+    for module in dict.fromkeys(_module(n) for n in names):  # each module once, in order
+        written += module.reproduce(options)
     return written

@@ -2,15 +2,18 @@
 parallel, cached under ``OUT/streams`` (keyed by simulator, configuration and seed) and made again only when
 missing or unfinished.
 
-A stream spec is a RunSpec whose ``estimator`` names the simulator ("torus" or "euroc-replay"), whose ``input``
-is the ground-truth file (replay) or "torus", and whose ``settings`` hold the simulator's configuration.
+A stream spec is a RunSpec whose ``estimator`` names the simulator ("torus", "euroc-replay", "euroc-render") or
+"left-camera" (the mono copy of another stream), whose ``input`` is the ground-truth file (replay), "torus" or
+the stream copied, and whose ``settings`` hold the configuration.
 """
 
 from pathlib import Path
 
 from slamlens.experiments.run_spec import RunSpec
+from slamlens.experiments.sequences import flight_window, rest_before_takeoff
 
-STREAM_KINDS = ("torus", "euroc-replay", "euroc-render")
+STREAM_KINDS = ("torus", "euroc-replay", "euroc-render", "left-camera")
+REST_LEAD_S = 2.5  # seconds of the stand-still before take-off a rendered flight starts with
 
 
 def torus_spec(seed, **config):
@@ -33,6 +36,24 @@ def render_spec(groundtruth_file, seed, tracker, **config):
     return RunSpec("euroc-render", str(groundtruth_file), seed, settings)
 
 
+def rendered_flight_spec(sequence, seed, tracker, flight_s=None):
+    """The rendered flight of a sequence (experiments.sequences.Sequence) that every ``--vision images`` table runs
+    on, so tables reproduced into one folder share it: from the last REST_LEAD_S of the stand-still before
+    take-off (static initialization takes its first second) to the end of the sequence, or to ``flight_s``
+    seconds after take-off."""
+    takeoff = flight_window(sequence.groundtruth)[0]
+    start = max(rest_before_takeoff(sequence.groundtruth), takeoff - REST_LEAD_S)
+    config = {"start": start}
+    if flight_s is not None:
+        config["duration"] = takeoff - start + float(flight_s)
+    return render_spec(sequence.groundtruth, seed, tracker, **config)
+
+
+def left_camera_spec(stream_dir, seed, end_ns=None):
+    """The mono copy of the stereo stream ``stream_dir`` (slamlens.io.left_camera), ending at ``end_ns``."""
+    return RunSpec("left-camera", str(stream_dir), seed, {"end_ns": None if end_ns is None else int(end_ns)})
+
+
 def make_stream(spec, run_dir):
     """``run_fn`` of a stream spec: simulate the stream into ``run_dir``; returns the simulator's counts."""
     if spec.estimator == "torus":
@@ -48,6 +69,10 @@ def make_stream(spec, run_dir):
                                      imu_file=spec.settings.get("imu_file"), progress=False)  # fmt: skip
     if spec.estimator == "euroc-render":
         return _rendered_stream(spec, Path(run_dir))
+    if spec.estimator == "left-camera":
+        from slamlens.io.left_camera import write_left_camera_copy
+
+        return write_left_camera_copy(spec.input, Path(run_dir), spec.settings["end_ns"])
     raise ValueError(f"unknown stream kind '{spec.estimator}': expected one of {', '.join(STREAM_KINDS)}")
 
 

@@ -14,9 +14,8 @@ from slamlens.experiments.execution import Session, run_ok
 from slamlens.experiments.figures import plot_drift_curves
 from slamlens.experiments.metrics import count_text, mean_or_none, run_ate, run_drift
 from slamlens.experiments.report import REPORT_NOTE, made_by, row_report, size_notes
-from slamlens.experiments.sequences import (REAL_IMU_SEQUENCE, euroc_sequences, flight_window, real_imu_file,
-                                            rest_before_takeoff, select)  # fmt: skip
-from slamlens.experiments.streams import render_spec, replay_spec
+from slamlens.experiments.sequences import REAL_IMU_SEQUENCE, euroc_sequences, real_imu_file, select
+from slamlens.experiments.streams import rendered_flight_spec, replay_spec
 from slamlens.experiments.tables import Table, read_published, with_published, write_table
 
 # P1 Table I's columns, in its order.
@@ -40,7 +39,7 @@ VISION_NOTES = {
               "take-off (static initialization), through the {tracker} front end; not EuRoC's real images, which "
               "P1 ran on"}
 ALIGN = "se3"
-REST_LEAD_S = 2.5  # seconds of the stand-still before take-off a rendered image stream starts with
+VISIONS = ("simulated", "images")  # Options.vision
 
 FULL = {"runs": 1, "start": 0.0, "duration": None, "landmarks": 150, "sequences": [], "drift_step": 5.0}
 # Quick: 4 s from 15 s in, when the MAV flies (V1_01 sits on the floor for its first seconds, and the alignment
@@ -59,19 +58,10 @@ def _streams(options, sizes):
     out = []
     if options.vision == "images":
         for sequence in select(euroc_sequences(), sizes["sequences"]):
-            # The last REST_LEAD_S of the stand-still (static initialization takes its first second), then the
-            # flight; --duration counts seconds of flight after take-off.
-            takeoff = flight_window(sequence.groundtruth)[0]
-            start = max(rest_before_takeoff(sequence.groundtruth), takeoff - REST_LEAD_S)
-            rendered = {"start": start}
-            if sizes["duration"] is not None:
-                rendered["duration"] = takeoff - start + float(sizes["duration"])
             for seed in range(sizes["runs"]):
-                out.append((sequence, "synthetic", render_spec(sequence.groundtruth, seed, options.tracker,
-                                                               **rendered)))  # fmt: skip
+                out.append((sequence, "synthetic", rendered_flight_spec(sequence, seed, options.tracker,
+                                                                        sizes["duration"])))  # fmt: skip
         return out
-    if options.vision != "simulated":
-        raise ValueError(f"--vision must be 'simulated' or 'images', got {options.vision!r}")
     for sequence in select(euroc_sequences(), sizes["sequences"]):
         for seed in range(sizes["runs"]):
             out.append((sequence, "synthetic", replay_spec(sequence.groundtruth, seed, **config)))
