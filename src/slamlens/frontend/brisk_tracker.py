@@ -32,7 +32,7 @@ class BriskTracker(StereoFrontend):
 
     def detect(self, image):
         keypoints, desc = self.detector.detectAndCompute(image, None)
-        uv = np.array([k.pt for k in keypoints], dtype=float).reshape(-1, 2)
+        uv = cv2.KeyPoint_convert(keypoints).astype(float).reshape(-1, 2) if keypoints else np.empty((0, 2))
         return uv, desc if desc is not None else np.empty((0, self.detector.descriptorSize()), np.uint8)
 
     def stereo_features(self, left, right, stats):

@@ -2,8 +2,9 @@
 
 Two search regimes, one result (each descriptor's nearest neighbour in both directions, kept when each is the
 other's nearest and their distance is small enough):
-- dense: OpenCV's ``BFMatcher`` (popcount over 64-bit words) computes every distance, then applies the optional
-  permission mask; right when most pairs are allowed (frame to frame within a 120 px radius);
+- dense: OpenCV's brute-force search (``cv2.batchDistance``, BFMatcher's core: popcount over 64-bit words)
+  computes every distance, then applies the optional permission mask; right when most pairs are allowed (frame to
+  frame within a 120 px radius);
 - sparse: given the candidate pairs (:func:`window_pairs`, e.g. stereo keypoints within a few pixels of each
   other's rectified row, about 3% of all pairs), only their distances are computed (XOR and popcount, numpy) and
   the nearest of each descriptor is one unbuffered minimum per index; no Python loop per descriptor.
@@ -12,7 +13,6 @@ other's nearest and their distance is small enough):
 import cv2
 import numpy as np
 
-_MATCHER = cv2.BFMatcher(cv2.NORM_HAMMING)
 _INDEX_BITS = 32  # packed key of the sparse search: distance * 2^32 + index
 _NONE = np.iinfo(np.int64).max
 
@@ -32,14 +32,12 @@ def window_pairs(keys_a, keys_b, radius):
 
 
 def _dense_nearest(desc_a, desc_b, mask):
-    matches = _MATCHER.match(desc_a, desc_b, mask) if mask is not None else _MATCHER.match(desc_a, desc_b)
-    nearest = np.full(len(desc_a), -1, dtype=np.int64)
-    distance = np.full(len(desc_a), np.inf)
-    if matches:
-        query = np.fromiter((m.queryIdx for m in matches), np.int64, len(matches))
-        nearest[query] = np.fromiter((m.trainIdx for m in matches), np.int64, len(matches))
-        distance[query] = np.fromiter((m.distance for m in matches), float, len(matches))
-    return nearest, distance
+    # batchDistance is the search BFMatcher.match runs (same distances, same ties), minus the DMatch objects.
+    masked = {} if mask is None else {"mask": mask}
+    distance, nearest = cv2.batchDistance(desc_a, desc_b, cv2.CV_32S, normType=cv2.NORM_HAMMING, K=1, **masked)
+    nearest = nearest.ravel().astype(np.int64)
+    found = nearest >= 0
+    return np.where(found, nearest, -1), np.where(found, distance.ravel().astype(float), np.inf)
 
 
 def _sparse_nearest(owner, other, distance, size):

@@ -33,43 +33,52 @@ class KltTracker(StereoFrontend):
         self._previous = None  # (left image, landmark ids, left pixels, right pixels) of the last frame
         self._short_after = None  # per grid cell: its corner count after a search that came back short, else -1
         self._searched_at = None  # per grid cell: the frame of its last search
-        self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
-        self._lk = dict(winSize=(settings.klt_window, settings.klt_window), maxLevel=settings.klt_levels,
-                        criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, settings.klt_iterations, 0.01))
-        # The way back starts at the answer, so one level above the image is enough to see a track that fails.
-        self._lk_back = {**self._lk, "maxLevel": min(1, settings.klt_levels)}
+        self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8)) if settings.klt_clahe else None
+        window = (settings.klt_window, settings.klt_window)
+        criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, settings.klt_iterations, 0.01)
+        self._lk = {levels: dict(winSize=window, maxLevel=levels, criteria=criteria)
+                    for levels in {settings.klt_levels, settings.klt_stereo_levels, settings.klt_back_levels}}
 
-    def flow(self, image_a, image_b, uv_a, guess_b=None):
+    def flow(self, image_a, image_b, uv_a, guess_b=None, levels=None):
         """Forward-backward KLT: pixels in ``image_b`` and a mask of tracks whose round trip returns within
-        ``klt_max_fb_px`` and that stay inside the image. ``guess_b``: predicted pixels in ``image_b``."""
+        ``klt_max_fb_px`` and that stay inside the image. ``guess_b``: predicted pixels in ``image_b``;
+        ``levels``: pyramid levels of the forward flow (default ``klt_levels``)."""
         if len(uv_a) == 0:
             return np.empty((0, 2)), np.empty(0, dtype=bool)
+        lk = self._lk[self.settings.klt_levels if levels is None else levels]
         p0 = np.ascontiguousarray(uv_a, dtype=np.float32).reshape(-1, 1, 2)
         if guess_b is None:
-            p1, st1, _ = cv2.calcOpticalFlowPyrLK(image_a, image_b, p0, None, **self._lk)
+            p1, st1, _ = cv2.calcOpticalFlowPyrLK(image_a, image_b, p0, None, **lk)
         else:
             p1 = np.ascontiguousarray(guess_b, dtype=np.float32).reshape(-1, 1, 2)
             p1, st1, _ = cv2.calcOpticalFlowPyrLK(image_a, image_b, p0, p1, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
-                                                  **self._lk)  # fmt: skip
+                                                  **lk)  # fmt: skip
         uv_b = p1.reshape(-1, 2).astype(float)
         h, w = image_b.shape
+        # The way back starts at the answer, so a level or none above the image is enough to see a track that fails.
         p0r, st2, _ = cv2.calcOpticalFlowPyrLK(image_b, image_a, p1, p0.copy(), flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
-                                               **self._lk_back)  # fmt: skip
+                                               **self._lk[self.settings.klt_back_levels])  # fmt: skip
         ok = (st1.ravel() == 1) & (st2.ravel() == 1)
         ok &= np.linalg.norm(p0r.reshape(-1, 2) - p0.reshape(-1, 2), axis=1) <= self.settings.klt_max_fb_px
         ok &= (uv_b[:, 0] >= 0) & (uv_b[:, 1] >= 0) & (uv_b[:, 0] <= w - 1) & (uv_b[:, 1] <= h - 1)
         return uv_b, ok
 
-    def stereo(self, left, right, uv_left, guess_right, stats):
+    def stereo(self, left, right, uv_left, guess_right, close_guess, stats):
         """Right pixels of ``uv_left`` (NaN rows where KLT or the stereo check fails), KLT started at
-        ``guess_right``."""
-        uv_right, ok = self.flow(left, right, uv_left, guess_right)
+        ``guess_right``; the rows of ``close_guess`` (a track's own last disparity) search ``klt_stereo_levels``
+        pyramid levels, the others (the frame's typical disparity) ``klt_levels``."""
+        uv_right = np.full((len(uv_left), 2), np.nan)
+        ok = np.zeros(len(uv_left), dtype=bool)
+        groups = [close_guess, ~close_guess] if self.settings.klt_stereo_levels != self.settings.klt_levels else [
+            np.ones(len(uv_left), dtype=bool)]
+        for rows, levels in zip(groups, (self.settings.klt_stereo_levels, self.settings.klt_levels)):
+            if rows.any():
+                uv_right[rows], ok[rows] = self.flow(left, right, uv_left[rows], guess_right[rows], levels)
         stats.stereo_candidates += int(ok.sum())
         check = check_stereo_pairs(self.rig, uv_left[ok], uv_right[ok], self.settings)
         stats.epipolar_inliers += int(check.epipolar_inlier.sum())
         accepted = np.zeros(len(uv_left), dtype=bool)
         accepted[np.flatnonzero(ok)[check.accepted]] = True
-        uv_right = uv_right.copy()
         uv_right[~accepted] = np.nan
         stats.stereo_matches += int(accepted.sum())
         return uv_right
@@ -96,15 +105,21 @@ class KltTracker(StereoFrontend):
         cells = np.flatnonzero((counts < per_cell) & due)
         if budget <= 0 or cells.size == 0:
             return np.empty((0, 2))
+        r, c = np.divmod(cells, cols)
+        bounds = np.stack([r * h // rows, (r + 1) * h // rows, c * w // cols, (c + 1) * w // cols], axis=1)
         mask = np.full(image.shape, 255, dtype=np.uint8)
-        for u, v in np.rint(existing).astype(int).tolist():
+        # Only the corners that reach into a searched cell are drawn into the mask (a corner's circle is small).
+        centers = np.rint(existing).astype(int)
+        center_u, center_v = centers[:, None, 0], centers[:, None, 1]
+        gap_u = np.maximum(np.maximum(bounds[None, :, 2] - center_u, center_u - bounds[None, :, 3]), 0)
+        gap_v = np.maximum(np.maximum(bounds[None, :, 0] - center_v, center_v - bounds[None, :, 1]), 0)
+        reaches = ((gap_u**2 + gap_v**2) <= (s.klt_min_distance_px + 1) ** 2).any(axis=1)
+        for u, v in centers[reaches].tolist():
             cv2.circle(mask, (u, v), s.klt_min_distance_px, 0, -1)
         found = []
-        for cell in cells.tolist():
+        for cell, (v0, v1, u0, u1) in zip(cells.tolist(), bounds.tolist()):
             if budget <= 0:
                 break
-            r, c = divmod(int(cell), cols)
-            v0, v1, u0, u1 = r * h // rows, (r + 1) * h // rows, c * w // cols, (c + 1) * w // cols
             want = min(per_cell - int(counts[cell]), budget)
             corners = cv2.goodFeaturesToTrack(image[v0:v1, u0:u1], want, s.klt_quality, s.klt_min_distance_px,
                                               mask=mask[v0:v1, u0:u1])  # fmt: skip
@@ -122,7 +137,8 @@ class KltTracker(StereoFrontend):
         # KLT assumes constant brightness; the two EuRoC cameras differ in exposure (mean gray 145 vs 130 on
         # V1_01), and local histogram equalization lifts the left->right flows passing the checks from ~105 to
         # ~165 of 300 corners on the first frame.
-        left, right = self._clahe.apply(left), self._clahe.apply(right)
+        if self._clahe is not None:
+            left, right = self._clahe.apply(left), self._clahe.apply(right)
         if self._previous is not None:
             prev_image, prev_ids, prev_uv, prev_right = self._previous
             uv, ok = self.flow(prev_image, left, prev_uv)
@@ -136,7 +152,8 @@ class KltTracker(StereoFrontend):
         disparity[~known] = typical
         guess = np.vstack([uv + disparity, new_left + typical])
         # One left -> right flow for the tracked and the new corners together.
-        both_right = self.stereo(left, right, np.vstack([uv, new_left]), guess, stats)
+        close_guess = np.concatenate([known, np.zeros(len(new_left), dtype=bool)])
+        both_right = self.stereo(left, right, np.vstack([uv, new_left]), guess, close_guess, stats)
         uv_right, new_right = both_right[:len(uv)], both_right[len(uv):]
         stereo_new = np.isfinite(new_right[:, 0])
         stats.keypoints_left = len(uv) + len(new_left)

@@ -40,6 +40,9 @@ class FrontendSettings:
     # track with less drift than 31 px and 30 (docs/frontend.md, "Speed").
     klt_window: int = 15
     klt_levels: int = 3  # pyramid levels above the image
+    klt_stereo_levels: int = 3  # left -> right, for tracks starting at their own last disparity
+    klt_back_levels: int = 1  # the forward-backward check's way back
+    klt_clahe: bool = True  # local histogram equalization of both images first
     klt_iterations: int = 10  # per pyramid level
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
