@@ -65,10 +65,10 @@ class BriskTracker(StereoFrontend):
 
         kl, ml = mutual_best(prev_dl, d_l, self.settings.max_hamming, near(prev_l, uv_l))
         kr, mr = mutual_best(prev_dr, d_r, self.settings.max_hamming, near(prev_r, uv_r))
-        left_match = dict(zip(kl.tolist(), ml.tolist()))
-        pairs = [(k, m) for k, m in zip(kr.tolist(), mr.tolist()) if left_match.get(k) == m]
-        pairs = np.array(pairs, dtype=np.int64).reshape(-1, 2)
-        return pairs[:, 0], pairs[:, 1]
+        left_match = np.full(len(prev_ids), -1, dtype=np.int64)
+        left_match[kl] = ml
+        agree = left_match[kr] == mr
+        return kr[agree], mr[agree]
 
     def process(self, t_ns, left, right, predicted_T_WB=None):
         start = time.perf_counter()

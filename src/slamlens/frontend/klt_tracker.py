@@ -9,7 +9,10 @@ A tracked landmark whose right pixel fails the stereo check is still observed, i
 Cost (``benchmarks/frontend_speed.py``): the flows dominate, and a flow's cost grows with the window area, the
 pyramid levels and the iterations per point. Every flow therefore starts from a prediction — the previous pixel
 frame to frame, the previous disparity left to right, the original pixel on the way back — so that few levels and
-iterations converge.
+iterations converge: only the frame-to-frame flow and the new corners' left -> right flow (started at the frame's
+typical disparity) search the whole pyramid, a track's left -> right flow one level, the way back none. The
+Python binding cannot take a prebuilt pyramid (each call builds its own, ~0.2 ms), so the flows are not merged
+further.
 """
 
 import time
@@ -151,7 +154,6 @@ class KltTracker(StereoFrontend):
         typical = np.median(disparity[known], axis=0) if known.any() else np.zeros(2)
         disparity[~known] = typical
         guess = np.vstack([uv + disparity, new_left + typical])
-        # One left -> right flow for the tracked and the new corners together.
         close_guess = np.concatenate([known, np.zeros(len(new_left), dtype=bool)])
         both_right = self.stereo(left, right, np.vstack([uv, new_left]), guess, close_guess, stats)
         uv_right, new_right = both_right[:len(uv)], both_right[len(uv):]

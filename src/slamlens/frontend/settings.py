@@ -36,13 +36,13 @@ class FrontendSettings:
     klt_grid_columns: int = 8  # detection cells; each holds at most its share of the target
     klt_grid_rows: int = 5
     klt_retry_frames: int = 2  # a cell found short of corners is searched again after this many frames
-    # Every flow starts from a prediction, so a 15 px window and 10 iterations converge; on rendered flights they
-    # track with less drift than 31 px and 30 (docs/frontend.md, "Speed").
-    klt_window: int = 15
-    klt_levels: int = 3  # pyramid levels above the image
-    klt_stereo_levels: int = 3  # left -> right, for tracks starting at their own last disparity
-    klt_back_levels: int = 1  # the forward-backward check's way back
-    klt_clahe: bool = True  # local histogram equalization of both images first
+    # Every flow starts from a prediction, so an 11 px window and 10 iterations converge; on rendered flights the
+    # 11 px window tracks with less drift than 15 px (and 15 px than 31 px), see docs/frontend.md, "Speed".
+    klt_window: int = 11
+    klt_levels: int = 3  # pyramid levels above the image, frame to frame and for new corners left -> right
+    klt_stereo_levels: int = 1  # left -> right for tracks starting at their own last disparity
+    klt_back_levels: int = 0  # the forward-backward check's way back, which starts at the original pixel
+    klt_clahe: bool = True  # local histogram equalization first; without it a third of the stereo matches are lost
     klt_iterations: int = 10  # per pyramid level
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
