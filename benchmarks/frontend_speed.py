@@ -133,7 +133,10 @@ def main():
     rig = stereo_rig(*sequence.cameras)
     configs = [parse_config(text, args.set) for text in args.trackers]
     for _, tracker, overrides in configs:
-        FrontendSettings().with_overrides(overrides)  # a bad key fails before any timing
+        try:
+            FrontendSettings().with_overrides(overrides)  # a bad setting fails before any timing
+        except ValueError as exc:
+            p.error(str(exc))
         if tracker not in TARGET_MS:
             p.error(f"unknown tracker {tracker!r} (expected one of {', '.join(TARGET_MS)})")
     min_std = FrontendSettings().min_image_std

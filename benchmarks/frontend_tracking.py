@@ -9,6 +9,8 @@ With ``--flight`` each sequence is rendered over its whole flight (take-off to l
 each rendered flight's PNGs are deleted once its statistics are written (disk). A rerun with the same ``--work``
 resumes: a sequence whose front-end streams are complete is not rendered or tracked again (its CPU times are
 the ones recorded then), one whose images were dropped before its streams were written is rendered again.
+``--set key=value`` changes a front-end setting (e.g. ``brisk_octaves=0``); its streams are kept apart from the
+defaults'.
 
 Run: ``.venv/bin/python benchmarks/frontend_tracking.py --out results/frontend_tracking --work /tmp/fe_work
 --sequences V1_01_easy V1_02_medium --start 15 --duration 10`` (or ``--flight --drop-images`` for whole flights)
@@ -26,7 +28,7 @@ from bench_common import cell, script_parser, write_table  # noqa: E402
 from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.eval.track_accuracy import tracking_statistics  # noqa: E402
 from slamlens.experiments.sequences import flight_window  # noqa: E402
-from slamlens.frontend import run_frontend  # noqa: E402
+from slamlens.frontend import FrontendSettings, run_frontend  # noqa: E402
 from slamlens.sim.euroc_replay import ReplayConfig  # noqa: E402
 from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file, rendered_by_this_version  # noqa: E402
 
@@ -53,13 +55,20 @@ def main():
     parser.add_argument("--flight", action="store_true", help="each sequence's whole flight (take-off to landing)")
     parser.add_argument("--drop-images", action="store_true")
     parser.add_argument("--work", type=Path, required=True, help="folder for the rendered flights and streams")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="front-end setting override")
     args = parser.parse_args()
+    try:
+        settings = FrontendSettings().with_overrides(args.set)
+    except ValueError as exc:
+        parser.error(str(exc))
+    tag = "".join(f"_{item}" for item in args.set)  # streams of other settings do not overwrite these
     data = shared_data_dir()
     rows = []
     real = data / "euroc" / "V1_01_easy_head"
     for tracker in args.trackers:
         t0 = time.process_time()
-        fe = run_frontend(real, args.work / "streams" / f"V1_01_real-{tracker}", tracker=tracker, progress=True)
+        fe = run_frontend(real, args.work / "streams" / f"V1_01_real-{tracker}{tag}", tracker=tracker,
+                          settings=settings, progress=True)  # fmt: skip
         fe_cpu = time.process_time() - t0
         stats = tracking_statistics(fe.stream_path)
         rows.append(["V1_01_easy_head real (static, rotors on)", tracker, stats["frames"],
@@ -70,7 +79,7 @@ def main():
         start, duration = flight_window(groundtruth) if args.flight else (args.start, args.duration)
         start, duration = round(start, 2), round(duration, 2)
         folder = args.work / "rendered" / f"{name}_{start:g}_{duration:g}"
-        streams = {tracker: args.work / "streams" / f"{name}-{tracker}" for tracker in args.trackers}
+        streams = {tracker: args.work / "streams" / f"{name}-{tracker}{tag}" for tracker in args.trackers}
         missing = [tracker for tracker, path in streams.items() if _recorded_cpu(path) is None]
         render_cpu = None  # the rendered folder of an earlier run is reused if this renderer version wrote it
         if missing and not (rendered_by_this_version(folder) and (folder / "mav0" / "cam0" / "data").is_dir()):
@@ -82,7 +91,7 @@ def main():
         for tracker in args.trackers:
             if tracker in missing:
                 t0 = time.process_time()
-                run_frontend(folder, streams[tracker], tracker=tracker, progress=True)
+                run_frontend(folder, streams[tracker], tracker=tracker, settings=settings, progress=True)
                 _record_cpu(streams[tracker], time.process_time() - t0)
             stats = tracking_statistics(streams[tracker], folder)
             rows.append([f"{name} rendered {start:g}-{start + duration:g} s", tracker,
@@ -117,7 +126,8 @@ def _write(args, rows):
                 f"Command: python benchmarks/frontend_tracking.py --out {args.out} --work WORK --sequences "
                 f"{' '.join(args.sequences)} "
                 + ("--flight" if args.flight else f"--start {args.start:g} --duration {args.duration:g}")
-                + (" --drop-images" if args.drop_images else "")]  # fmt: skip
+                + (" --drop-images" if args.drop_images else "")
+                + "".join(f" --set {item}" for item in args.set)]  # fmt: skip
     return write_table(args.out, "frontend_tracking", header, rows, comments)
 
 

@@ -138,6 +138,27 @@ def test_spec_identity():
         run_all([a, a], ate_job, "unused", progress=False)
 
 
+def test_rendered_stream_key_follows_the_front_end_defaults(monkeypatch):
+    """A rendered stream is the front end's output: a changed front-end default must not reuse an old stream."""
+    from functools import partial
+
+    from slamlens.experiments.streams import render_spec
+    from slamlens.frontend import settings
+
+    def key(tracker="klt"):
+        return render_spec("gt/V1_01_easy.csv", 0, tracker, duration=10.0).key()
+
+    before = key()
+    assert key() == before and key("brisk") != before
+    with monkeypatch.context() as patch:
+        patch.setattr(settings, "FrontendSettings", partial(settings.FrontendSettings, klt_window=15))
+        assert key() != before
+    with monkeypatch.context() as patch:
+        patch.setattr(settings, "FRONTEND_VERSION", settings.FRONTEND_VERSION + 1)
+        assert key() != before
+    assert key() == before
+
+
 def test_dask_local_cluster(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     specs = make_specs(3)

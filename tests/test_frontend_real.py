@@ -2,17 +2,17 @@
 with its rotors running, so the camera is static up to vibration).
 
 Bounds are measured on the first 20 frames (``/tmp`` runs of ``run_frontend(..., max_frames=20)``, Dec 2026,
-OpenCV 4.14) and set with a margin, so a regression in detection, matching or tracking trips them while
+OpenCV 4.14; KLT with its 11 px window) and set with a margin, so a regression in detection, matching or tracking trips them while
 harmless changes (OpenCV version, thread timing) do not:
 
 | quantity (20 frames)                 | BRISK measured | bound | KLT measured | bound |
 |--------------------------------------|----------------|-------|--------------|-------|
-| stereo matches per frame, min        | 482            | 350   | 153          | 110   |
-| epipolar inlier ratio, mean          | 0.84           | 0.70  | 0.98         | 0.90  |
-| epipolar residual of written pairs   | med 0.28, max 2.00 | <= 2.0 (the threshold), median < 0.5 | med 0.13, max 1.94 | same |
+| stereo matches per frame, min        | 482            | 350   | 160          | 110   |
+| epipolar inlier ratio, mean          | 0.84           | 0.70  | 0.96         | 0.90  |
+| epipolar residual of written pairs   | med 0.28, max 2.00 | <= 2.0 (the threshold), median < 0.5 | med 0.16, max 1.99 | same |
 | survival frame to frame, mean        | 0.75           | 0.60  | 1.00         | 0.95  |
-| tracks seen in all 20 frames         | 135            | 80    | 153          | 110   |
-| VO translation over the run          | 2.5 mm         | 2 cm  | 1.2 mm       | 2 cm  |
+| tracks seen in all 20 frames         | 135            | 80    | 162          | 110   |
+| VO translation over the run          | 2.5 mm         | 2 cm  | 1.5 mm       | 2 cm  |
 """
 
 import numpy as np
@@ -88,3 +88,50 @@ def test_visual_odometry_stays_put_on_the_static_vehicle(real_run):
     for T in real_run.poses:
         assert np.linalg.norm(T[:3, 3]) < 0.02
         assert np.degrees(np.linalg.norm(so3_log(T[:3, :3]))) < 1.0
+
+
+@pytest.fixture(scope="module")
+def first_pair(v101_head):
+    from slamlens.datasets.euroc import read_euroc
+    from slamlens.frontend.images import load_stereo_pair
+
+    if not (v101_head / "mav0").is_dir():
+        pytest.skip("V1_01_easy_head not in the shared data")
+    sequence = read_euroc(v101_head)
+    rig = stereo_rig(*sequence.cameras)
+    return rig, load_stereo_pair(sequence.images.left[0], sequence.images.right[0], rig, 2.0)
+
+
+def test_klt_new_corners_keep_their_distance_from_tracked_ones(first_pair):
+    from slamlens.frontend.klt_tracker import KltTracker
+
+    rig, (left, _) = first_pair
+    settings = FrontendSettings()
+    corners = KltTracker(rig, settings).detect(left, np.empty((0, 2)))
+    # Keep the corners outside the image's middle third: the cells there are searched again, next to them.
+    middle = (corners[:, 0] > 250) & (corners[:, 0] < 500)
+    tracked = corners[~middle]
+    new = KltTracker(rig, settings).detect(left, tracked)
+    assert len(new) >= 0.5 * middle.sum()
+    gaps = np.linalg.norm(new[:, None, :] - tracked[None, :, :], axis=2).min(axis=1)
+    assert gaps.min() >= settings.klt_min_distance_px - 1.0  # the mask's circles are drawn at rounded pixels
+
+
+@pytest.mark.parametrize("overrides", [[], ["klt_window=15", "klt_stereo_levels=3", "klt_back_levels=1"]])
+def test_klt_stereo_flow_agrees_whatever_the_levels(first_pair, overrides):
+    """A track's left -> right flow starts at its last disparity and searches fewer pyramid levels than a new
+    corner's; on the static first frames both must land on the same right pixels as the full search."""
+    from slamlens.frontend.klt_tracker import KltTracker
+
+    rig, (left, right) = first_pair
+    settings = FrontendSettings().with_overrides(overrides)
+    tracker = KltTracker(rig, settings)
+    first = tracker.process(0, left, right)
+    second = tracker.process(50_000_000, left, right)
+    same = np.isin(second.landmark_ids, first.landmark_ids)
+    assert same.mean() > 0.95
+    by_id = {int(i): k for k, i in enumerate(first.landmark_ids)}
+    rows = [by_id[int(i)] for i in second.landmark_ids[same]]
+    stereo = np.isfinite(second.uv_right[same, 0]) & np.isfinite(first.uv_right[rows, 0])
+    assert stereo.mean() > 0.9
+    np.testing.assert_allclose(second.uv_right[same][stereo], first.uv_right[rows][stereo], atol=0.1)

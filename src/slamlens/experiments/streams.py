@@ -7,6 +7,7 @@ A stream spec is a RunSpec whose ``estimator`` names the simulator ("torus", "eu
 the stream copied, and whose ``settings`` hold the configuration.
 """
 
+from dataclasses import asdict
 from pathlib import Path
 
 from slamlens.experiments.run_spec import RunSpec
@@ -29,10 +30,13 @@ def replay_spec(groundtruth_file, seed, imu_file=None, **config):
 
 def render_spec(groundtruth_file, seed, tracker, **config):
     """A rendered EuRoC folder of a ground truth (ReplayConfig fields ``config``) run through the ``tracker``
-    front end: the stream is the front end's. The renderer's version is part of the key."""
+    front end (its default settings): the stream is the front end's. The renderer's version, the front end's
+    version and its settings are part of the key, so a changed default is not mistaken for a cached stream."""
+    from slamlens.frontend.settings import FRONTEND_VERSION, FrontendSettings
     from slamlens.sim.image_replay import RENDER_VERSION
 
-    settings = {"config": dict(config), "tracker": tracker, "renderer_version": RENDER_VERSION}
+    settings = {"config": dict(config), "tracker": tracker, "renderer_version": RENDER_VERSION,
+                "frontend": {"version": FRONTEND_VERSION, "settings": asdict(FrontendSettings())}}  # fmt: skip
     return RunSpec("euroc-render", str(groundtruth_file), seed, settings)
 
 
