@@ -2,12 +2,12 @@
 
 Runs ``brisk`` and ``klt`` over the first ``--frames`` stereo pairs (default: all 95) of a EuRoC folder (default:
 the shared real V1_01_easy_head), with OpenCV and numpy's BLAS on one thread. Every OpenCV call the trackers make
-(BRISK detect+describe, CLAHE, pyramidal LK, Shi-Tomasi, brute-force Hamming search, PnP RANSAC and refinement) is
-wrapped and its CPU time (``time.process_time``) summed: that is the floor no Python glue can go under. BRISK's
-sparse stereo matching (numpy) is timed too and shown as part of the glue. Prints per configuration the CPU ms per
-frame, the OpenCV floor, the ratio, the split per call, and the target of issue 22 (KLT <= 8 ms, BRISK <= 25 ms).
-Image decoding (PNG) is outside the timed part, as it is outside a tracker. ``--set key=value`` changes a
-front-end setting of every configuration.
+(BRISK detect+describe, histogram equalization or CLAHE, pyramidal LK, Shi-Tomasi, brute-force Hamming search,
+PnP RANSAC and refinement) is wrapped and its CPU time (``time.process_time``) summed: that is the floor no Python
+glue can go under. BRISK's sparse stereo matching (numpy) is timed too and shown as part of the glue. Prints per
+configuration the CPU ms per frame, the OpenCV floor, the ratio, the split per call, and the target of issue 22
+(KLT <= 8 ms, BRISK <= 25 ms). Image decoding (PNG) is outside the timed part, as it is outside a tracker.
+``--set key=value`` changes a front-end setting of every configuration.
 
 A configuration is ``TRACKER[:KEY=VALUE,...]`` (``--trackers klt brisk brisk:brisk_octaves=0``); with
 ``--rounds N`` the configurations are timed in turn N times and each one's median round is printed, with its CPU
@@ -34,7 +34,7 @@ from slamlens.io.calibration import stereo_rig  # noqa: E402
 
 TARGET_MS = {"klt": 8.0, "brisk": 25.0}
 MODULE_CALLS = ("calcOpticalFlowPyrLK", "goodFeaturesToTrack", "solvePnPRansac", "solvePnPRefineLM", "batchDistance",
-                "buildOpticalFlowPyramid", "Rodrigues")  # fmt: skip
+                "buildOpticalFlowPyramid", "Rodrigues", "equalizeHist")  # fmt: skip
 
 
 class Clock:

@@ -2,17 +2,17 @@
 with its rotors running, so the camera is static up to vibration).
 
 Bounds are measured on the first 20 frames (``/tmp`` runs of ``run_frontend(..., max_frames=20)``, Dec 2026,
-OpenCV 4.14; KLT with its 11 px window) and set with a margin, so a regression in detection, matching or tracking trips them while
+OpenCV 4.14; KLT with its 11 px window and global histogram equalization) and set with a margin, so a regression in detection, matching or tracking trips them while
 harmless changes (OpenCV version, thread timing) do not:
 
 | quantity (20 frames)                 | BRISK measured | bound | KLT measured | bound |
 |--------------------------------------|----------------|-------|--------------|-------|
-| stereo matches per frame, min        | 482            | 350   | 160          | 110   |
+| stereo matches per frame, min        | 482            | 350   | 189          | 110   |
 | epipolar inlier ratio, mean          | 0.84           | 0.70  | 0.96         | 0.90  |
-| epipolar residual of written pairs   | med 0.28, max 2.00 | <= 2.0 (the threshold), median < 0.5 | med 0.16, max 1.99 | same |
-| survival frame to frame, mean        | 0.75           | 0.60  | 1.00         | 0.95  |
-| tracks seen in all 20 frames         | 135            | 80    | 162          | 110   |
-| VO translation over the run          | 2.5 mm         | 2 cm  | 1.5 mm       | 2 cm  |
+| epipolar residual of written pairs   | med 0.28, max 2.00 | <= 2.0 (the threshold), median < 0.5 | med 0.13, max 1.96 | same |
+| survival frame to frame, mean        | 0.75           | 0.60  | 0.99         | 0.95  |
+| tracks seen in all 20 frames         | 135            | 80    | 185          | 110   |
+| VO translation over the run          | 2.5 mm         | 2 cm  | 1.1 mm       | 2 cm  |
 """
 
 import numpy as np
@@ -135,3 +135,17 @@ def test_klt_stereo_flow_agrees_whatever_the_levels(first_pair, overrides):
     stereo = np.isfinite(second.uv_right[same, 0]) & np.isfinite(first.uv_right[rows, 0])
     assert stereo.mean() > 0.9
     np.testing.assert_allclose(second.uv_right[same][stereo], first.uv_right[rows][stereo], atol=0.1)
+
+
+def test_klt_equalization_is_one_of_the_named_ones(first_pair):
+    from slamlens.frontend.klt_tracker import KltTracker
+
+    rig, (left, right) = first_pair
+    with pytest.raises(ValueError, match="klt_equalization=local: expected one of global, clahe, none"):
+        FrontendSettings().with_overrides(["klt_equalization=local"])
+    with pytest.raises(ValueError, match="expected one of global, clahe, none"):
+        KltTracker(rig, FrontendSettings(klt_equalization="local"))
+    # The two cameras differ in exposure: any equalization finds far more stereo matches than none.
+    stereo = {mode: KltTracker(rig, FrontendSettings(klt_equalization=mode)).process(0, left, right).stats.stereo_matches
+              for mode in ("global", "clahe", "none")}  # fmt: skip
+    assert min(stereo["global"], stereo["clahe"]) > 1.5 * stereo["none"], stereo

@@ -22,6 +22,7 @@ import numpy as np
 
 from slamlens.frontend.frame_stats import FrameStats
 from slamlens.frontend.images import FrameSkipped
+from slamlens.frontend.settings import KLT_EQUALIZATIONS
 from slamlens.frontend.stereo_check import check_stereo_pairs
 from slamlens.frontend.stereo_frontend import StereoFrontend
 
@@ -36,11 +37,23 @@ class KltTracker(StereoFrontend):
         self._previous = None  # (left image, landmark ids, left pixels, right pixels) of the last frame
         self._short_after = None  # per grid cell: its corner count after a search that came back short, else -1
         self._searched_at = None  # per grid cell: the frame of its last search
-        self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8)) if settings.klt_clahe else None
+        if settings.klt_equalization not in KLT_EQUALIZATIONS:
+            raise ValueError(f"klt_equalization={settings.klt_equalization!r}: expected one of "
+                             f"{', '.join(KLT_EQUALIZATIONS)}")  # fmt: skip
+        clahe = settings.klt_equalization == "clahe"
+        self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8)) if clahe else None
         window = (settings.klt_window, settings.klt_window)
         criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, settings.klt_iterations, 0.01)
         self._lk = {levels: dict(winSize=window, maxLevel=levels, criteria=criteria)
                     for levels in {settings.klt_levels, settings.klt_stereo_levels, settings.klt_back_levels}}
+
+    def equalize(self, image):
+        """KLT assumes constant brightness, but the two EuRoC cameras differ in exposure (mean gray 145 vs 130 on
+        V1_01) and each camera's exposure drifts: equalizing every image's histogram (``klt_equalization``) lifts
+        the stereo matches on the real frames from 79 to ~200 per frame."""
+        if self.settings.klt_equalization == "global":
+            return cv2.equalizeHist(image)
+        return self._clahe.apply(image) if self._clahe is not None else image
 
     def flow(self, image_a, image_b, uv_a, guess_b=None, levels=None):
         """Forward-backward KLT: pixels in ``image_b`` and a mask of tracks whose round trip returns within
@@ -137,11 +150,7 @@ class KltTracker(StereoFrontend):
     def process(self, t_ns, left, right, predicted_T_WB=None):
         start = time.perf_counter()
         stats = FrameStats()
-        # KLT assumes constant brightness; the two EuRoC cameras differ in exposure (mean gray 145 vs 130 on
-        # V1_01), and local histogram equalization lifts the left->right flows passing the checks from ~105 to
-        # ~165 of 300 corners on the first frame.
-        if self._clahe is not None:
-            left, right = self._clahe.apply(left), self._clahe.apply(right)
+        left, right = self.equalize(left), self.equalize(right)
         if self._previous is not None:
             prev_image, prev_ids, prev_uv, prev_right = self._previous
             uv, ok = self.flow(prev_image, left, prev_uv)

@@ -6,6 +6,9 @@ from dataclasses import dataclass, replace
 from slamlens.settings_overrides import parse_overrides
 
 TRACKERS = ("brisk", "klt")
+# How KLT evens out the two cameras' brightness before any flow: a global histogram equalization of each image,
+# OpenCV's CLAHE (local, 8 x 8 tiles), or nothing.
+KLT_EQUALIZATIONS = ("global", "clahe", "none")
 # Bumped whenever the front end's output changes for the same settings, so old caches are not reused.
 FRONTEND_VERSION = 4
 
@@ -42,7 +45,7 @@ class FrontendSettings:
     klt_levels: int = 3  # pyramid levels above the image, frame to frame and for new corners left -> right
     klt_stereo_levels: int = 1  # left -> right for tracks starting at their own last disparity
     klt_back_levels: int = 0  # the forward-backward check's way back, which starts at the original pixel
-    klt_clahe: bool = True  # local histogram equalization first; without it a third of the stereo matches are lost
+    klt_equalization: str = "global"  # KLT_EQUALIZATIONS; "none" loses half the stereo matches (docs/frontend.md)
     klt_iterations: int = 10  # per pyramid level
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
@@ -50,4 +53,4 @@ class FrontendSettings:
         """A copy with ``key=value`` strings applied (``--set`` on the command line), parsed as every ``--set`` is
         (:mod:`slamlens.settings_overrides`): values take the field's type, and an unknown key or a value of the
         wrong type is a clear ValueError."""
-        return replace(self, **parse_overrides(type(self), items))
+        return replace(self, **parse_overrides(type(self), items, choices={"klt_equalization": KLT_EQUALIZATIONS}))
