@@ -148,6 +148,8 @@ def test_klt_equalization_is_one_of_the_named_ones(first_pair):
     with pytest.raises(ValueError, match="expected one of global, clahe, none"):
         KltTracker(rig, FrontendSettings(klt_equalization="local"))
     # The two cameras differ in exposure: any equalization finds far more stereo matches than none.
-    stereo = {mode: KltTracker(rig, FrontendSettings(klt_equalization=mode)).process(0, left, right).stats.stereo_matches
-              for mode in ("global", "clahe", "none")}  # fmt: skip
+    stereo = {}
+    for mode in ("global", "clahe", "none"):
+        tracker = KltTracker(rig, FrontendSettings(klt_equalization=mode))
+        stereo[mode] = tracker.process(0, left, right).stats.stereo_matches
     assert min(stereo["global"], stereo["clahe"]) > 1.5 * stereo["none"], stereo
