@@ -45,7 +45,7 @@ class FrontendSettings:
     klt_levels: int = 3  # pyramid levels above the image, frame to frame and for new corners left -> right
     klt_stereo_levels: int = 1  # left -> right for tracks starting at their own last disparity
     klt_back_levels: int = 0  # the forward-backward check's way back, which starts at the original pixel
-    klt_equalization: str = "global"  # KLT_EQUALIZATIONS; "none" loses half the stereo matches (docs/frontend.md)
+    klt_equalization: str = "global"  # KLT_EQUALIZATIONS; "none" keeps 79 of ~210 stereo matches (docs/frontend.md)
     klt_iterations: int = 10  # per pyramid level
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
