@@ -27,12 +27,12 @@ from slamlens.experiments.metrics import run_ate
 from slamlens.io.run_output import read_run_output
 
 PEER = "gtsam-inc-fls"
-# label -> (preset, its own overrides): the presets of issue 19 item 4, OKVIS at P1's two window sizes.
+# label -> (preset, its own overrides): the presets of issue 19 item 4, OKVIS at P1's two sizes (window-keyframes).
 ESTIMATORS = {
     "msckf": ("msckf", ()),
     "fej-msckf": ("fej-msckf", ()),
-    "okvis (3,5)": ("okvis", ()),
-    "okvis (10,5)": ("okvis", ("window=10",)),
+    "okvis-3-5": ("okvis", ()),
+    "okvis-10-5": ("okvis", ("window=10",)),
     "fls": ("fls", ()),
     "ri-fls": ("ri-fls", ()),
     "fej-fls": ("fej-fls", ()),
