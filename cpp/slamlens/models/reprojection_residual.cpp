@@ -23,17 +23,24 @@ LandmarkModel parse_landmark_model(const std::string& name) {
 
 namespace {
 
-// Writes the 2 rows [row0, row0 + 2) of a pose variable's Jacobian, given it w.r.t. the global (dtheta, dp).
-void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, const double* storage, const Mat26& J_global,
-                         double* out, int rows, int row0) {
-  if (kind == cost::VariableKind::NavState) {
-    Eigen::Matrix<double, 2, 9> J = Eigen::Matrix<double, 2, 9>::Zero();
-    J.leftCols<3>() = J_global.leftCols<3>();
-    J.rightCols<3>() = J_global.rightCols<3>();
-    Eigen::Map<Eigen::MatrixXd>(out, rows, 9).middleRows(row0, 2) = J * manifold::nav_chart_to_global(chart, cost::load_nav_state(storage));
-  } else {
-    Eigen::Map<Eigen::MatrixXd>(out, rows, 6).middleRows(row0, 2) = J_global * manifold::pose_chart_to_global(chart, cost::load_pose(storage));
+// Writes the 2 rows [row0, row0 + 2) of a pose variable's Jacobian, given it w.r.t. the global (dtheta, dp) at
+// the variable's pose x. A chart changes only the rotation columns (chart_jacobians.hpp: J_chart = J_global *
+// chart_to_global), and a NavState's velocity columns are zero: no view depends on a velocity, so the
+// right-invariant chart's -v^ block meets only zeros. Written column block by column block, not as the 2x9 by
+// 9x9 product (a general matrix product into the Map: 11 % of an fls frame's instructions on a stereo replay).
+void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, const manifold::Pose& x,
+                         const Mat26& J_global, double* out, int rows, int row0) {
+  Mat23 J_theta = J_global.leftCols<3>();
+  switch (chart) {
+    case manifold::ChartKind::TraditionalGlobal: break;
+    case manifold::ChartKind::TraditionalLocal: J_theta = J_global.leftCols<3>() * x.R; break;
+    case manifold::ChartKind::RightInvariant: J_theta -= J_global.rightCols<3>() * so3::hat(x.p); break;
   }
+  const int cols = kind == cost::VariableKind::NavState ? 9 : 6;
+  Eigen::Map<Eigen::MatrixXd> J(out, rows, cols);
+  J.block<2, 3>(row0, 0) = J_theta;
+  if (kind == cost::VariableKind::NavState) J.block<2, 3>(row0, 3).setZero();
+  J.block<2, 3>(row0, cols - 3) = J_global.rightCols<3>();
 }
 
 }  // namespace
@@ -90,6 +97,7 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
   Mat43 dh_dl = Mat43::Zero();
   Mat46 dh_da = Mat46::Zero();
   int landmark_index = 1, anchor_index = -1;
+  manifold::Pose anchor;
   if (model_ == LandmarkModel::WorldPoint) {
     w = Eigen::Map<const Vec3>(values[1]);
     dh_dl.topRows<3>().setIdentity();
@@ -98,8 +106,7 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
     const double* l = values[landmark_index];
     rho = l[2];
     if (rho < 0.0) return false;
-    const manifold::Pose anchor =
-        model_ == LandmarkModel::InverseDepth ? cost::load_body_pose(anchor_kind_, values[1]) : manifold::Pose{};
+    if (model_ == LandmarkModel::InverseDepth) anchor = cost::load_body_pose(anchor_kind_, values[1]);
     const Vec3 f(l[0], l[1], 1.0);
     const Vec3 u = anchor.R * (T_B_anchor_.R * f + rho * T_B_anchor_.p);
     w = u + rho * anchor.p;
@@ -134,10 +141,10 @@ bool ReprojectionResidual::evaluate(const double* const* values, const manifold:
       Mat26 J;
       J.leftCols<3>() = Jq * R_CW * so3::hat(w - rho * body.p);
       J.rightCols<3>() = -rho * Jq * R_CW;
-      write_pose_jacobian(body_kind_, charts[0], values[0], J, jacobians[0], rows, 2 * o);
+      write_pose_jacobian(body_kind_, charts[0], body, J, jacobians[0], rows, 2 * o);
     }
     if (anchor_index >= 0 && jacobians[anchor_index] != nullptr) {
-      write_pose_jacobian(anchor_kind_, charts[anchor_index], values[anchor_index], Jq_h * dh_da,
+      write_pose_jacobian(anchor_kind_, charts[anchor_index], anchor, Jq_h * dh_da,
                           jacobians[anchor_index], rows, 2 * o);
     }
   }

@@ -152,7 +152,6 @@ StepResult Solver::levenberg_marquardt_step(cost::Problem& problem, const StepOp
 
 SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& criteria) {
   SolveSummary s;
-  s.initial_cost = s.final_cost = problem.cost();
   if (problem.num_residuals() == 0) {
     s.converged = true;
     s.reason = "empty";
@@ -161,6 +160,8 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
   for (s.iterations = 1; s.iterations <= criteria.max_iterations; ++s.iterations) {
     const StepResult r =
         criteria.levenberg_marquardt ? levenberg_marquardt_step(problem) : gauss_newton_step(problem);
+    // The first step's linearization evaluated the cost at the start: no separate pass over the residuals.
+    if (s.iterations == 1) s.initial_cost = s.final_cost = r.cost_before;
     if (!criteria.levenberg_marquardt && r.cost_after > r.cost_before * (1.0 + 1e-12) + 1e-300) {
       // A Gauss-Newton step that increases the cost: undo it and report (LM would have damped it).
       s.reason = "cost_increased";
