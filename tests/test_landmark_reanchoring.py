@@ -224,3 +224,22 @@ def test_landmarks_in_a_prior_outlive_their_second_anchor(clean_replay, tmp_path
     run_stream(clean_replay, tmp_path / "run", "ri-fls", ["reanchor_in_prior=true"], progress=False)
     ate, _ = run_ate(tmp_path / "run")
     assert ate.translation_rmse_m < 1.5e-3, ate.translation_rmse_m
+
+
+def test_a_reanchoring_budget_bounds_the_landmarks_that_join_a_prior(clean_replay, tmp_path):
+    """``max_reanchored``: at most that many landmarks re-anchored per marginalization; the others leave with their
+    anchor, so the landmarks in priors (the dense part of the reduced system) stay within the budget."""
+    stream = Stream.open(clean_replay)
+
+    def in_priors(overrides):
+        engine = engine_for(stream, "fls", overrides)
+        return np.array([step_engine(engine, stream, frame)[0].landmarks_in_priors for frame in stream.frames()])
+
+    unbounded, bounded = in_priors([]), in_priors(["max_reanchored=5"])
+    # Without a budget the first marginalization re-anchors every landmark the first frame saw.
+    assert unbounded.max() > 20, unbounded.max()
+    assert 0 < bounded.max() <= 5, bounded.max()
+    # Fewer links kept, the same estimator otherwise: noise-free, the truth is still recovered.
+    run_stream(clean_replay, tmp_path / "run", "fls", ["max_reanchored=5"], progress=False)
+    ate, _ = run_ate(tmp_path / "run")
+    assert ate.translation_rmse_m < 1.5e-3, ate.translation_rmse_m

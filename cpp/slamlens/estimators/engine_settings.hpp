@@ -82,6 +82,7 @@ struct EngineSettings {
   PriorJacobian prior_jacobian = PriorJacobian::Exact;
   bool reanchor = false;
   bool reanchor_in_prior = false;
+  int max_reanchored = 0;
   bool drop_shared_observations = false;
   bool stereo = true;
   // Huber at 3 sigma bounds the pull of an outlier on the step before the chi-square gate removes it, and

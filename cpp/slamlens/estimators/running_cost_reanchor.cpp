@@ -18,24 +18,34 @@
 // point (landmark_reanchoring.hpp), and the landmark lives until no window state observes it, as GTSAM's points
 // do. The presets leave it off: it costs about 2.5x the time per frame (every such landmark joins the dense prior
 // and the reduced system) and measured no better (docs/settings.md).
+#include <algorithm>
+
 #include "slamlens/estimators/running_cost.hpp"
 #include "slamlens/estimators/landmark_reanchoring.hpp"
 
 namespace slamlens::estimators {
 
+// settings.max_reanchored bounds the landmarks re-anchored at once: each joins the leaving state's dense prior and
+// so the reduced system for a frame (3 unknowns each). After the first frames of a run every landmark still
+// tracked shares the first anchor, and re-anchoring all of them at once (~140 on a 150-landmark stereo replay)
+// quadruples that frame's factorization. Those kept are the ones seen by the most staying states, whose
+// links the re-anchoring preserves the longest.
 void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
   std::vector<Reanchoring> items;
   std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
+  std::vector<std::size_t> staying_views;  // per item
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem || !leaving.count(track.anchor)) continue;
     const cost::VariableId lm = landmark_variable(landmark);
     if (!problem_.has_variable(lm)) continue;
     std::int64_t new_anchor = -1;
-    std::size_t reprojections = 0;
+    std::size_t reprojections = 0, staying = 0;
     for (const TrackObservation& o : track.observations) {
       if (o.residual < 0) continue;
       ++reprojections;
-      if (new_anchor < 0 && !leaving.count(o.frame)) new_anchor = o.frame;  // in time order: the oldest
+      if (leaving.count(o.frame)) continue;
+      ++staying;
+      if (new_anchor < 0) new_anchor = o.frame;  // in time order: the oldest
     }
     if (new_anchor < 0) continue;
     std::size_t priors = 0;
@@ -46,6 +56,24 @@ void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     if (priors > 0 && !settings_.reanchor_in_prior) continue;
     items.push_back({lm, body_id(track.anchor), body_id(new_anchor)});
     moves.emplace_back(landmark, new_anchor);
+    staying_views.push_back(staying);
+  }
+  const std::size_t budget = static_cast<std::size_t>(settings_.max_reanchored);
+  if (budget > 0 && items.size() > budget) {
+    std::vector<std::size_t> order(items.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return staying_views[a] > staying_views[b]; });
+    order.resize(budget);
+    std::sort(order.begin(), order.end());  // the tracks' order, as without a budget
+    std::vector<Reanchoring> kept_items;
+    std::vector<std::pair<std::int64_t, std::int64_t>> kept_moves;
+    for (std::size_t i : order) {
+      kept_items.push_back(items[i]);
+      kept_moves.push_back(moves[i]);
+    }
+    items.swap(kept_items);
+    moves.swap(kept_moves);
   }
   if (items.empty()) return;
   // Values and priors first (false: behind the new anchor's camera -- marginalized with its anchor as before),

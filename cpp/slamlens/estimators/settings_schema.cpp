@@ -140,6 +140,10 @@ std::vector<SettingSpec> make_schema() {
               "that observes it, not marginalized with the anchor"),
       boolean("reanchor_in_prior", &E::reanchor_in_prior, kReanchor,
               "also re-anchor landmarks already in a marginalization prior, transforming the prior's columns"),
+      integer("max_reanchored", &E::max_reanchored, closed(0, 1e9), kReanchor,
+              "at most this many landmarks re-anchored per marginalization, those seen by the most staying "
+              "states first; the others leave with their anchor (each re-anchored one joins the dense prior for a "
+              "frame); 0 = no limit"),
       boolean("drop_shared_observations", &E::drop_shared_observations, kStateLandmarks,
               "approximation: a marginalized state's views of landmarks a staying state still sees are dropped, "
               "so priors never hold landmarks (VINS-Mono style; changes the estimator)"),
