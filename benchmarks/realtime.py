@@ -14,7 +14,8 @@ over the budget, the median's ratio to GTSAM's, and the ATE (position + yaw alig
 percentile. Single-threaded; times are of this machine and run, never asserted anywhere.
 
 Run: .venv/bin/python benchmarks/realtime.py --out /tmp/realtime [--results results/benchmarks/realtime]
-[--estimators msckf,okvis,...] [--set key=value ...] [--replays V1_01_easy:20:40,...] [--budget-ms 25]
+[--estimators msckf,okvis-3-5,...] [--with-tradeoffs] [--set key=value ...] [--replays V1_01_easy:20:40,...]
+[--budget-ms 25]
 """
 
 from pathlib import Path
@@ -39,6 +40,17 @@ ESTIMATORS = {
     "swf": ("swf", ()),
     PEER: (PEER, ()),
 }
+# What trades accuracy for time, measured beside the presets (``--with-tradeoffs``): the fixed-lag smoothers with a
+# budget on the landmarks re-anchored at once (the first marginalization otherwise re-anchors every landmark of
+# the first frame), and swf without its landmark-dense prior (not P1's exact SWF).
+TRADEOFFS = {
+    "fls-budget20": ("fls", ("max_reanchored=20",)),
+    "ri-fls-budget20": ("ri-fls", ("max_reanchored=20",)),
+    "fej-fls-budget20": ("fej-fls", ("max_reanchored=20",)),
+    "swf-drop-shared": ("swf", ("drop_shared_observations=true",)),
+}
+ESTIMATORS.update(TRADEOFFS)
+PRESET_LABELS = [label for label in ESTIMATORS if label not in TRADEOFFS]
 REPLAYS = "V1_01_easy:20:40,MH_04_difficult:35:40,V1_03_difficult:40:40"
 
 
@@ -113,13 +125,16 @@ def main():
                         help="folder of EuRoC's TUM ground truths (default ../shared/data/euroc/groundtruth)")
     parser.add_argument("--track-loss", type=float, default=0.01, help="per-frame track loss (default 0.01)")
     parser.add_argument("--landmarks", type=int, default=150, help="tracked landmarks per frame (default 150)")
-    parser.add_argument("--estimators", default=",".join(ESTIMATORS), help="comma-separated labels (default: all)")
+    parser.add_argument("--estimators", default=",".join(PRESET_LABELS),
+                        help=f"comma-separated labels (default: the presets and the peer; also {', '.join(TRADEOFFS)})")
+    parser.add_argument("--with-tradeoffs", action="store_true", help=f"also {', '.join(TRADEOFFS)}")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override for every slamlens preset (repeatable)")
     parser.add_argument("--budget-ms", type=float, default=25.0, help="CPU budget per frame (default 25 ms)")
     parser.add_argument("--results", type=Path, help="also write realtime.md / .csv here")
     args = parser.parse_args()
     labels = [n.strip() for n in args.estimators.split(",") if n.strip()]
+    labels += [n for n in TRADEOFFS if args.with_tradeoffs and n not in labels]
     unknown = [n for n in labels if n not in ESTIMATORS]
     if unknown:
         parser.error(f"unknown estimator(s) {', '.join(unknown)}: expected some of {', '.join(ESTIMATORS)}")

@@ -25,11 +25,12 @@
 
 namespace slamlens::estimators {
 
-// settings.max_reanchored bounds the landmarks re-anchored at once: each joins the leaving state's dense prior and
-// so the reduced system for a frame (3 unknowns each). After the first frames of a run every landmark still
-// tracked shares the first anchor, and re-anchoring all of them at once (~140 on a 150-landmark stereo replay)
-// quadruples that frame's factorization. Those kept are the ones seen by the most staying states, whose
-// links the re-anchoring preserves the longest.
+// settings.max_reanchored bounds the re-anchored landmarks that join the leaving state's prior at once: each joins
+// its dense landmark block and so the reduced system for a frame (3 unknowns each). After the first second of a
+// run every landmark still tracked shares the first anchor, and all of them joining the prior (~140 on a
+// 150-landmark stereo replay) quadruples that frame's factorization. Those that join are the ones seen by the
+// most staying states; the others are re-anchored all the same, with the leaving states' views of them dropped
+// (that information is lost, the landmark and its links to the staying states are kept).
 void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
   std::vector<Reanchoring> items;
   std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
@@ -58,24 +59,16 @@ void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     moves.emplace_back(landmark, new_anchor);
     staying_views.push_back(staying);
   }
+  if (items.empty()) return;
+  std::vector<bool> joins_prior(items.size(), true);
   const std::size_t budget = static_cast<std::size_t>(settings_.max_reanchored);
   if (budget > 0 && items.size() > budget) {
     std::vector<std::size_t> order(items.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return staying_views[a] > staying_views[b]; });
-    order.resize(budget);
-    std::sort(order.begin(), order.end());  // the tracks' order, as without a budget
-    std::vector<Reanchoring> kept_items;
-    std::vector<std::pair<std::int64_t, std::int64_t>> kept_moves;
-    for (std::size_t i : order) {
-      kept_items.push_back(items[i]);
-      kept_moves.push_back(moves[i]);
-    }
-    items.swap(kept_items);
-    moves.swap(kept_moves);
+    for (std::size_t k = budget; k < order.size(); ++k) joins_prior[order[k]] = false;
   }
-  if (items.empty()) return;
   // Values and priors first (false: behind the new anchor's camera -- marginalized with its anchor as before),
   // then every reprojection again with the new anchor.
   const std::vector<bool> done =
@@ -90,7 +83,12 @@ void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     }
     track.anchor = moves[i].second;
     for (TrackObservation& o : track.observations) {
-      if (o.residual == -2) add_reprojection(moves[i].first, track, o);
+      if (o.residual != -2) continue;
+      if (joins_prior[i] || !leaving.count(o.frame)) {
+        add_reprojection(moves[i].first, track, o);
+      } else {
+        o.residual = -1;  // beyond the budget: the leaving view is dropped
+      }
     }
   }
 }

@@ -141,9 +141,9 @@ std::vector<SettingSpec> make_schema() {
       boolean("reanchor_in_prior", &E::reanchor_in_prior, kReanchor,
               "also re-anchor landmarks already in a marginalization prior, transforming the prior's columns"),
       integer("max_reanchored", &E::max_reanchored, closed(0, 1e9), kReanchor,
-              "at most this many landmarks re-anchored per marginalization, those seen by the most staying "
-              "states first; the others leave with their anchor (each re-anchored one joins the dense prior for a "
-              "frame); 0 = no limit"),
+              "at most this many re-anchored landmarks join the leaving state's prior per marginalization, those "
+              "seen by the most staying states first (each adds 3 unknowns to the dense reduced system for a "
+              "frame); the others lose the leaving state's views instead; 0 = no limit"),
       boolean("drop_shared_observations", &E::drop_shared_observations, kStateLandmarks,
               "approximation: a marginalized state's views of landmarks a staying state still sees are dropped, "
               "so priors never hold landmarks (VINS-Mono style; changes the estimator)"),
