@@ -11,7 +11,7 @@ Per estimator and replay: CPU per frame (``time.process_time`` around each frame
 slamlens' one Python -> C++ crossing, GTSAM's adapter + ``update()`` + estimate + the newest state's marginal, the
 same work as the engine's per-frame covariance) as median, 90th percentile, max and mean, the number of frames
 over the budget, the median's ratio to GTSAM's, and the ATE (position + yaw alignment). "<= budget" judges the 90th
-percentile. Single-threaded; times are of this machine and run, never asserted anywhere.
+percentile. A run that fails is a row with the frames it ran and its failure. Single-threaded; times are of this machine and run, never asserted anywhere.
 
 Run: .venv/bin/python benchmarks/realtime.py --out /tmp/realtime [--results results/benchmarks/realtime]
 [--estimators msckf,okvis-3-5,...] [--with-tradeoffs] [--set key=value ...] [--replays V1_01_easy:20:40,...]
@@ -25,7 +25,7 @@ from bench_common import cell, replay_config, script_parser, write_table  # firs
 import numpy as np
 
 from slamlens.experiments.metrics import run_ate
-from slamlens.io.run_output import read_run_output
+from slamlens.io.run_output import COMPLETED, read_run_output
 
 PEER = "gtsam-inc-fls"
 # label -> (preset, its own overrides): the presets of issue 19 item 4, OKVIS at P1's two sizes (window-keyframes).
@@ -79,27 +79,29 @@ def simulated_replay(out, groundtruth_dir, name, start, seconds, track_loss, lan
     return folder
 
 
-def run_estimator(label, stream_dir, out_dir, overrides):
-    """Per-frame CPU seconds and the posyaw ATE of one estimator on one stream."""
+def run_estimator(label, stream_dir, out_dir, overrides, reuse=False):
+    """Per-frame CPU seconds, the posyaw ATE (NaN if the run failed) and the failure ("" if none) of one estimator
+    on one stream; with ``reuse`` a finished run folder of an earlier call is read instead of run again."""
     preset, own = ESTIMATORS[label]
-    if preset.startswith("gtsam"):
-        from slamlens.peers import run_peer
+    if not (reuse and (Path(out_dir) / "run.json").is_file()):
+        if preset.startswith("gtsam"):
+            from slamlens.peers import run_peer
 
-        run_peer(preset, stream_dir, out_dir, {"covariance": True})
-    else:
-        from slamlens.estimators.runner import run_stream
+            run_peer(preset, stream_dir, out_dir, {"covariance": True})
+        else:
+            from slamlens.estimators.runner import run_stream
 
-        run_stream(stream_dir, out_dir, preset, [*own, *overrides], progress=False)
+            run_stream(stream_dir, out_dir, preset, [*own, *overrides], progress=False)
     run = read_run_output(out_dir)
-    if run.info["status"] != "ok":
-        raise RuntimeError(f"{label} on {stream_dir}: {run.info.get('message', '')}")
     cpu = np.asarray(run.timing["per_frame_cpu_seconds"], dtype=float)
     cpu = cpu + np.asarray(run.timing.get("per_frame_covariance_cpu_seconds", np.zeros_like(cpu)), dtype=float)
-    return cpu, run_ate(out_dir, "posyaw").translation_rmse_m
+    if run.info["status"] not in COMPLETED:
+        return cpu, float("nan"), f"{run.info['status']}: {run.info.get('message', '')}"
+    return cpu, run_ate(out_dir, "posyaw").translation_rmse_m, ""
 
 
 HEADER = ["replay", "estimator", "frames", "CPU median [ms]", "p90 [ms]", "max [ms]", "mean [ms]",
-          "frames > budget", "p90 <= budget", "median / GTSAM", "ATE [m]"]  # fmt: skip
+          "frames > budget", "p90 <= budget", "median / GTSAM", "ATE [m]", "note"]  # fmt: skip
 
 
 def table_rows(results, budget_ms):
@@ -110,11 +112,14 @@ def table_rows(results, budget_ms):
         peer_median = np.median(peer["cpu_ms"]) if peer else None
         for r in mine:
             ms = r["cpu_ms"]
+            if len(ms) == 0:
+                rows.append([replay, r["estimator"], 0, *[None] * 8, r["failure"][:160]])
+                continue
             p90 = np.percentile(ms, 90)
             ratio = np.median(ms) / peer_median if peer_median else None
             rows.append([replay, r["estimator"], len(ms), cell(np.median(ms), 2), cell(p90, 2), cell(ms.max(), 1),
                          cell(ms.mean(), 2), int((ms > budget_ms).sum()), "yes" if p90 <= budget_ms else "no",
-                         cell(ratio, 3), cell(r["ate"], 4)])  # fmt: skip
+                         cell(ratio, 3), cell(r["ate"], 4), r["failure"][:160]])  # fmt: skip
     return rows
 
 
@@ -132,6 +137,8 @@ def main():
                         help="override for every slamlens preset (repeatable)")
     parser.add_argument("--budget-ms", type=float, default=25.0, help="CPU budget per frame (default 25 ms)")
     parser.add_argument("--results", type=Path, help="also write realtime.md / .csv here")
+    parser.add_argument("--reuse", action="store_true",
+                        help="read the run folders an earlier call left in --out instead of running them again")
     args = parser.parse_args()
     labels = [n.strip() for n in args.estimators.split(",") if n.strip()]
     labels += [n for n in TRADEOFFS if args.with_tradeoffs and n not in labels]
@@ -149,10 +156,12 @@ def main():
         for label in labels:
             own_overrides = [] if label == PEER else args.set
             run_name = "_".join([label.replace(" ", ""), *own_overrides])
-            cpu, ate = run_estimator(label, stream, args.out / "runs" / stream.name / run_name, own_overrides)
-            results.append(dict(replay=replay, estimator=label, cpu_ms=1e3 * cpu, ate=ate))
+            cpu, ate, failure = run_estimator(label, stream, args.out / "runs" / stream.name / run_name, own_overrides,
+                                              args.reuse)  # fmt: skip
+            results.append(dict(replay=replay, estimator=label, cpu_ms=1e3 * cpu, ate=ate, failure=failure))
             print(f"{replay:>28} {label:>14}: {len(cpu)} frames, CPU median {1e3 * np.median(cpu):.2f} ms, "
-                  f"p90 {1e3 * np.percentile(cpu, 90):.2f}, max {1e3 * cpu.max():.1f}, ATE {ate:.4f} m", flush=True)
+                  f"p90 {1e3 * np.percentile(cpu, 90):.2f}, max {1e3 * cpu.max():.1f}, ATE {ate:.4f} m {failure}",
+                  flush=True)  # fmt: skip
     overrides = f"; slamlens overrides: {' '.join(args.set)}" if args.set else ""
     comments = [f"20 Hz stereo euroc-replays, {args.landmarks} landmarks per frame, track loss {args.track_loss:g} "
                 f"per frame; CPU per frame (process time of each frame's call; GTSAM with its newest-state marginal); "
