@@ -11,7 +11,8 @@ Per estimator and replay: CPU per frame (``time.process_time`` around each frame
 slamlens' one Python -> C++ crossing, GTSAM's adapter + ``update()`` + estimate + the newest state's marginal, the
 same work as the engine's per-frame covariance) as median, 90th percentile, max and mean, the number of frames
 over the budget, the median's ratio to GTSAM's, and the ATE (position + yaw alignment). "<= budget" judges the 90th
-percentile. A run that fails is a row with the frames it ran and its failure. Single-threaded; times are of this machine and run, never asserted anywhere.
+percentile. A run that fails is a row with the frames it ran and its failure. Single-threaded; times are of this
+machine and run, never asserted anywhere.
 
 Run: .venv/bin/python benchmarks/realtime.py --out /tmp/realtime [--results results/benchmarks/realtime]
 [--estimators msckf,okvis-3-5,...] [--with-tradeoffs] [--set key=value ...] [--replays V1_01_easy:20:40,...]
