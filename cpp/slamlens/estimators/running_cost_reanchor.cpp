@@ -18,24 +18,35 @@
 // point (landmark_reanchoring.hpp), and the landmark lives until no window state observes it, as GTSAM's points
 // do. The presets leave it off: it costs about 2.5x the time per frame (every such landmark joins the dense prior
 // and the reduced system) and measured no better (docs/settings.md).
+#include <algorithm>
+
 #include "slamlens/estimators/running_cost.hpp"
 #include "slamlens/estimators/landmark_reanchoring.hpp"
 
 namespace slamlens::estimators {
 
+// settings.max_reanchored bounds the re-anchored landmarks that join the leaving state's prior at once: each joins
+// its dense landmark block and so the reduced system for a frame (3 unknowns each). After the first second of a
+// run every landmark still tracked shares the first anchor, and all of them joining the prior (~140 on a
+// 150-landmark stereo replay) quadruples that frame's factorization. Those that join are the ones seen by the
+// most staying states; the others are re-anchored all the same, with the leaving states' views of them dropped
+// (that information is lost, the landmark and its links to the staying states are kept).
 void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
   std::vector<Reanchoring> items;
   std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
+  std::vector<std::size_t> staying_views;  // per item
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem || !leaving.count(track.anchor)) continue;
     const cost::VariableId lm = landmark_variable(landmark);
     if (!problem_.has_variable(lm)) continue;
     std::int64_t new_anchor = -1;
-    std::size_t reprojections = 0;
+    std::size_t reprojections = 0, staying = 0;
     for (const TrackObservation& o : track.observations) {
       if (o.residual < 0) continue;
       ++reprojections;
-      if (new_anchor < 0 && !leaving.count(o.frame)) new_anchor = o.frame;  // in time order: the oldest
+      if (leaving.count(o.frame)) continue;
+      ++staying;
+      if (new_anchor < 0) new_anchor = o.frame;  // in time order: the oldest
     }
     if (new_anchor < 0) continue;
     std::size_t priors = 0;
@@ -46,8 +57,18 @@ void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     if (priors > 0 && !settings_.reanchor_in_prior) continue;
     items.push_back({lm, body_id(track.anchor), body_id(new_anchor)});
     moves.emplace_back(landmark, new_anchor);
+    staying_views.push_back(staying);
   }
   if (items.empty()) return;
+  std::vector<bool> joins_prior(items.size(), true);
+  const std::size_t budget = static_cast<std::size_t>(settings_.max_reanchored);
+  if (budget > 0 && items.size() > budget) {
+    std::vector<std::size_t> order(items.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return staying_views[a] > staying_views[b]; });
+    for (std::size_t k = budget; k < order.size(); ++k) joins_prior[order[k]] = false;
+  }
   // Values and priors first (false: behind the new anchor's camera -- marginalized with its anchor as before),
   // then every reprojection again with the new anchor.
   const std::vector<bool> done =
@@ -62,7 +83,12 @@ void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
     }
     track.anchor = moves[i].second;
     for (TrackObservation& o : track.observations) {
-      if (o.residual == -2) add_reprojection(moves[i].first, track, o);
+      if (o.residual != -2) continue;
+      if (joins_prior[i] || !leaving.count(o.frame)) {
+        add_reprojection(moves[i].first, track, o);
+      } else {
+        o.residual = -1;  // beyond the budget: the leaving view is dropped
+      }
     }
   }
 }
