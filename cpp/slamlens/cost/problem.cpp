@@ -31,6 +31,8 @@ Problem& Problem::operator=(Problem&& other) noexcept {
   residuals_ = std::move(other.residuals_);
   next_residual_id_ = other.next_residual_id_;
   structure_version_ = other.structure_version_;
+  recording_removals_ = other.recording_removals_;
+  removed_ = std::move(other.removed_);
   instance_id_ = other.instance_id_;
   other.variables_.clear();
   other.residuals_.clear();
@@ -128,6 +130,7 @@ void Problem::remove_residual(ResidualId id) {
     list.erase(std::find(list.begin(), list.end(), id));
   }
   residuals_.erase(id);
+  if (recording_removals_) removed_.push_back(id);
   ++structure_version_;
 }
 
@@ -135,6 +138,7 @@ Residual Problem::take_residual(ResidualId id) {
   residual(id);  // throws for an unknown id
   Residual taken = std::move(residuals_.at(id));
   residuals_.erase(id);
+  if (recording_removals_) removed_.push_back(id);
   for (VariableId vid : taken.variables) {
     auto& list = mutable_variable(vid).residuals;
     list.erase(std::find(list.begin(), list.end(), id));

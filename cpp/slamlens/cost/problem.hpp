@@ -74,6 +74,19 @@ class Problem {
   // split_nav_state_residual.hpp, and add it again).
   Residual take_residual(ResidualId id);
   bool has_residual(ResidualId id) const { return residuals_.count(id) != 0; }
+  // Opt-in record of the residuals removed (remove_residual, take_residual) since the last drain, for a solver
+  // that keeps per-residual state between calls (solve/incremental_solver.hpp): it drains the record instead of
+  // looking up every residual it holds. Off by default (the record would grow unread).
+  void record_removals(bool on) {
+    recording_removals_ = on;
+    removed_.clear();
+  }
+  bool recording_removals() const { return recording_removals_; }
+  // Moves the recorded ids into `out` (cleared first) and empties the record.
+  void drain_removed_residuals(std::vector<ResidualId>& out) {
+    out.clear();
+    out.swap(removed_);
+  }
   const Residual& residual(ResidualId id) const;
 
   const std::map<VariableId, Variable>& variables() const { return variables_; }
@@ -105,6 +118,8 @@ class Problem {
   std::map<ResidualId, Residual> residuals_;
   ResidualId next_residual_id_ = 0;
   std::uint64_t structure_version_ = 0;
+  bool recording_removals_ = false;
+  std::vector<ResidualId> removed_;
   std::uint64_t instance_id_ = next_instance_id();
   static std::uint64_t next_instance_id();
   mutable std::vector<double> scratch_residual_;

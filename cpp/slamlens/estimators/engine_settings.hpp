@@ -93,6 +93,9 @@ struct EngineSettings {
   double reintegrate_gyro = 0.02;
   double reintegrate_accel = 0.1;
   bool batch = false;
+  // batch: iSAM2's relinearization threshold for the incremental per-frame step (solve/incremental_solver.hpp);
+  // 0 = every residual linearized anew and the whole system refactorized at every frame.
+  double relinearize_threshold = 0.0;
   double pixel_sigma = 0.0;
   int min_landmark_frames = 2;
   double min_parallax_deg = 1.0;
@@ -117,6 +120,11 @@ struct EngineSettings {
 
   bool until_converged() const { return gauss_newton == GaussNewton::Converged; }
   bool levenberg_marquardt() const { return solver == Solver::Lm; }
+  // The batch's per-frame Gauss-Newton step through the incremental solver (relinearize_threshold > 0).
+  bool incremental_batch() const {
+    return batch && marginalize == Marginalize::None && relinearize_threshold > 0.0 && !until_converged() &&
+           !levenberg_marquardt();
+  }
   cost::LossFunction loss() const { return {robust_loss, robust_scale}; }
 
   // Chi-square gate of one observation with `rows` whitened rows: gating_chi2 is given for a 2-dof (mono)

@@ -158,7 +158,10 @@ FrameResult RunningCost::finish(FrameResult result, std::chrono::steady_clock::t
     // factorization finds undetermined (its views gated away after the step) is dropped, as in update().
     for (;;) {
       try {
-        result.covariance = solver_.step_covariance(problem_, {nav_id(frame_), bias_id(frame_)});
+        // The incremental step's system is the one at its linearization points (iSAM2's marginal).
+        result.covariance = settings_.incremental_batch() && incremental_.factor_current(problem_)
+                                ? incremental_.covariance({nav_id(frame_), bias_id(frame_)})
+                                : solver_.step_covariance(problem_, {nav_id(frame_), bias_id(frame_)});
         break;
       } catch (const solve::RankDeficientError& e) {
         const int dropped = drop_undetermined_landmarks(e.variables());

@@ -23,6 +23,7 @@
 #include "slamlens/estimators/imu_interval.hpp"
 #include "slamlens/models/triangulation.hpp"
 #include "slamlens/solve/errors.hpp"
+#include "slamlens/solve/incremental_solver.hpp"
 #include "slamlens/solve/solver.hpp"
 
 namespace slamlens::estimators {
@@ -157,6 +158,7 @@ class RunningCost {
   models::TriangulationGate triangulation_;  // new landmarks' gate (min_parallax_deg, depths, max_triangulation_px)
   cost::Problem problem_;
   solve::Solver solver_;
+  solve::IncrementalSolver incremental_;  // batch's per-frame step with relinearize_threshold > 0
   std::deque<WindowState> window_;
   std::map<std::int64_t, Track> tracks_;
   std::int64_t frame_ = -1;

@@ -30,6 +30,7 @@ int RunningCost::reintegrate_moved_intervals() {
     // The engine owns the block; changing its preintegration changes the residual's values, not its structure.
     auto* imu = dynamic_cast<models::ImuResidual*>(r.block.get());
     if (imu != nullptr && imu->reintegrate_if_far(problem_.variable(r.variables[1]).value.data(), gyro, accel)) {
+      if (settings_.incremental_batch()) incremental_.mark_changed(it->second);
       ++count;
     }
     ++it;

@@ -19,7 +19,12 @@ int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
       criteria.levenberg_marquardt = settings_.levenberg_marquardt();
       iterations += solver_.solve(problem_, criteria).iterations;
     } else {
-      if (settings_.levenberg_marquardt()) {
+      if (settings_.incremental_batch()) {
+        solve::IncrementalOptions options;
+        options.relinearize_threshold = settings_.relinearize_threshold;
+        options.rank_tolerance = solver_.options().rank_tolerance;
+        incremental_.step(problem_, options);
+      } else if (settings_.levenberg_marquardt()) {
         solver_.levenberg_marquardt_step(problem_);
       } else {
         // One step per update uses no cost: the priors' square roots stay deferred (marginalize_variables).
@@ -46,6 +51,7 @@ int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
         if (dropped == 0) {
           if (settings_.levenberg_marquardt()) throw;
           solver_.levenberg_marquardt_step(problem_);
+          incremental_.reset();  // the values moved outside its system
           ++iterations;
           return;
         }

@@ -47,6 +47,9 @@ const SettingCondition kConverged{"gauss_newton=converged", [](S s) { return s.u
 const SettingCondition kConvergedOrBatch{"gauss_newton=converged or batch=true", [](S s) {
   return s.until_converged() || (s.batch && s.marginalize == Marginalize::None);
 }};
+const SettingCondition kBatch{"batch=true with marginalize=none", [](S s) {
+  return s.batch && s.marginalize == Marginalize::None;
+}};
 const SettingCondition kRobust{"robust_loss=huber or cauchy", [](S s) {
   return s.robust_loss != cost::LossFunction::Kind::Trivial;
 }};
@@ -158,6 +161,11 @@ std::vector<SettingSpec> make_schema() {
       boolean("batch", &E::batch, kNoMarginalization,
               "full smoothing: after the last frame, Gauss-Newton until converged on the whole run, whose "
               "smoothed states are the trajectory"),
+      number("relinearize_threshold", &E::relinearize_threshold, closed(0, 1e6), kBatch,
+             "batch's per-frame step is incremental (iSAM2's ideas, docs/batch.md): a variable is relinearized "
+             "when its offset from its linearization point exceeds this (max abs of its tangent components, "
+             "iSAM2's relinearizeThreshold), and only the factor's columns the frame changed are recomputed; "
+             "0 = every residual relinearized and the whole system refactorized at every frame"),
       number("pixel_sigma", &E::pixel_sigma, closed(0, 1e6), kEverywhere,
              "measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)"),
       integer("min_landmark_frames", &E::min_landmark_frames, closed(1, kMaxStates), kStateLandmarks,

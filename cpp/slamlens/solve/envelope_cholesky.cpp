@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Cholesky>
 
@@ -11,13 +13,14 @@ namespace {
 
 constexpr int kPanel = 48;  // block column width: big enough for the GEMM kernels, small against the band
 
-// first[j] = first nonzero row of column j of the upper triangle (the profile).
-std::vector<int> envelope(const Eigen::SparseMatrix<double>& H) {
+// first[j] = first nonzero row of column c0 + j of the upper triangle (the profile), H holding the columns
+// from c0 on.
+std::vector<int> envelope(const Eigen::SparseMatrix<double>& H, int c0 = 0) {
   const int n = static_cast<int>(H.cols());
   std::vector<int> first(n);
   for (int j = 0; j < n; ++j) {
     const int begin = H.outerIndexPtr()[j], end = H.outerIndexPtr()[j + 1];
-    first[j] = begin < end ? std::min(H.innerIndexPtr()[begin], j) : j;
+    first[j] = begin < end ? std::min(H.innerIndexPtr()[begin], c0 + j) : c0 + j;
   }
   return first;
 }
@@ -60,26 +63,51 @@ double EnvelopeCholesky::entries(const Eigen::SparseMatrix<double>& H_upper) {
 }
 
 bool EnvelopeCholesky::compute(const Eigen::SparseMatrix<double>& H, double tolerance) {
-  n_ = static_cast<int>(H.cols());
-  failed_.clear();
   panels_.clear();
+  values_.clear();
+  return compute_tail(H, 0, tolerance);
+}
+
+int EnvelopeCholesky::refactor_start(int c) const {
+  if (c >= n_ || panels_.empty()) return std::min(std::max(c, 0), n_);
+  return panels_[panel_of_[std::max(c, 0)]].k0;
+}
+
+bool EnvelopeCholesky::compute_tail(const Eigen::SparseMatrix<double>& H, int c0, double tolerance) {
+  const int n = static_cast<int>(H.rows());
+  if (c0 < 0 || c0 > std::min(n, n_) || c0 + H.cols() != n) {
+    throw std::logic_error("EnvelopeCholesky::compute_tail: the tail does not start at a factorized column");
+  }
+  // The panels before c0 stay; the tail is partitioned anew (its profile may have changed).
+  while (!panels_.empty() && panels_.back().k1 > c0) panels_.pop_back();
+  if ((panels_.empty() ? 0 : panels_.back().k1) != c0) {
+    throw std::logic_error("EnvelopeCholesky::compute_tail: column " + std::to_string(c0) + " starts no panel");
+  }
+  const std::size_t first_new = panels_.size();
+  std::size_t size = panels_.empty() ? 0
+                                     : panels_.back().offset + static_cast<std::size_t>(panels_.back().k1 - panels_.back().start) *
+                                                                   static_cast<std::size_t>(panels_.back().k1 - panels_.back().k0);
+  n_ = n;
+  failed_.clear();
   panel_of_.resize(n_);
-  std::size_t size = 0;
-  for_each_panel(envelope(H), [&](int k0, int k1, int s) {
+  const std::vector<int> first = envelope(H, c0);
+  for_each_panel(first, [&](int k0, int k1, int s) {
+    k0 += c0, k1 += c0;
     std::fill(panel_of_.begin() + k0, panel_of_.begin() + k1, static_cast<int>(panels_.size()));
     panels_.push_back({k0, k1, s, size});
     size += static_cast<std::size_t>(k1 - s) * static_cast<std::size_t>(k1 - k0);
   });
-  values_.assign(size, 0.0);  // the envelope only
-  Eigen::VectorXd diagonal(n_);
-  for (int j = 0; j < n_; ++j) {
+  values_.resize(size);
+  if (first_new < panels_.size()) std::fill(values_.begin() + panels_[first_new].offset, values_.end(), 0.0);
+  Eigen::VectorXd diagonal(n_ - c0);
+  for (int j = c0; j < n_; ++j) {
     const Panel& p = panels_[panel_of_[j]];
     double* column = values_.data() + p.offset + static_cast<std::size_t>(j - p.k0) * (p.k1 - p.start);
-    diagonal(j) = 0.0;
-    for (int q = H.outerIndexPtr()[j]; q < H.outerIndexPtr()[j + 1]; ++q) {
+    diagonal(j - c0) = 0.0;
+    for (int q = H.outerIndexPtr()[j - c0]; q < H.outerIndexPtr()[j - c0 + 1]; ++q) {
       const int i = H.innerIndexPtr()[q];
       column[i - p.start] = H.valuePtr()[q];
-      if (i == j) diagonal(j) = H.valuePtr()[q];
+      if (i == j) diagonal(j - c0) = H.valuePtr()[q];
     }
   }
   // Left-looking blocked Cholesky inside the profile. For the panel P = [k0, k1) whose profile starts at row s,
@@ -88,7 +116,7 @@ bool EnvelopeCholesky::compute(const Eigen::SparseMatrix<double>& H, double tole
   // The forward substitution runs over the earlier panels Q that hold rows [s, k0), each contributing only the
   // rows of its own envelope (U_{i,Q} = 0 above Q's first row). A long track makes its own panel tall, not the
   // ones around it.
-  for (std::size_t pi = 0; pi < panels_.size(); ++pi) {
+  for (std::size_t pi = first_new; pi < panels_.size(); ++pi) {
     const Panel& p = panels_[pi];
     Block A = panel(p);
     const int w = p.k1 - p.k0, h = p.k0 - p.start;
@@ -114,19 +142,19 @@ bool EnvelopeCholesky::compute(const Eigen::SparseMatrix<double>& H, double tole
     }
     diagonal_block.triangularView<Eigen::StrictlyLower>().setZero();  // LLT on a Ref leaves it as it was
   }
-  for (int i = 0; i < n_; ++i) {
+  for (int i = c0; i < n_; ++i) {
     const Panel& p = panels_[panel_of_[i]];
     const double u = panel(p)(i - p.start, i - p.k0);
     const double pivot = u * u;
-    if (!(std::isfinite(pivot) && pivot > tolerance * diagonal(i))) failed_.push_back(i);
+    if (!(std::isfinite(pivot) && pivot > tolerance * diagonal(i - c0))) failed_.push_back(i);
   }
   return failed_.empty();
 }
 
-void EnvelopeCholesky::forward_substitute(Eigen::MatrixXd& x, std::size_t first_panel) const {
-  // Block row P of U^T y = b: U_PP^T y_P = b_P - U_{[s,k0),P}^T y_{[s,k0)}. x holds rows [top, n), top the first
-  // row of panel first_panel; the rows above it are zero.
-  const int top = first_panel < panels_.size() ? panels_[first_panel].k0 : n_;
+template <typename Matrix>
+void EnvelopeCholesky::forward_substitute(Matrix& x, std::size_t first_panel, int top) const {
+  // Block row P of U^T y = b: U_PP^T y_P = b_P - U_{[s,k0),P}^T y_{[s,k0)}. x holds rows [top, n); the rows
+  // above top are zero.
   for (std::size_t pi = first_panel; pi < panels_.size(); ++pi) {
     const Panel& p = panels_[pi];
     const ConstBlock A = panel(p);
@@ -139,9 +167,7 @@ void EnvelopeCholesky::forward_substitute(Eigen::MatrixXd& x, std::size_t first_
   }
 }
 
-Eigen::MatrixXd EnvelopeCholesky::solve(const Eigen::MatrixXd& b) const {
-  Eigen::MatrixXd x = b;
-  forward_substitute(x, 0);
+void EnvelopeCholesky::back_substitute(Eigen::Ref<Eigen::MatrixXd> x) const {
   // U x = y, block row P from the last: x_P = U_PP^{-1} y_P, after which the rows of P's envelope above it
   // lose U_{[s,k0),P} x_P.
   for (std::size_t pi = panels_.size(); pi-- > 0;) {
@@ -151,7 +177,22 @@ Eigen::MatrixXd EnvelopeCholesky::solve(const Eigen::MatrixXd& b) const {
     A.bottomRows(w).triangularView<Eigen::Upper>().solveInPlace(x.middleRows(p.k0, w));
     if (h > 0) x.middleRows(p.start, h).noalias() -= A.topRows(h) * x.middleRows(p.k0, w);
   }
+}
+
+Eigen::MatrixXd EnvelopeCholesky::solve(const Eigen::MatrixXd& b) const {
+  Eigen::MatrixXd x = b;
+  forward_substitute(x, 0, 0);
+  back_substitute(x);
   return x;
+}
+
+void EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, Eigen::VectorXd& x) {
+  forward_.conservativeResize(n_);
+  forward_.tail(n_ - c0) = b.tail(n_ - c0);
+  forward_substitute(forward_, c0 < n_ ? static_cast<std::size_t>(panel_of_[c0]) : panels_.size(), 0);
+  x = forward_;
+  Eigen::Map<Eigen::MatrixXd> column(x.data(), n_, 1);
+  back_substitute(column);
 }
 
 Eigen::MatrixXd EnvelopeCholesky::inverse_block(const std::vector<int>& columns) const {
@@ -162,7 +203,7 @@ Eigen::MatrixXd EnvelopeCholesky::inverse_block(const std::vector<int>& columns)
   const int top = panels_[first_panel].k0;
   Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n_ - top, k);  // rows [top, n) of U^{-T} E
   for (Eigen::Index j = 0; j < k; ++j) Y(columns[j] - top, j) = 1.0;
-  forward_substitute(Y, first_panel);
+  forward_substitute(Y, first_panel, top);
   const Eigen::MatrixXd Sigma = Y.transpose() * Y;
   return 0.5 * (Sigma + Sigma.transpose());
 }

@@ -30,6 +30,18 @@ class EnvelopeCholesky {
   const std::vector<int>& failed_pivots() const { return failed_; }
   // x = H^{-1} b (columns of b).
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
+
+  // Refactorization of a changed tail (solve/incremental_solver.hpp). Left-looking, a panel depends only on H's
+  // columns up to its own and on the panels before it: after a change of H in columns >= c only, the panels
+  // before c's panel stay as they are. refactor_start(c) is the first column of that panel (n with c >= n).
+  int refactor_start(int c) const;
+  // Keeps the panels before column c0 (from refactor_start, or 0) and factorizes columns [c0, n) of H, given as
+  // H_tail: n rows, columns [c0, n) of H's upper triangle. The same factor as compute() on the whole H when H's
+  // columns before c0 are those factorized before; false as compute() (failed_pivots: columns >= c0).
+  bool compute_tail(const Eigen::SparseMatrix<double>& H_tail, int c0, double tolerance);
+  // x = H^{-1} b after compute_tail(.., c0, ..), for a b whose rows before c0 are those of the previous
+  // solve_tail: the forward substitution U^T y = b keeps its rows before c0 and runs from c0's panel.
+  void solve_tail(const Eigen::VectorXd& b, int c0, Eigen::VectorXd& x);
   // The block of H^{-1} at the given rows/columns, E^T H^{-1} E = Y^T Y with Y = U^{-T} E (E: their unit
   // columns). Y is zero above the first row asked for, so the forward substitution starts there: the newest
   // state's covariance of a time-ordered batch costs the last few panels, not a solve over all n unknowns.
@@ -47,14 +59,18 @@ class EnvelopeCholesky {
   ConstBlock panel(const Panel& p) const {
     return ConstBlock(values_.data() + p.offset, p.k1 - p.start, p.k1 - p.k0);
   }
-  // U^T y = b in place; x holds the rows from panel `first_panel` on (the rows above it are zero).
-  void forward_substitute(Eigen::MatrixXd& x, std::size_t first_panel) const;
+  // U^T y = b in place from panel `first_panel` on; x holds rows [top, n) (top <= that panel's first column),
+  // the rows above top are zero and those in [top, first panel) already solved.
+  template <typename Matrix>
+  void forward_substitute(Matrix& x, std::size_t first_panel, int top) const;
+  void back_substitute(Eigen::Ref<Eigen::MatrixXd> x) const;  // U x = y in place (all n rows)
 
   int n_ = 0;
   std::vector<Panel> panels_;
   std::vector<int> panel_of_;  // column -> its panel
   std::vector<double> values_;
   std::vector<int> failed_;
+  Eigen::VectorXd forward_;  // solve_tail: U^{-T} b of the last call
 };
 
 }  // namespace slamlens::solve

@@ -1,0 +1,425 @@
+#include "slamlens/solve/incremental_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include "slamlens/cost/variable_chart.hpp"
+#include "slamlens/solve/errors.hpp"
+
+namespace slamlens::solve {
+
+namespace {
+
+using ConstMap = Eigen::Map<const Eigen::MatrixXd>;
+using Map = Eigen::Map<Eigen::MatrixXd>;
+constexpr int kUnchanged = std::numeric_limits<int>::max();
+struct UndeterminedLandmarks {};
+
+bool eliminated_kind(cost::VariableKind kind) {
+  return kind == cost::VariableKind::Point3 || kind == cost::VariableKind::InverseDepth;
+}
+
+}  // namespace
+
+void IncrementalSolver::reset() { valid_ = false; }
+
+void IncrementalSolver::start(cost::Problem& problem) {
+  variables_.clear();
+  cache_.clear();
+  landmarks_.clear();
+  columns_.clear();
+  pool_.clear();
+  n_ = 0;
+  g_.resize(0);
+  x_.resize(0);
+  next_new_ = 0;
+  changed_.clear();
+  factor_ = EnvelopeCholesky();
+  problem.record_removals(true);  // from now on: what this solver must take out of its system
+  problem_id_ = problem.instance_id();
+  first_changed_ = kUnchanged;
+  valid_ = true;
+}
+
+IncrementalSolver::VariableState& IncrementalSolver::register_variable(const cost::Problem& problem,
+                                                                         cost::VariableId id) {
+  const auto it = variables_.find(id);
+  if (it != variables_.end()) return it->second;
+  const cost::Variable& v = problem.variable(id);
+  if (v.fixed) throw std::invalid_argument("incremental solver: variable " + std::to_string(id) + " is fixed");
+  VariableState s;
+  s.dim = v.tangent();
+  std::copy(v.value.begin(), v.value.end(), s.theta.begin());
+  if (eliminated_kind(v.kind)) {
+    landmarks_[id];
+  } else {
+    // Appended: the order of first appearance (a frame's states after the previous frame's).
+    s.reduced = static_cast<int>(columns_.size());
+    columns_.push_back({id, n_, s.dim, {}});
+    n_ += s.dim;
+    g_.conservativeResize(n_);
+    g_.tail(s.dim).setZero();
+  }
+  return variables_.emplace(id, s).first->second;
+}
+
+double* IncrementalSolver::block(int row, int col) {
+  Column& c = columns_[col];
+  auto it = std::lower_bound(c.entries.begin(), c.entries.end(), row,
+                             [](const Entry& e, int r) { return e.row < r; });
+  if (it != c.entries.end() && it->row == row) return pool_.data() + it->offset;
+  const std::size_t offset = pool_.size();
+  pool_.resize(offset + static_cast<std::size_t>(columns_[row].dim) * c.dim, 0.0);
+  c.entries.insert(it, {row, offset});
+  return pool_.data() + offset;
+}
+
+void IncrementalSolver::add_reduced_terms(const CachedResidual& c, double sign) {
+  if (c.rows == 0) return;
+  const int m = c.rows;
+  const Eigen::Map<const Eigen::VectorXd> r(c.r.data(), m);
+  for (std::size_t a = 0; a < c.vars.size(); ++a) {
+    const VariableState& va = variables_.at(c.vars[a]);
+    if (va.reduced < 0) continue;
+    touch(va.reduced);
+    const ConstMap Ja(c.J.data() + static_cast<std::size_t>(m) * c.column[a], m, va.dim);
+    g_.segment(columns_[va.reduced].offset, va.dim).noalias() += sign * (Ja.transpose() * r);
+    for (std::size_t b = 0; b < c.vars.size(); ++b) {
+      const VariableState& vb = variables_.at(c.vars[b]);
+      if (vb.reduced < va.reduced) continue;  // the upper block triangle: (a, b) with a's column <= b's
+      const ConstMap Jb(c.J.data() + static_cast<std::size_t>(m) * c.column[b], m, vb.dim);
+      Map(block(va.reduced, vb.reduced), va.dim, vb.dim).noalias() += sign * (Ja.transpose() * Jb);
+    }
+  }
+}
+
+void IncrementalSolver::add_landmark(cost::VariableId id, Landmark& l, double sign) {
+  if (sign < 0.0) {
+    if (!l.in_system) return;
+    for (cost::ResidualId rid : l.residuals) {
+      CachedResidual& c = cache_.at(rid);
+      if (c.in_system) add_reduced_terms(c, -1.0);
+      c.in_system = false;
+    }
+    // Undo H_rr -= W_a H_ll^{-1} W_b^T and g_r -= W_a H_ll^{-1} b_l with the values that were subtracted.
+    for (const Coupling& ca : l.couplings) {
+      const int da = columns_[ca.reduced].dim;
+      touch(ca.reduced);
+      const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = ca.W.topRows(da) * l.H_inv;
+      g_.segment(columns_[ca.reduced].offset, da) += WaHinv * l.b;
+      for (const Coupling& cb : l.couplings) {
+        if (cb.reduced < ca.reduced) continue;
+        const int db = columns_[cb.reduced].dim;
+        Map(block(ca.reduced, cb.reduced), da, db).noalias() += WaHinv * cb.W.topRows(db).transpose();
+      }
+    }
+    l.in_system = false;
+    return;
+  }
+  couplings_.clear();
+  l.couplings.clear();
+  if (l.residuals.empty()) return;  // no views left (the variable leaves with them): not in the system
+  Mat3 H_ll = Mat3::Zero();
+  Vec3 b = Vec3::Zero();
+  for (cost::ResidualId rid : l.residuals) {
+    CachedResidual& c = cache_.at(rid);
+    c.in_system = true;
+    if (c.rows == 0) continue;
+    add_reduced_terms(c, 1.0);
+    const int m = c.rows;
+    std::size_t k = 0;
+    while (c.vars[k] != id) ++k;
+    const ConstMap Jl(c.J.data() + static_cast<std::size_t>(m) * c.column[k], m, 3);
+    H_ll.noalias() += Jl.transpose() * Jl;
+    b.noalias() += Jl.transpose() * Eigen::Map<const Eigen::VectorXd>(c.r.data(), m);
+    for (std::size_t a = 0; a < c.vars.size(); ++a) {
+      if (a == k) continue;
+      const VariableState& va = variables_.at(c.vars[a]);
+      auto it = std::find_if(couplings_.begin(), couplings_.end(),
+                             [&](const Coupling& x) { return x.reduced == va.reduced; });
+      if (it == couplings_.end()) {
+        couplings_.push_back({va.reduced, Eigen::Matrix<double, cost::kMaxTangentDim, 3>::Zero()});
+        it = couplings_.end() - 1;
+      }
+      const ConstMap Ja(c.J.data() + static_cast<std::size_t>(m) * c.column[a], m, va.dim);
+      it->W.topRows(va.dim).noalias() += Ja.transpose() * Jl;
+    }
+  }
+  const Eigen::LLT<Mat3> llt(H_ll);
+  bool ok = llt.info() == Eigen::Success;
+  for (int i = 0; i < 3 && ok; ++i) {
+    const double pivot = llt.matrixL()(i, i) * llt.matrixL()(i, i);
+    ok = std::isfinite(pivot) && pivot > rank_tolerance_ * H_ll(i, i);
+  }
+  if (!ok) {
+    // Left out of the system (consistently: nothing of it was added); step() reports it after the others.
+    for (cost::ResidualId rid : l.residuals) {
+      CachedResidual& c = cache_.at(rid);
+      if (c.in_system) add_reduced_terms(c, -1.0);
+      c.in_system = false;
+    }
+    undetermined_.push_back(id);
+    return;
+  }
+  l.H_inv = llt.solve(Mat3::Identity());
+  l.b = b;
+  l.couplings = couplings_;
+  for (const Coupling& ca : l.couplings) {
+    const int da = columns_[ca.reduced].dim;
+    touch(ca.reduced);
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = ca.W.topRows(da) * l.H_inv;
+    g_.segment(columns_[ca.reduced].offset, da) -= WaHinv * l.b;
+    for (const Coupling& cb : l.couplings) {
+      if (cb.reduced < ca.reduced) continue;
+      const int db = columns_[cb.reduced].dim;
+      Map(block(ca.reduced, cb.reduced), da, db).noalias() -= WaHinv * cb.W.topRows(db).transpose();
+    }
+  }
+  l.in_system = true;
+}
+
+void IncrementalSolver::linearize(cost::Problem& problem, cost::ResidualId id) {
+  const cost::Residual& r = problem.residual(id);
+  CachedResidual& c = cache_[id];
+  if (c.vars.empty()) {
+    c.vars = r.variables;
+    c.column.resize(c.vars.size());
+    int columns = 0;
+    for (std::size_t k = 0; k < c.vars.size(); ++k) {
+      const VariableState& v = variables_.at(c.vars[k]);
+      c.column[k] = columns;
+      columns += v.dim;
+      if (v.reduced >= 0) continue;
+      if (c.landmark >= 0) {
+        throw std::invalid_argument("incremental solver: residual " + std::to_string(id) +
+                                    " couples two landmarks (not block-diagonal)");
+      }
+      c.landmark = c.vars[k];
+      landmarks_.at(c.landmark).residuals.push_back(id);
+    }
+  }
+  if (!linearizer_.linearize(problem, r)) {
+    c.rows = 0;
+    return;
+  }
+  const int m = linearizer_.dim();
+  c.rows = m;
+  c.r.assign(linearizer_.residual(), linearizer_.residual() + m);
+  std::size_t columns = 0;
+  for (std::size_t k = 0; k < c.vars.size(); ++k) columns += variables_.at(c.vars[k]).dim;
+  c.J.resize(columns * m);
+  for (std::size_t k = 0; k < c.vars.size(); ++k) {
+    const int d = variables_.at(c.vars[k]).dim;
+    std::copy_n(linearizer_.jacobian(static_cast<int>(k)), static_cast<std::size_t>(m) * d,
+                c.J.data() + static_cast<std::size_t>(m) * c.column[k]);
+  }
+}
+
+void IncrementalSolver::assemble_tail(int c0) {
+  // Columns [c0, n) of H's upper triangle, rows in increasing order (each block column's entries are by row).
+  int first_block = static_cast<int>(
+      std::upper_bound(columns_.begin(), columns_.end(), c0, [](int c, const Column& col) { return c < col.offset; }) -
+      columns_.begin()) - 1;
+  first_block = std::max(first_block, 0);
+  std::size_t nnz = 0;
+  for (std::size_t J = static_cast<std::size_t>(first_block); J < columns_.size(); ++J) {
+    const Column& col = columns_[J];
+    for (int j = std::max(c0, col.offset); j < col.offset + col.dim; ++j) {
+      for (const Entry& e : col.entries) {
+        nnz += static_cast<std::size_t>(e.row) == J ? j - col.offset + 1 : columns_[e.row].dim;
+      }
+    }
+  }
+  tail_.resize(n_, n_ - c0);
+  tail_.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  int* outer = tail_.outerIndexPtr();
+  int* inner = tail_.innerIndexPtr();
+  double* values = tail_.valuePtr();
+  std::size_t at = 0;
+  for (std::size_t J = static_cast<std::size_t>(first_block); J < columns_.size(); ++J) {
+    const Column& col = columns_[J];
+    for (int j = std::max(c0, col.offset); j < col.offset + col.dim; ++j) {
+      outer[j - c0] = static_cast<int>(at);
+      const int local = j - col.offset;
+      for (const Entry& e : col.entries) {
+        const Column& row = columns_[e.row];
+        const int rows = static_cast<std::size_t>(e.row) == J ? local + 1 : row.dim;
+        const double* src = pool_.data() + e.offset + static_cast<std::size_t>(local) * row.dim;
+        for (int i = 0; i < rows; ++i, ++at) {
+          inner[at] = row.offset + i;
+          values[at] = src[i];
+        }
+      }
+    }
+  }
+  outer[n_ - c0] = static_cast<int>(at);
+}
+
+IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const IncrementalOptions& options) {
+  if (!valid_ || problem.instance_id() != problem_id_ || !problem.recording_removals()) start(problem);
+  rank_tolerance_ = options.rank_tolerance;
+  undetermined_.clear();
+  IncrementalStepStats stats;
+  try {
+    problem.drain_removed_residuals(removed_);
+    // New residuals (ids only grow) and their new variables; changed ones; those of relinearized variables.
+    todo_.clear();
+    const auto& all = problem.residuals();
+    for (auto it = all.lower_bound(next_new_); it != all.end(); ++it) {
+      for (cost::VariableId v : it->second.variables) register_variable(problem, v);
+      todo_.push_back(it->first);
+    }
+    if (!all.empty()) next_new_ = std::max(next_new_, all.rbegin()->first + 1);
+    for (cost::ResidualId rid : changed_) {
+      if (cache_.count(rid) && problem.has_residual(rid)) todo_.push_back(rid);
+    }
+    changed_.clear();
+    for (auto& [id, s] : variables_) {
+      double moved = 0.0;
+      for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(s.delta[i]));
+      if (!(moved > options.relinearize_threshold) || !problem.has_variable(id)) continue;
+      const cost::Variable& v = problem.variable(id);
+      std::copy(v.value.begin(), v.value.end(), s.theta.begin());  // x = theta [+] delta, set by the last step
+      s.delta.fill(0.0);
+      ++stats.relinearized_variables;
+      todo_.insert(todo_.end(), v.residuals.begin(), v.residuals.end());
+    }
+    std::sort(todo_.begin(), todo_.end());
+    todo_.erase(std::unique(todo_.begin(), todo_.end()), todo_.end());
+
+    // Take out what changes: the old terms of relinearized and removed residuals, and the whole Schur
+    // complement of every landmark one of them touches.
+    dirty_landmarks_.clear();
+    auto take_out = [&](cost::ResidualId rid) {
+      const auto it = cache_.find(rid);
+      if (it == cache_.end()) return false;
+      if (it->second.landmark >= 0) {
+        dirty_landmarks_.push_back(it->second.landmark);
+      } else if (it->second.in_system) {
+        add_reduced_terms(it->second, -1.0);
+        it->second.in_system = false;
+      }
+      return true;
+    };
+    for (cost::ResidualId rid : removed_) take_out(rid);
+    for (cost::ResidualId rid : todo_) {
+      if (take_out(rid)) continue;
+      for (cost::VariableId v : problem.residual(rid).variables) {
+        if (variables_.at(v).reduced < 0) dirty_landmarks_.push_back(v);
+      }
+    }
+    std::sort(dirty_landmarks_.begin(), dirty_landmarks_.end());
+    dirty_landmarks_.erase(std::unique(dirty_landmarks_.begin(), dirty_landmarks_.end()), dirty_landmarks_.end());
+    for (cost::VariableId lid : dirty_landmarks_) add_landmark(lid, landmarks_.at(lid), -1.0);
+    for (cost::ResidualId rid : removed_) {
+      const auto it = cache_.find(rid);
+      if (it == cache_.end()) continue;
+      for (cost::VariableId v : it->second.vars) {
+        // A state that left the problem would leave its columns without residuals: start afresh.
+        if (variables_.at(v).reduced >= 0 && !problem.has_variable(v)) {
+          valid_ = false;
+          return step(problem, options);
+        }
+      }
+      if (it->second.landmark >= 0) {
+        auto& list = landmarks_.at(it->second.landmark).residuals;
+        list.erase(std::find(list.begin(), list.end(), rid));
+      }
+      cache_.erase(it);
+    }
+    for (cost::VariableId lid : dirty_landmarks_) {
+      if (problem.has_variable(lid)) continue;
+      landmarks_.erase(lid);
+      variables_.erase(lid);
+    }
+
+    // Linearize at theta (the variables' values are theta [+] delta until apply()).
+    for (cost::ResidualId rid : todo_) {
+      for (cost::VariableId v : problem.residual(rid).variables) problem.set_value(v, variables_.at(v).theta.data());
+      linearize(problem, rid);
+    }
+    stats.linearized = static_cast<int>(todo_.size());
+    for (cost::ResidualId rid : todo_) {
+      CachedResidual& c = cache_.at(rid);
+      if (c.landmark >= 0) continue;
+      add_reduced_terms(c, 1.0);
+      c.in_system = true;
+    }
+    for (cost::VariableId lid : dirty_landmarks_) {
+      const auto it = landmarks_.find(lid);
+      if (it != landmarks_.end()) add_landmark(lid, it->second, 1.0);
+    }
+    // A landmark whose block is singular is out of the system, which stays consistent: the caller drops it
+    // and steps again (the changed columns are still to be refactorized then).
+    if (!undetermined_.empty()) throw UndeterminedLandmarks{};
+
+    // Refactorize from the first changed column's panel; forward substitution from there, back substitution all.
+    const int c0 = first_changed_ == kUnchanged && factor_.refactor_start(n_) == n_
+                       ? n_
+                       : factor_.refactor_start(std::min(first_changed_, n_));
+    assemble_tail(c0);
+    if (!factor_.compute_tail(tail_, c0, options.rank_tolerance)) {
+      std::vector<cost::VariableId> owners;
+      for (int i : factor_.failed_pivots()) {
+        const auto it = std::upper_bound(columns_.begin(), columns_.end(), i,
+                                         [](int c, const Column& col) { return c < col.offset; });
+        const cost::VariableId id = (it - 1)->id;
+        if (owners.empty() || owners.back() != id) owners.push_back(id);
+      }
+      throw RankDeficientError("Gauss-Newton reduced system (incremental envelope Cholesky)", owners);
+    }
+    first_changed_ = kUnchanged;
+    factor_.solve_tail(g_, c0, x_);
+    stats.refactored_columns = n_ - c0;
+    stats.columns = n_;
+    apply(problem);
+  } catch (const UndeterminedLandmarks&) {
+    throw RankDeficientError("landmark elimination (Schur complement)", undetermined_);
+  } catch (...) {
+    valid_ = false;
+    throw;
+  }
+  problem_id_ = problem.instance_id();
+  version_ = problem.structure_version();
+  return stats;
+}
+
+void IncrementalSolver::apply(cost::Problem& problem) {
+  // d_r = -H^{-1} g; each landmark's d_l = -H_ll^{-1} (b_l + sum_a W_a^T d_a); x = theta [+] d.
+  double out[cost::kMaxStorageDim];
+  for (auto& [id, s] : variables_) {
+    if (s.reduced >= 0) {
+      const Column& col = columns_[s.reduced];
+      for (int i = 0; i < s.dim; ++i) s.delta[i] = -x_(col.offset + i);
+    } else {
+      const Landmark& l = landmarks_.at(id);
+      if (!l.in_system) continue;
+      Vec3 rhs = l.b;
+      for (const Coupling& c : l.couplings) {
+        const Column& col = columns_[c.reduced];
+        rhs.noalias() -= c.W.topRows(col.dim).transpose() * x_.segment(col.offset, col.dim);
+      }
+      const Vec3 d = -l.H_inv * rhs;
+      for (int i = 0; i < 3; ++i) s.delta[i] = d(i);
+    }
+    const cost::Variable& v = problem.variable(id);
+    cost::storage_plus(v.kind, v.chart, s.theta.data(), s.delta.data(), out);
+    problem.set_value(id, out);
+  }
+}
+
+Eigen::MatrixXd IncrementalSolver::covariance(const std::vector<cost::VariableId>& ids) const {
+  std::vector<int> columns;
+  for (cost::VariableId id : ids) {
+    const VariableState& s = variables_.at(id);
+    if (s.reduced < 0) throw std::invalid_argument("incremental solver: covariance of an eliminated landmark");
+    for (int i = 0; i < s.dim; ++i) columns.push_back(columns_[s.reduced].offset + i);
+  }
+  return factor_.inverse_block(columns);
+}
+
+}  // namespace slamlens::solve

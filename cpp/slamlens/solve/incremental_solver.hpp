@@ -1,0 +1,137 @@
+#pragma once
+// Incremental Gauss-Newton for a problem that grows at its end (the batch preset: nothing is marginalized, one
+// step per frame), after the ideas of iSAM and iSAM2 (Kaess et al., "iSAM: Incremental Smoothing and Mapping",
+// T-RO 2008; "iSAM2: Incremental Smoothing and Mapping Using the Bayes Tree", IJRR 2012) on the envelope
+// Cholesky of envelope_cholesky.hpp instead of a Bayes tree:
+//   - The linear system is kept between steps, about a linearization point theta: each residual's whitened
+//     Jacobians and residual at theta are cached, H = sum J^T J and g = sum J^T r (landmarks Schur-eliminated,
+//     3x3 each) are updated only by the residuals that are new, removed, changed (mark_changed) or relinearized,
+//     and the step solves H d = -g for the whole offset d = x [-] theta; the estimate is x = theta [+] d.
+//   - Relinearization by threshold (iSAM2's "fluid relinearization"): a variable whose offset |d|_inf exceeds
+//     relinearize_threshold gets theta = x, and every residual touching it is linearized again there.
+//   - Incremental factorization: reduced variables keep the order in which they appeared (frame after frame),
+//     so a new frame changes H only in the columns of its own variables and of the variables its residuals and
+//     their landmarks' other observers touch. From the first changed column c on the factor is recomputed
+//     (EnvelopeCholesky::compute_tail); the panels before c's stay, and so do the forward substitution's rows.
+//     The back substitution runs over the whole factor (O(its entries), no relinearization).
+// A threshold far below any offset relinearizes every residual at every step: each step is then the Gauss-Newton
+// step of Solver::gauss_newton_step at the current values (the same system, summed in another order).
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "slamlens/cost/problem.hpp"
+#include "slamlens/cost/residual_linearizer.hpp"
+#include "slamlens/lie/types.hpp"
+#include "slamlens/solve/envelope_cholesky.hpp"
+
+namespace slamlens::solve {
+
+struct IncrementalOptions {
+  double relinearize_threshold = 0.1;  // iSAM2's: relinearize a variable when |x [-] theta|_inf exceeds this
+  double rank_tolerance = 1e-12;       // pivot test of checked_cholesky.hpp
+};
+
+struct IncrementalStepStats {
+  int linearized = 0;            // residuals linearized by this step (new, changed, relinearized)
+  int relinearized_variables = 0;
+  int refactored_columns = 0;    // scalar columns of the factor recomputed
+  int columns = 0;               // of the reduced system
+};
+
+class IncrementalSolver {
+ public:
+  // One Gauss-Newton step on the kept system (updated for what changed since the last step); sets every free
+  // variable to theta [+] d. Throws RankDeficientError naming undetermined variables (a landmark whose views
+  // are degenerate, as Solver does); the next step then starts afresh from the current values.
+  IncrementalStepStats step(cost::Problem& problem, const IncrementalOptions& options);
+  // A residual whose block changed its values without a change of structure (an IMU interval re-preintegrated):
+  // linearized again by the next step.
+  void mark_changed(cost::ResidualId id) { changed_.push_back(id); }
+  // Forget the kept system: the next step linearizes everything at the current values.
+  void reset();
+  // Whether the last step's factor is that of `problem` as it is now (no residual or variable added or removed
+  // since): covariance() is then that of the step's system.
+  bool factor_current(const cost::Problem& problem) const {
+    return valid_ && problem.instance_id() == problem_id_ && problem.structure_version() == version_;
+  }
+  // The block of H^{-1} of the last step's system at reduced variables `ids` (not landmarks), in their order.
+  Eigen::MatrixXd covariance(const std::vector<cost::VariableId>& ids) const;
+
+ private:
+  struct VariableState {
+    int reduced = -1;  // block column of the reduced system, or -1 for an eliminated landmark
+    int dim = 0;       // tangent
+    std::array<double, cost::kMaxStorageDim> theta{};
+    std::array<double, cost::kMaxTangentDim> delta{};  // x [-] theta after the last step
+  };
+  struct CachedResidual {
+    std::vector<cost::VariableId> vars;  // the residual's (kept: its terms are taken out after it is removed)
+    int rows = 0;                  // 0: could not be evaluated at theta (adds nothing)
+    std::vector<double> J, r;      // rows x (sum of tangent dims), column-major; rows
+    std::vector<int> column;       // per variable of the residual: its first column in J
+    cost::VariableId landmark = -1;  // the eliminated landmark it touches, or -1
+    bool in_system = false;
+  };
+  struct Coupling {
+    int reduced;
+    Eigen::Matrix<double, cost::kMaxTangentDim, 3> W;  // H_{reduced, landmark}, top dim rows
+  };
+  struct Landmark {
+    std::vector<cost::ResidualId> residuals;
+    bool in_system = false;  // its Schur complement is in H, g (with the values below)
+    Mat3 H_inv = Mat3::Zero();
+    Vec3 b = Vec3::Zero();
+    std::vector<Coupling> couplings;
+  };
+  struct Entry {
+    int row;             // block row
+    std::size_t offset;  // into pool_, d_row x d_col column-major
+  };
+  struct Column {
+    cost::VariableId id;
+    int offset, dim;
+    std::vector<Entry> entries;  // by row
+  };
+
+  void start(cost::Problem& problem);
+  VariableState& register_variable(const cost::Problem& problem, cost::VariableId id);
+  double* block(int row, int col);
+  void touch(int reduced) { first_changed_ = std::min(first_changed_, columns_[reduced].offset); }
+  // sign = +1 / -1: adds / removes a residual's J^T J, J^T r over reduced variables (not its landmark part).
+  void add_reduced_terms(const CachedResidual& c, double sign);
+  // Adds (sign +1, from the cached residuals; throws for a singular landmark block) or removes (-1, the
+  // values added before) a landmark's residuals' terms and its Schur complement.
+  void add_landmark(cost::VariableId id, Landmark& l, double sign);
+  void linearize(cost::Problem& problem, cost::ResidualId id);
+  void assemble_tail(int c0);
+  void apply(cost::Problem& problem);
+
+  bool valid_ = false;
+  double rank_tolerance_ = 1e-12;
+  std::uint64_t problem_id_ = 0, version_ = 0;
+  cost::ResidualId next_new_ = 0;  // residual ids below this one have been seen
+  std::unordered_map<cost::VariableId, VariableState> variables_;
+  std::unordered_map<cost::ResidualId, CachedResidual> cache_;
+  std::unordered_map<cost::VariableId, Landmark> landmarks_;
+  std::vector<Column> columns_;
+  std::vector<double> pool_;
+  int n_ = 0;
+  Eigen::VectorXd g_, x_;
+  int first_changed_ = 0;  // first scalar column of H changed since the last factorization
+  EnvelopeCholesky factor_;
+  Eigen::SparseMatrix<double> tail_;
+  cost::ResidualLinearizer linearizer_;
+  // Scratch, kept between steps.
+  std::vector<cost::ResidualId> changed_, removed_, todo_;
+  std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
+  std::vector<int> slots_;
+  std::vector<Coupling> couplings_;
+};
+
+}  // namespace slamlens::solve
