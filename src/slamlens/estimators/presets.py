@@ -61,8 +61,10 @@ PRESETS = {
     # first-estimate Jacobians, with Forster's body-frame IMU error (the world-frame one is only equivariant, and
     # FEJ evaluates it where it is not zero).
     "fej-fls": dict(FIXED_LAG, imu_error="body", fej=True),
-    # One GN step per frame keeps the linearization point current; the run ends with GN until converged.
-    "batch": dict(landmarks="state", marginalize="none", gauss_newton="one", batch=True),
+    # One GN step per frame keeps the linearization point current; the run ends with GN until converged. The
+    # per-frame step is incremental (iSAM2's ideas: relinearization at iSAM2's threshold, the factor recomputed
+    # from the first column a frame changes; docs/batch.md): relinearize_threshold=0 for the full step.
+    "batch": dict(landmarks="state", marginalize="none", gauss_newton="one", batch=True, relinearize_threshold=0.1),
 }
 
 DESCRIPTIONS = {

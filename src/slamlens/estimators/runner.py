@@ -101,6 +101,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     stream = Stream.open(stream_dir)
     engine = _core.estimators.Engine(engine_settings(settings, stream.calibration))
     seconds, cpu, backend = [], [], []
+    finalize_cpu = None
     result = RunResult()
     frames = stream.frames()
     total = len(stream) if max_frames is None else min(len(stream), max_frames)
@@ -143,7 +144,9 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
             # one; the covariances stay the per-frame marginals of the newest state (what an incremental
             # smoother reports).
             try:
+                process = time.process_time()
                 engine.finalize()
+                finalize_cpu = time.process_time() - process
                 result.reintegrations = engine.reintegrations
                 smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
                             for frame, _t, R, v, p, b in engine.window_states()}  # fmt: skip
@@ -169,6 +172,8 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                   "per_frame_cpu_seconds": [float(s) for s in cpu],
                   # Inside the C++ engine only (per_frame_seconds adds the one Python -> C++ crossing per frame).
                   "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
+        if finalize_cpu is not None:
+            timing["finalize_cpu_seconds"] = finalize_cpu  # batch: the final solve after the last frame
         writer.finish(info, timing, stream.run_groundtruth)
     if result.interrupted:
         raise interruption

@@ -1,0 +1,59 @@
+"""batch's incremental per-frame step (solve/incremental_solver.hpp, docs/batch.md) against the full step.
+
+relinearize_threshold = 0 takes the full Gauss-Newton step of Solver at every frame (every residual linearized
+again, the whole system refactorized). A threshold far below any offset relinearizes every residual through the
+incremental solver: its kept system, updated term by term and refactorized from the first changed panel, must
+then be the same system at every frame (the per-frame covariances are its inverse, so they show it). With
+iSAM2's threshold (batch's default) residuals keep older linearization points; the final solve still converges
+to the same smoothed trajectory.
+"""
+
+import numpy as np
+import pytest
+
+from slamlens.estimators.presets import preset_settings
+from slamlens.estimators.runner import run_stream
+from slamlens.io.run_output import read_run_output
+
+
+@pytest.fixture(scope="module")
+def torus(tmp_path_factory):
+    """P2's monocular torus, 8 s: long enough for tracks of 30+ frames, gated views and re-preintegrations."""
+    from slamlens.sim.torus import simulate_torus
+
+    folder = tmp_path_factory.mktemp("torus") / "stream"
+    simulate_torus(folder, seed=2, duration=8.0, progress=False)
+    return folder
+
+
+def _run(stream, out, threshold):
+    result = run_stream(stream, out, "batch", [f"relinearize_threshold={threshold:g}"], progress=False)
+    assert result.failure == ""
+    return read_run_output(out)
+
+
+@pytest.fixture(scope="module")
+def full_step(torus, tmp_path_factory):
+    return _run(torus, tmp_path_factory.mktemp("full"), 0.0)
+
+
+def test_relinearizing_every_residual_incrementally_is_the_full_step(torus, full_step, tmp_path):
+    incremental = _run(torus, tmp_path / "incremental", 1e-300)
+    full_cov, inc_cov = full_step.covariance.covariance, incremental.covariance.covariance
+    # A term left out, added twice or in the wrong block, or a stale panel of the factor, changes these by far
+    # more than the round-off of summing in another order (measured 5e-8 of the largest entry over 20 s).
+    assert np.abs(inc_cov - full_cov).max() <= 1e-6 * np.abs(full_cov).max()
+    np.testing.assert_allclose(incremental.states.p, full_step.states.p, atol=1e-9)
+    np.testing.assert_allclose(incremental.states.v, full_step.states.v, atol=1e-9)
+
+
+def test_the_default_threshold_smooths_to_the_same_trajectory(torus, full_step, tmp_path):
+    threshold = preset_settings("batch").relinearize_threshold
+    assert threshold > 0.0  # the preset runs the incremental step
+    incremental = _run(torus, tmp_path / "incremental", threshold)
+    # The final solve (GN until converged on everything) starts from other per-frame estimates and ends at the
+    # same minimum: mm-level position agreement on a trajectory of metres.
+    assert np.abs(incremental.states.p - full_step.states.p).max() < 5e-3
+    # The per-frame covariances are those of older linearization points: close, not equal.
+    full_cov, inc_cov = full_step.covariance.covariance, incremental.covariance.covariance
+    assert np.abs(inc_cov - full_cov).max() <= 0.2 * np.abs(full_cov).max()
