@@ -142,7 +142,11 @@ class RunningCost {
   void marginalize_variables(const std::vector<cost::VariableId>& ids);
   // What every marginalization takes from the settings (FEJ, the prior's Jacobian).
   solve::MarginalizationOptions marginalization_options() const;
+  // Landmarks left with fewer than 4 reprojection rows: removed, or marginalized when a prior holds them and
+  // no view is left. All of them, or only those given (the ones that just lost views).
   void remove_weak_landmarks();
+  void remove_weak_landmarks(const std::vector<std::int64_t>& landmarks);
+  void remove_weak_landmark(std::int64_t landmark, Track& track, std::vector<std::int64_t>& to_marginalize);
   void forget_frames(const std::vector<std::int64_t>& frames);
   // Before `leaving` is marginalized: re-anchors the inverse-depth landmarks anchored in a leaving state and seen
   // by a staying one, where the landmark is in no other residual than its reprojections (running_cost_reanchor.cpp).

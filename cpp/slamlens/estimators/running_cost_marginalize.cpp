@@ -108,38 +108,42 @@ void RunningCost::forget_frames(const std::vector<std::int64_t>& frames) {
 
 // A landmark variable needs at least 4 reprojection rows (two mono views or one stereo view) unless a prior
 // holds it; one with fewer is removed, one held only by priors is marginalized.
+void RunningCost::remove_weak_landmark(std::int64_t landmark, Track& track, std::vector<std::int64_t>& to_marginalize) {
+  if (!track.in_problem) return;
+  const cost::VariableId id = landmark_variable(landmark);
+  int rows = 0;
+  bool has_prior = false;
+  for (cost::ResidualId r : problem_.variable(id).residuals) {
+    if (is_linear_prior(problem_, r)) {
+      has_prior = true;
+    } else {
+      rows += problem_.residual(r).block->residual_dim();
+    }
+  }
+  if (rows >= 4) return;
+  if (has_prior) {
+    if (rows == 0) to_marginalize.push_back(landmark);
+    return;
+  }
+  for (TrackObservation& o : track.observations) {
+    if (o.residual >= 0) problem_.remove_residual(o.residual);
+    o.residual = -1;
+  }
+  problem_.remove_variable(id);
+  track.in_problem = false;
+}
+
 void RunningCost::remove_weak_landmarks() {
   std::vector<std::int64_t> to_marginalize;
-  for (auto it = tracks_.begin(); it != tracks_.end();) {
-    Track& track = it->second;
-    if (!track.in_problem) {
-      ++it;
-      continue;
-    }
-    const cost::VariableId id = landmark_variable(it->first);
-    int rows = 0;
-    bool has_prior = false;
-    for (cost::ResidualId r : problem_.variable(id).residuals) {
-      if (is_linear_prior(problem_, r)) {
-        has_prior = true;
-      } else {
-        rows += problem_.residual(r).block->residual_dim();
-      }
-    }
-    if (rows >= 4) {
-      ++it;
-    } else if (has_prior) {
-      if (rows == 0) to_marginalize.push_back(it->first);
-      ++it;
-    } else {
-      for (TrackObservation& o : track.observations) {
-        if (o.residual >= 0) problem_.remove_residual(o.residual);
-        o.residual = -1;
-      }
-      problem_.remove_variable(id);
-      track.in_problem = false;
-      ++it;
-    }
+  for (auto& [landmark, track] : tracks_) remove_weak_landmark(landmark, track, to_marginalize);
+  if (!to_marginalize.empty()) marginalize_landmarks(to_marginalize);
+}
+
+void RunningCost::remove_weak_landmarks(const std::vector<std::int64_t>& landmarks) {
+  std::vector<std::int64_t> to_marginalize;
+  for (std::int64_t landmark : landmarks) {
+    const auto it = tracks_.find(landmark);
+    if (it != tracks_.end()) remove_weak_landmark(landmark, it->second, to_marginalize);
   }
   if (!to_marginalize.empty()) marginalize_landmarks(to_marginalize);
 }

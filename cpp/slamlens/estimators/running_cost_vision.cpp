@@ -95,6 +95,7 @@ models::TriangulationStatus RunningCost::try_add_landmark(std::int64_t landmark,
 // outlier; it is removed (the caller re-solves).
 int RunningCost::gate_reprojections(FrameResult& result) {
   int removed = 0;
+  std::vector<std::int64_t> lost_views;  // only these can have become too weak
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem) continue;
     for (TrackObservation& o : track.observations) {
@@ -103,12 +104,13 @@ int RunningCost::gate_reprojections(FrameResult& result) {
         problem_.remove_residual(o.residual);
         o.residual = -1;
         ++removed;
+        if (lost_views.empty() || lost_views.back() != landmark) lost_views.push_back(landmark);
       }
     }
   }
   result.landmarks_rejected += removed;
   result.landmarks_used -= std::min(result.landmarks_used, removed);
-  if (removed > 0) remove_weak_landmarks();
+  if (removed > 0) remove_weak_landmarks(lost_views);
   return removed;
 }
 

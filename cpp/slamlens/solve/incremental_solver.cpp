@@ -53,6 +53,8 @@ IncrementalSolver::VariableState& IncrementalSolver::register_variable(const cos
   if (v.fixed) throw std::invalid_argument("incremental solver: variable " + std::to_string(id) + " is fixed");
   VariableState s;
   s.dim = v.tangent();
+  s.kind = v.kind;
+  s.chart = v.chart;
   std::copy(v.value.begin(), v.value.end(), s.theta.begin());
   if (eliminated_kind(v.kind)) {
     landmarks_[id];
@@ -282,9 +284,11 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       double moved = 0.0;
       for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(s.delta[i]));
       if (!(moved > options.relinearize_threshold) || !problem.has_variable(id)) continue;
-      const cost::Variable& v = problem.variable(id);
-      std::copy(v.value.begin(), v.value.end(), s.theta.begin());  // x = theta [+] delta, set by the last step
+      double x[cost::kMaxStorageDim];
+      cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), x);  // the value apply() wrote
+      std::copy(x, x + cost::storage_dim(s.kind), s.theta.begin());
       s.delta.fill(0.0);
+      const cost::Variable& v = problem.variable(id);
       ++stats.relinearized_variables;
       todo_.insert(todo_.end(), v.residuals.begin(), v.residuals.end());
     }
@@ -339,7 +343,12 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
 
     // Linearize at theta (the variables' values are theta [+] delta until apply()).
     for (cost::ResidualId rid : todo_) {
-      for (cost::VariableId v : problem.residual(rid).variables) problem.set_value(v, variables_.at(v).theta.data());
+      for (cost::VariableId v : problem.residual(rid).variables) {
+        VariableState& s = variables_.at(v);
+        if (s.at_theta) continue;
+        problem.set_value(v, s.theta.data());
+        s.at_theta = true;
+      }
       linearize(problem, rid);
     }
     stats.linearized = static_cast<int>(todo_.size());
@@ -376,7 +385,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     factor_.solve_tail(g_, c0, x_);
     stats.refactored_columns = n_ - c0;
     stats.columns = n_;
-    apply(problem);
+    apply(problem, options.estimate_tolerance * options.relinearize_threshold);
   } catch (const UndeterminedLandmarks&) {
     throw RankDeficientError("landmark elimination (Schur complement)", undetermined_);
   } catch (...) {
@@ -388,13 +397,14 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
   return stats;
 }
 
-void IncrementalSolver::apply(cost::Problem& problem) {
+void IncrementalSolver::apply(cost::Problem& problem, double tolerance) {
   // d_r = -H^{-1} g; each landmark's d_l = -H_ll^{-1} (b_l + sum_a W_a^T d_a); x = theta [+] d.
   double out[cost::kMaxStorageDim];
+  std::array<double, cost::kMaxTangentDim> delta;
   for (auto& [id, s] : variables_) {
     if (s.reduced >= 0) {
       const Column& col = columns_[s.reduced];
-      for (int i = 0; i < s.dim; ++i) s.delta[i] = -x_(col.offset + i);
+      for (int i = 0; i < s.dim; ++i) delta[i] = -x_(col.offset + i);
     } else {
       const Landmark& l = landmarks_.at(id);
       if (!l.in_system) continue;
@@ -404,10 +414,14 @@ void IncrementalSolver::apply(cost::Problem& problem) {
         rhs.noalias() -= c.W.topRows(col.dim).transpose() * x_.segment(col.offset, col.dim);
       }
       const Vec3 d = -l.H_inv * rhs;
-      for (int i = 0; i < 3; ++i) s.delta[i] = d(i);
+      for (int i = 0; i < 3; ++i) delta[i] = d(i);
     }
-    const cost::Variable& v = problem.variable(id);
-    cost::storage_plus(v.kind, v.chart, s.theta.data(), s.delta.data(), out);
+    double moved = 0.0;
+    for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(delta[i] - s.delta[i]));
+    if (!(moved > tolerance) && !s.at_theta) continue;
+    s.at_theta = false;
+    s.delta = delta;
+    cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), out);
     problem.set_value(id, out);
   }
 }

@@ -34,6 +34,10 @@ namespace slamlens::solve {
 
 struct IncrementalOptions {
   double relinearize_threshold = 0.1;  // iSAM2's: relinearize a variable when |x [-] theta|_inf exceeds this
+  // A variable's estimate is rewritten when its offset moved by more than this fraction of the threshold since it
+  // was last written (iSAM2's wildfire threshold, there 1e-3 absolute at 0.1): old states whose offsets no longer
+  // move are not touched. Its offset stays the one of the value written, so x = theta [+] d holds throughout.
+  double estimate_tolerance = 1e-3;
   double rank_tolerance = 1e-12;       // pivot test of checked_cholesky.hpp
 };
 
@@ -67,6 +71,9 @@ class IncrementalSolver {
   struct VariableState {
     int reduced = -1;  // block column of the reduced system, or -1 for an eliminated landmark
     int dim = 0;       // tangent
+    cost::VariableKind kind;
+    manifold::ChartKind chart;
+    bool at_theta = false;  // its value was set to theta for a linearization (apply() writes it again)
     std::array<double, cost::kMaxStorageDim> theta{};
     std::array<double, cost::kMaxTangentDim> delta{};  // x [-] theta after the last step
   };
@@ -110,7 +117,7 @@ class IncrementalSolver {
   void add_landmark(cost::VariableId id, Landmark& l, double sign);
   void linearize(cost::Problem& problem, cost::ResidualId id);
   void assemble_tail(int c0);
-  void apply(cost::Problem& problem);
+  void apply(cost::Problem& problem, double tolerance);
 
   bool valid_ = false;
   double rank_tolerance_ = 1e-12;
