@@ -186,13 +186,46 @@ Eigen::MatrixXd EnvelopeCholesky::solve(const Eigen::MatrixXd& b) const {
   return x;
 }
 
-void EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, Eigen::VectorXd& x) {
+int EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, double tolerance, Eigen::VectorXd& x) {
   forward_.conservativeResize(n_);
   forward_.tail(n_ - c0) = b.tail(n_ - c0);
   forward_substitute(forward_, c0 < n_ ? static_cast<std::size_t>(panel_of_[c0]) : panels_.size(), 0);
-  x = forward_;
-  Eigen::Map<Eigen::MatrixXd> column(x.data(), n_, 1);
-  back_substitute(column);
+  const Eigen::Index old = x.size();
+  x.conservativeResize(n_);
+  if (n_ > old) x.tail(n_ - old).setZero();
+  if (n_ == 0 || c0 >= n_) return n_;
+  // U x = y changed only where the new columns reach: rows from s on, s the first row of the panel holding the
+  // first row of any column >= c0. There the correction's right side is y - U x; above it, y - U x = 0 still.
+  int s = c0;
+  for (std::size_t pi = static_cast<std::size_t>(panel_of_[c0]); pi < panels_.size(); ++pi) s = std::min(s, panels_[pi].start);
+  s = panels_[panel_of_[s]].k0;
+  carry_.resize(n_);
+  carry_.segment(s, n_ - s) = forward_.segment(s, n_ - s);
+  for (std::size_t pi = static_cast<std::size_t>(panel_of_[s]); pi < panels_.size(); ++pi) {
+    const Panel& p = panels_[pi];
+    const Block A = panel(p);
+    const int lo = std::max(p.start, s);
+    carry_.segment(lo, p.k1 - lo).noalias() -= A.middleRows(lo - p.start, p.k1 - lo) * x.segment(p.k0, p.k1 - p.k0);
+  }
+  // Back substitution of the correction, from the last panel up while anything is carried (rows >= pending).
+  int pending = s, first_changed = n_;
+  for (std::size_t pi = panels_.size(); pi-- > 0;) {
+    const Panel& p = panels_[pi];
+    if (p.k1 <= pending) break;
+    const Block A = panel(p);
+    const int w = p.k1 - p.k0, h = p.k0 - p.start;
+    auto d = carry_.segment(p.k0, w);
+    A.bottomRows(w).triangularView<Eigen::Upper>().solveInPlace(d);
+    if (p.k0 < c0 && !(d.cwiseAbs().maxCoeff() > tolerance)) continue;
+    x.segment(p.k0, w) += d;
+    first_changed = p.k0;
+    if (h > 0) {
+      const int top = panels_[panel_of_[p.start]].k0;
+      if (top < pending) carry_.segment(top, pending - top).setZero(), pending = top;
+      carry_.segment(p.start, h).noalias() -= A.topRows(h) * d;
+    }
+  }
+  return first_changed;
 }
 
 Eigen::MatrixXd EnvelopeCholesky::inverse_block(const std::vector<int>& columns) const {

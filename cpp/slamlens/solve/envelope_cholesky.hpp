@@ -40,8 +40,12 @@ class EnvelopeCholesky {
   // columns before c0 are those factorized before; false as compute() (failed_pivots: columns >= c0).
   bool compute_tail(const Eigen::SparseMatrix<double>& H_tail, int c0, double tolerance);
   // x = H^{-1} b after compute_tail(.., c0, ..), for a b whose rows before c0 are those of the previous
-  // solve_tail: the forward substitution U^T y = b keeps its rows before c0 and runs from c0's panel.
-  void solve_tail(const Eigen::VectorXd& b, int c0, Eigen::VectorXd& x);
+  // solve_tail: the forward substitution U^T y = b keeps its rows before c0 and runs from c0's panel. x holds the
+  // previous solution (shorter: the new rows start at 0); it is corrected by U^{-1} (y - U x), whose right side
+  // vanishes above the rows the changed columns reach. The correction's back substitution runs upwards until
+  // nothing is left to carry, and leaves a panel before c0 as it was where its correction is at most
+  // `tolerance` (iSAM2's wildfire threshold; 0: none left out, the exact solution). Returns the first row changed.
+  int solve_tail(const Eigen::VectorXd& b, int c0, double tolerance, Eigen::VectorXd& x);
   // The block of H^{-1} at the given rows/columns, E^T H^{-1} E = Y^T Y with Y = U^{-T} E (E: their unit
   // columns). Y is zero above the first row asked for, so the forward substitution starts there: the newest
   // state's covariance of a time-ordered batch costs the last few panels, not a solve over all n unknowns.
@@ -71,6 +75,7 @@ class EnvelopeCholesky {
   std::vector<double> values_;
   std::vector<int> failed_;
   Eigen::VectorXd forward_;  // solve_tail: U^{-T} b of the last call
+  Eigen::VectorXd carry_;    // solve_tail: the correction's right side, rows from the lowest still carried
 };
 
 }  // namespace slamlens::solve

@@ -382,10 +382,11 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       throw RankDeficientError("Gauss-Newton reduced system (incremental envelope Cholesky)", owners);
     }
     first_changed_ = kUnchanged;
-    factor_.solve_tail(g_, c0, x_);
+    const double tolerance = options.estimate_tolerance * options.relinearize_threshold;
+    const int first_solved = factor_.solve_tail(g_, c0, tolerance, x_);
     stats.refactored_columns = n_ - c0;
     stats.columns = n_;
-    apply(problem, options.estimate_tolerance * options.relinearize_threshold);
+    apply(problem, first_solved, tolerance);
   } catch (const UndeterminedLandmarks&) {
     throw RankDeficientError("landmark elimination (Schur complement)", undetermined_);
   } catch (...) {
@@ -397,17 +398,24 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
   return stats;
 }
 
-void IncrementalSolver::apply(cost::Problem& problem, double tolerance) {
-  // d_r = -H^{-1} g; each landmark's d_l = -H_ll^{-1} (b_l + sum_a W_a^T d_a); x = theta [+] d.
+void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double tolerance) {
+  // d_r = -H^{-1} g; each landmark's d_l = -H_ll^{-1} (b_l + sum_a W_a^T d_a); x = theta [+] d. Columns before
+  // first_solved kept their solution, and so did the landmarks coupled only to them whose system is the same.
   double out[cost::kMaxStorageDim];
   std::array<double, cost::kMaxTangentDim> delta;
   for (auto& [id, s] : variables_) {
     if (s.reduced >= 0) {
       const Column& col = columns_[s.reduced];
+      if (col.offset + col.dim <= first_solved && !s.at_theta) continue;
       for (int i = 0; i < s.dim; ++i) delta[i] = -x_(col.offset + i);
     } else {
       const Landmark& l = landmarks_.at(id);
       if (!l.in_system) continue;
+      if (!s.at_theta && !std::binary_search(dirty_landmarks_.begin(), dirty_landmarks_.end(), id)) {
+        int reach = 0;
+        for (const Coupling& c : l.couplings) reach = std::max(reach, columns_[c.reduced].offset + columns_[c.reduced].dim);
+        if (reach <= first_solved) continue;
+      }
       Vec3 rhs = l.b;
       for (const Coupling& c : l.couplings) {
         const Column& col = columns_[c.reduced];

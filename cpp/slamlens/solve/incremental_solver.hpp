@@ -117,7 +117,7 @@ class IncrementalSolver {
   void add_landmark(cost::VariableId id, Landmark& l, double sign);
   void linearize(cost::Problem& problem, cost::ResidualId id);
   void assemble_tail(int c0);
-  void apply(cost::Problem& problem, double tolerance);
+  void apply(cost::Problem& problem, int first_solved, double tolerance);
 
   bool valid_ = false;
   double rank_tolerance_ = 1e-12;
