@@ -18,7 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_common import time_stats  # first: pins numpy's BLAS to one thread
+from bench_common import add_stream_source, stream_source, time_stats  # first: pins numpy's BLAS to one thread
 
 from slamlens.eval import absolute_trajectory_error
 from slamlens.io.run_output import read_run_output
@@ -133,10 +133,7 @@ def benchmark(stream_dir, names, out_root, reference=None, settings=None, align=
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    source = parser.add_mutually_exclusive_group(required=True)
-    source.add_argument("--stream", type=Path, help="measurement stream directory")
-    source.add_argument("--torus", type=float, metavar="SECONDS", help="simulate P2's torus for SECONDS first")
-    parser.add_argument("--seed", type=int, default=0, help="torus seed (default 0)")
+    add_stream_source(parser)
     parser.add_argument("--backends", default=",".join(BACKENDS), help="comma-separated names (default: all)")
     parser.add_argument("--reference", help="back end the ratios are taken against (default: the first)")
     parser.add_argument("--align", default="posyaw", help="ATE alignment: se3, sim3, posyaw, none (default posyaw)")
@@ -147,14 +144,8 @@ def main(argv=None):
     names = [n.strip() for n in args.backends.split(",") if n.strip()]
     with tempfile.TemporaryDirectory(prefix="slamlens-bench-") as tmp:
         out = args.out or Path(tmp)
-        stream = args.stream
-        if stream is None:
-            from slamlens.sim.torus import simulate_torus
-
-            stream = out / "torus-stream"
-            simulate_torus(stream, seed=args.seed, duration=args.torus, progress=False)
+        stream, what = stream_source(args, out)
         rows = benchmark(stream, names, out, args.reference, {"covariance": bool(args.covariance)}, args.align)
-        what = stream if args.stream else f"P2 torus, {args.torus:g} s, seed {args.seed}"
         print(f"stream: {what}; per-frame back-end time = adapter + update() + estimate (reading the new state); "
               f"ATE aligned {args.align}")
         print(format_table(rows, args.reference or names[0]))

@@ -16,7 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_common import write_table  # first: pins numpy's BLAS to one thread
+from bench_common import add_stream_source, stream_source, write_table  # first: pins numpy's BLAS to one thread
 
 from slamlens.eval import absolute_trajectory_error
 from slamlens.eval.inputs import load_reference
@@ -72,10 +72,7 @@ def table_rows(rows):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    source = parser.add_mutually_exclusive_group(required=True)
-    source.add_argument("--stream", type=Path, help="measurement stream directory")
-    source.add_argument("--torus", type=float, metavar="SECONDS", help="simulate P2's torus for SECONDS first")
-    parser.add_argument("--seed", type=int, default=0, help="torus seed (default 0)")
+    add_stream_source(parser)
     parser.add_argument("--variants", default="0.1",
                         help="batch's relinearize_threshold values, comma-separated (default 0.1)")
     parser.add_argument("--out", type=Path, help="write the table here (batch_vs_isam2.md / .csv)")
@@ -85,16 +82,10 @@ def main(argv=None):
         parser.error("--variants: relinearize_threshold values must be >= 0")
     with tempfile.TemporaryDirectory(prefix="slamlens-batch-isam2-") as tmp:
         work = Path(tmp)
-        stream = args.stream
-        if stream is None:
-            from slamlens.sim.torus import simulate_torus
-
-            stream = work / "torus-stream"
-            simulate_torus(stream, seed=args.seed, duration=args.torus, progress=False)
+        stream, what = stream_source(args, work)
         rows = [run_isam2(stream, work / "isam2")]
         rows += [run_batch(stream, work / f"batch-{t:g}", t) for t in thresholds]
     rows = with_ratios(rows)
-    what = args.stream if args.stream else f"P2 torus, {args.torus:g} s, seed {args.seed}"
     notes = [f"stream: {what}. Total CPU = every frame (batch: with the newest state's covariance) + batch's final "
              f"solve; process time, single-threaded. ATE: translation RMSE, position + yaw alignment."]  # fmt: skip
     text = write_table(args.out, "batch_vs_isam2", COLUMNS, table_rows(rows), notes) if args.out else None

@@ -116,6 +116,25 @@ def write_table(out_dir, stem, header, rows, comments=()):
     return markdown
 
 
+def add_stream_source(parser):
+    """--stream DIR or --torus SECONDS (with --seed): the measurement stream a benchmark runs on."""
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--stream", type=Path, help="measurement stream directory")
+    source.add_argument("--torus", type=float, metavar="SECONDS", help="simulate P2's torus for SECONDS first")
+    parser.add_argument("--seed", type=int, default=0, help="torus seed (default 0)")
+
+
+def stream_source(args, work):
+    """The stream add_stream_source's arguments name (a torus is simulated into ``work``), and its description."""
+    if args.stream is not None:
+        return args.stream, str(args.stream)
+    from slamlens.sim.torus import simulate_torus
+
+    stream = Path(work) / "torus-stream"
+    simulate_torus(stream, seed=args.seed, duration=args.torus, progress=False)
+    return stream, f"P2 torus, {args.torus:g} s, seed {args.seed}"
+
+
 def save_figure(fig, path):
     """A matplotlib Figure (object API, Agg canvas) as a PNG, atomically."""
     with atomic_write(path, "wb") as f:
