@@ -35,9 +35,11 @@ namespace slamlens::solve {
 struct IncrementalOptions {
   double relinearize_threshold = 0.1;  // iSAM2's: relinearize a variable when |x [-] theta|_inf exceeds this
   // A variable's estimate is rewritten when its offset moved by more than this fraction of the threshold since it
-  // was last written (iSAM2's wildfire threshold, there 1e-3 absolute at 0.1): old states whose offsets no longer
-  // move are not touched. Its offset stays the one of the value written, so x = theta [+] d holds throughout.
-  double estimate_tolerance = 1e-3;
+  // was last written, and the back substitution leaves out such corrections before the changed columns (iSAM2's
+  // wildfire threshold, there 1e-3 absolute at 0.1); the offset stays that of the value written, so x = theta
+  // [+] d holds throughout. 0: the exact solution of the kept system. The preset keeps 0: on the 300 s torus
+  // 1e-3 left the final solve a worse start (ATE 0.365 against 0.307 m) and saved no time (docs/batch.md).
+  double estimate_tolerance = 0.0;
   double rank_tolerance = 1e-12;       // pivot test of checked_cholesky.hpp
 };
 

@@ -101,7 +101,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
     stream = Stream.open(stream_dir)
     engine = _core.estimators.Engine(engine_settings(settings, stream.calibration))
     seconds, cpu, backend = [], [], []
-    finalize_cpu = None
+    finalize_cpu = finalize_iterations = None
     result = RunResult()
     frames = stream.frames()
     total = len(stream) if max_frames is None else min(len(stream), max_frames)
@@ -145,7 +145,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
             # smoother reports).
             try:
                 process = time.process_time()
-                engine.finalize()
+                finalize_iterations = engine.finalize()
                 finalize_cpu = time.process_time() - process
                 result.reintegrations = engine.reintegrations
                 smoothed = {frame: np.concatenate([p, lie.rot_to_quat(R), v, b])
@@ -174,6 +174,7 @@ def run_stream(stream_dir, out_dir, preset, overrides=(), progress=True, max_fra
                   "backend_seconds": [float(s) for s in backend], "start": result.start_source}  # fmt: skip
         if finalize_cpu is not None:
             timing["finalize_cpu_seconds"] = finalize_cpu  # batch: the final solve after the last frame
+            timing["finalize_iterations"] = finalize_iterations
         writer.finish(info, timing, stream.run_groundtruth)
     if result.interrupted:
         raise interruption
