@@ -23,21 +23,23 @@ from slamlens.eval.inputs import load_reference
 from slamlens.io.run_output import read_run_output
 
 PEER = "gtsam-isam2"
-COLUMNS = ("back end", "frames", "total CPU [s]", "CPU / frame [ms]", "final solve [s]", "ATE [m]",
+COLUMNS = ("back end", "status", "frames", "total CPU [s]", "CPU / frame [ms]", "final solve [s]", "ATE [m]",
            "CPU / iSAM2", "ATE / iSAM2")  # fmt: skip
 
 
 def _summary(name, out_dir, align):
     run = read_run_output(out_dir)
-    if run.info["status"] != "ok":
+    if run.info["status"] == "failed":
         raise RuntimeError(f"{name} failed: {run.info.get('message', '')}")
+    if run.info["status"] != "ok":  # e.g. degraded: the health monitor's note, the run itself complete
+        print(f"{name}: {run.info['status']}: {run.info.get('message', '')}", file=sys.stderr)
     timing = json.loads((Path(out_dir) / "timing.json").read_text())
     # iSAM2 times its newest-state marginal apart; batch's frames include theirs.
     per_frame = sum(timing["per_frame_cpu_seconds"]) + sum(timing.get("per_frame_covariance_cpu_seconds") or [0.0])
     final = timing.get("finalize_cpu_seconds", 0.0)
     ate = absolute_trajectory_error(load_reference(None, out_dir), run.trajectory, align_method=align)
     frames = len(timing["per_frame_cpu_seconds"])
-    return {"backend": name, "frames": frames, "total_cpu_s": per_frame + final,
+    return {"backend": name, "status": run.info["status"], "frames": frames, "total_cpu_s": per_frame + final,
             "cpu_per_frame_ms": 1e3 * per_frame / max(frames, 1), "final_solve_s": final,
             "ate_m": ate.translation_rmse_m}  # fmt: skip
 
@@ -65,7 +67,7 @@ def with_ratios(rows):
 
 
 def table_rows(rows):
-    return [[r["backend"], r["frames"], f"{r['total_cpu_s']:.2f}", f"{r['cpu_per_frame_ms']:.2f}",
+    return [[r["backend"], r["status"], r["frames"], f"{r['total_cpu_s']:.2f}", f"{r['cpu_per_frame_ms']:.2f}",
              f"{r['final_solve_s']:.2f}", f"{r['ate_m']:.4f}", f"{r['cpu_ratio']:.2f}", f"{r['ate_ratio']:.3f}"]
             for r in rows]  # fmt: skip
 
