@@ -11,15 +11,13 @@ alignment of batch's smoothed trajectory and of iSAM2's per-frame estimates.
 """
 
 import argparse
-import json
 import sys
 import tempfile
 from pathlib import Path
 
 from bench_common import add_stream_source, stream_source, write_table  # first: pins numpy's BLAS to one thread
 
-from slamlens.eval import absolute_trajectory_error
-from slamlens.eval.inputs import load_reference
+from slamlens.experiments.metrics import run_ate
 from slamlens.io.run_output import read_run_output
 
 PEER = "gtsam-isam2"
@@ -33,11 +31,11 @@ def _summary(name, out_dir, align):
         raise RuntimeError(f"{name} failed: {run.info.get('message', '')}")
     if run.info["status"] != "ok":  # e.g. degraded: the health monitor's note, the run itself complete
         print(f"{name}: {run.info['status']}: {run.info.get('message', '')}", file=sys.stderr)
-    timing = json.loads((Path(out_dir) / "timing.json").read_text())
+    timing = run.timing
     # iSAM2 times its newest-state marginal apart; batch's frames include theirs.
     per_frame = sum(timing["per_frame_cpu_seconds"]) + sum(timing.get("per_frame_covariance_cpu_seconds") or [0.0])
     final = timing.get("finalize_cpu_seconds", 0.0)
-    ate = absolute_trajectory_error(load_reference(None, out_dir), run.trajectory, align_method=align)
+    ate = run_ate(out_dir, align)
     frames = len(timing["per_frame_cpu_seconds"])
     return {"backend": name, "status": run.info["status"], "frames": frames, "total_cpu_s": per_frame + final,
             "cpu_per_frame_ms": 1e3 * per_frame / max(frames, 1), "final_solve_s": final,
