@@ -102,23 +102,8 @@ void IncrementalSolver::add_reduced_terms(const CachedResidual& c, double sign) 
 void IncrementalSolver::add_landmark(cost::VariableId id, Landmark& l, double sign) {
   if (sign < 0.0) {
     if (!l.in_system) return;
-    for (cost::ResidualId rid : l.residuals) {
-      CachedResidual& c = cache_.at(rid);
-      if (c.in_system) add_reduced_terms(c, -1.0);
-      c.in_system = false;
-    }
-    // Undo H_rr -= W_a H_ll^{-1} W_b^T and g_r -= W_a H_ll^{-1} b_l with the values that were subtracted.
-    for (const Coupling& ca : l.couplings) {
-      const int da = columns_[ca.reduced].dim;
-      touch(ca.reduced);
-      const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = ca.W.topRows(da) * l.H_inv;
-      g_.segment(columns_[ca.reduced].offset, da) += WaHinv * l.b;
-      for (const Coupling& cb : l.couplings) {
-        if (cb.reduced < ca.reduced) continue;
-        const int db = columns_[cb.reduced].dim;
-        Map(block(ca.reduced, cb.reduced), da, db).noalias() += WaHinv * cb.W.topRows(db).transpose();
-      }
-    }
+    remove_residual_terms(l);
+    add_schur_complement(l, 1.0);  // undone with the values that were subtracted
     l.in_system = false;
     return;
   }
@@ -159,29 +144,46 @@ void IncrementalSolver::add_landmark(cost::VariableId id, Landmark& l, double si
   }
   if (!ok) {
     // Left out of the system (consistently: nothing of it was added); step() reports it after the others.
-    for (cost::ResidualId rid : l.residuals) {
-      CachedResidual& c = cache_.at(rid);
-      if (c.in_system) add_reduced_terms(c, -1.0);
-      c.in_system = false;
-    }
+    remove_residual_terms(l);
     undetermined_.push_back(id);
     return;
   }
   l.H_inv = llt.solve(Mat3::Identity());
   l.b = b;
   l.couplings = couplings_;
+  add_schur_complement(l, -1.0);
+  l.in_system = true;
+}
+
+void IncrementalSolver::remove_residual_terms(const Landmark& l) {
+  for (cost::ResidualId rid : l.residuals) {
+    CachedResidual& c = cache_.at(rid);
+    if (c.in_system) add_reduced_terms(c, -1.0);
+    c.in_system = false;
+  }
+}
+
+void IncrementalSolver::add_schur_complement(const Landmark& l, double sign) {
+  // sign -1: H_rr -= W_a H_ll^{-1} W_b^T and g_r -= W_a H_ll^{-1} b_l (the landmark eliminated); +1 undoes it
+  // with the same products (added or subtracted as they are, so that undoing restores H and g exactly).
+  const auto accumulate = [sign](auto&& target, const auto& term) {
+    if (sign > 0.0) {
+      target += term;
+    } else {
+      target -= term;
+    }
+  };
   for (const Coupling& ca : l.couplings) {
     const int da = columns_[ca.reduced].dim;
     touch(ca.reduced);
     const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, cost::kMaxTangentDim, 3> WaHinv = ca.W.topRows(da) * l.H_inv;
-    g_.segment(columns_[ca.reduced].offset, da) -= WaHinv * l.b;
+    accumulate(g_.segment(columns_[ca.reduced].offset, da), WaHinv * l.b);
     for (const Coupling& cb : l.couplings) {
       if (cb.reduced < ca.reduced) continue;
       const int db = columns_[cb.reduced].dim;
-      Map(block(ca.reduced, cb.reduced), da, db).noalias() -= WaHinv * cb.W.topRows(db).transpose();
+      accumulate(Map(block(ca.reduced, cb.reduced), da, db).noalias(), WaHinv * cb.W.topRows(db).transpose());
     }
   }
-  l.in_system = true;
 }
 
 void IncrementalSolver::linearize(cost::Problem& problem, cost::ResidualId id) {
@@ -221,12 +223,15 @@ void IncrementalSolver::linearize(cost::Problem& problem, cost::ResidualId id) {
   }
 }
 
+int IncrementalSolver::block_of_column(int c) const {
+  return static_cast<int>(std::upper_bound(columns_.begin(), columns_.end(), c,
+                                           [](int x, const Column& col) { return x < col.offset; }) -
+                          columns_.begin()) - 1;
+}
+
 void IncrementalSolver::assemble_tail(int c0) {
   // Columns [c0, n) of H's upper triangle, rows in increasing order (each block column's entries are by row).
-  int first_block = static_cast<int>(
-      std::upper_bound(columns_.begin(), columns_.end(), c0, [](int c, const Column& col) { return c < col.offset; }) -
-      columns_.begin()) - 1;
-  first_block = std::max(first_block, 0);
+  const int first_block = std::max(block_of_column(c0), 0);
   std::size_t nnz = 0;
   for (std::size_t J = static_cast<std::size_t>(first_block); J < columns_.size(); ++J) {
     const Column& col = columns_[J];
@@ -374,9 +379,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     if (!factor_.compute_tail(tail_, c0, options.rank_tolerance)) {
       std::vector<cost::VariableId> owners;
       for (int i : factor_.failed_pivots()) {
-        const auto it = std::upper_bound(columns_.begin(), columns_.end(), i,
-                                         [](int c, const Column& col) { return c < col.offset; });
-        const cost::VariableId id = (it - 1)->id;
+        const cost::VariableId id = columns_[block_of_column(i)].id;
         if (owners.empty() || owners.back() != id) owners.push_back(id);
       }
       throw RankDeficientError("Gauss-Newton reduced system (incremental envelope Cholesky)", owners);

@@ -117,6 +117,12 @@ class IncrementalSolver {
   // Adds (sign +1, from the cached residuals; throws for a singular landmark block) or removes (-1, the
   // values added before) a landmark's residuals' terms and its Schur complement.
   void add_landmark(cost::VariableId id, Landmark& l, double sign);
+  // Takes a landmark's residuals' reduced terms out of H, g (those in the system).
+  void remove_residual_terms(const Landmark& l);
+  // sign -1: subtracts a landmark's Schur complement (its H_inv, b, couplings) from H, g; +1 adds it back.
+  void add_schur_complement(const Landmark& l, double sign);
+  // The block column holding scalar column c (-1 before the first).
+  int block_of_column(int c) const;
   void linearize(cost::Problem& problem, cost::ResidualId id);
   void assemble_tail(int c0);
   void apply(cost::Problem& problem, int first_solved, double tolerance);
