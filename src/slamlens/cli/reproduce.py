@@ -53,7 +53,7 @@ def command(args):
     if args.sequences:
         words += ["--sequences", *args.sequences]
     if getattr(args, "vision", "simulated") != "simulated":
-        words += ["--vision", args.vision, "--tracker", args.tracker or "klt"]
+        words += ["--vision", args.vision, "--tracker", args.tracker]
     if args.quick:
         words.append("--quick")
     return shlex.join(words)
@@ -76,10 +76,11 @@ def run(args):
     check_run_counts(args)
     if args.tracker is not None and args.vision != "images":
         raise ValueError("--tracker picks the front end of --vision images; the simulated observations have none")
+    args.tracker = args.tracker or Options.tracker  # the default front end, recorded in the command
     options = Options(out=Path(args.out), runs=args.runs, jobs=args.jobs, quick=args.quick, backend=args.backend,
                       scheduler=args.scheduler, progress=not args.no_progress, duration=args.duration,
                       landmarks=args.landmarks, sequences=list(args.sequences), command=command(args),
-                      vision=args.vision, tracker=args.tracker or "klt")  # fmt: skip
+                      vision=args.vision, tracker=args.tracker)  # fmt: skip
     for path in reproduce(args.experiment, options):
         print(path)
     return 0
