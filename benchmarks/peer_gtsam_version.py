@@ -64,7 +64,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=1)
     args = ap.parse_args()
     version = importlib.metadata.version("gtsam")
-    settings = parse_overrides(PeerSettings, args.overrides, {})
+    settings = parse_overrides(PeerSettings, args.overrides)
     stream_specs = [torus_spec(seed, duration=args.duration, target_per_frame=FULL["landmarks"])
                     for seed in range(args.runs)]  # fmt: skip
     streams = run_all(stream_specs, make_stream, args.out / "streams", jobs=args.jobs)

@@ -145,8 +145,8 @@ def test_klt_equalization_is_one_of_the_named_ones(first_pair):
     rig, (left, right) = first_pair
     with pytest.raises(ValueError, match="klt_equalization=local: expected one of global, clahe, none"):
         FrontendSettings().with_overrides(["klt_equalization=local"])
-    with pytest.raises(ValueError, match="expected one of global, clahe, none"):
-        KltTracker(rig, FrontendSettings(klt_equalization="local"))
+    with pytest.raises(ValueError, match="klt_equalization=local: expected one of global, clahe, none"):
+        FrontendSettings(klt_equalization="local")
     # The two cameras differ in exposure: any equalization finds far more stereo matches than none.
     stereo = {}
     for mode in ("global", "clahe", "none"):

@@ -9,7 +9,7 @@ from dataclasses import fields
 from slamlens import _core
 
 
-def _parse(field, text, choices):
+def _parse(field, text):
     type_name = field.type if isinstance(field.type, str) else getattr(field.type, "__name__", str(field.type))
     # An optional field (``int | None``) takes its base type, or "none" for None (e.g. "use the per-peer default").
     parts = [part.strip() for part in type_name.split("|")]
@@ -17,13 +17,10 @@ def _parse(field, text, choices):
         if text.lower() == "none":
             return None
         type_name = next(part for part in parts if part != "None")
-    value = _core.estimators.parse_setting_text(field.name, type_name, text)
-    if field.name in choices and value not in choices[field.name]:
-        raise ValueError(f"{field.name}={text}: expected one of {', '.join(choices[field.name])}")
-    return value
+    return _core.estimators.parse_setting_text(field.name, type_name, text)
 
 
-def parse_overrides(settings_class, items, choices=None):
+def parse_overrides(settings_class, items):
     """A dict of typed values from ``key=value`` strings; unknown keys and bad values are clear errors."""
     by_name = {f.name: f for f in fields(settings_class)}
     changes = {}
@@ -34,7 +31,7 @@ def parse_overrides(settings_class, items, choices=None):
         if key not in by_name:
             raise ValueError(f"--set {item}: unknown setting '{key}' (known: {', '.join(by_name)})")
         try:
-            changes[key] = _parse(by_name[key], value, choices or {})
+            changes[key] = _parse(by_name[key], value)
         except ValueError as exc:
             raise ValueError(f"--set {item}: {exc}") from exc
     return changes

@@ -22,7 +22,6 @@ import numpy as np
 
 from slamlens.frontend.frame_stats import FrameStats
 from slamlens.frontend.images import FrameSkipped
-from slamlens.frontend.settings import KLT_EQUALIZATIONS
 from slamlens.frontend.stereo_check import check_stereo_pairs
 from slamlens.frontend.stereo_frontend import StereoFrontend
 
@@ -37,9 +36,6 @@ class KltTracker(StereoFrontend):
         self._previous = None  # (left image, landmark ids, left pixels, right pixels) of the last frame
         self._short_after = None  # per grid cell: its corner count after a search that came back short, else -1
         self._searched_at = None  # per grid cell: the frame of its last search
-        if settings.klt_equalization not in KLT_EQUALIZATIONS:
-            raise ValueError(f"klt_equalization={settings.klt_equalization!r}: expected one of "
-                             f"{', '.join(KLT_EQUALIZATIONS)}")  # fmt: skip
         clahe = settings.klt_equalization == "clahe"
         self._clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8)) if clahe else None
         window = (settings.klt_window, settings.klt_window)

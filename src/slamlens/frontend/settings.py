@@ -49,8 +49,12 @@ class FrontendSettings:
     klt_iterations: int = 10  # per pyramid level
     klt_max_fb_px: float = 0.5  # forward-backward round-trip error
 
+    def __post_init__(self):
+        if self.klt_equalization not in KLT_EQUALIZATIONS:
+            raise ValueError(f"klt_equalization={self.klt_equalization}: expected one of {', '.join(KLT_EQUALIZATIONS)}")
+
     def with_overrides(self, items):
         """A copy with ``key=value`` strings applied (``--set`` on the command line), parsed as every ``--set`` is
         (:mod:`slamlens.settings_overrides`): values take the field's type, and an unknown key or a value of the
-        wrong type is a clear ValueError."""
-        return replace(self, **parse_overrides(type(self), items, choices={"klt_equalization": KLT_EQUALIZATIONS}))
+        wrong type or an unknown choice is a clear ValueError."""
+        return replace(self, **parse_overrides(type(self), items))
