@@ -7,8 +7,9 @@ same front ends and statistics (no truth) on the 95 real V1_01_easy_head frames.
 With ``--flight`` each sequence is rendered over its whole flight (take-off to landing,
 ``slamlens.experiments.sequences.flight_window``) instead of ``--start``/``--duration``. With ``--drop-images``
 each rendered flight's PNGs are deleted once its statistics are written (disk). A rerun with the same ``--work``
-resumes: a sequence whose front-end streams are complete is not rendered or tracked again (its CPU times are
-the ones recorded then), one whose images were dropped before its streams were written is rendered again.
+resumes: a sequence whose front-end streams are complete and were written by this front end's version and settings
+is not rendered or tracked again (its CPU times are the ones recorded then), one whose images were dropped before
+its streams were written is rendered again.
 ``--set key=value`` changes a front-end setting (e.g. ``brisk_octaves=0``); its streams are kept apart from the
 defaults'.
 
@@ -29,6 +30,7 @@ from slamlens.datasets.paths import shared_data_dir  # noqa: E402
 from slamlens.eval.track_accuracy import tracking_statistics  # noqa: E402
 from slamlens.experiments.sequences import flight_window  # noqa: E402
 from slamlens.frontend import FrontendSettings, run_frontend  # noqa: E402
+from slamlens.frontend.cache import frontend_identity  # noqa: E402
 from slamlens.sim.euroc_replay import ReplayConfig  # noqa: E402
 from slamlens.sim.image_replay import RenderConfig, render_euroc_replay_file, rendered_by_this_version  # noqa: E402
 
@@ -80,7 +82,8 @@ def main():
         start, duration = round(start, 2), round(duration, 2)
         folder = args.work / "rendered" / f"{name}_{start:g}_{duration:g}"
         streams = {tracker: args.work / "streams" / f"{name}-{tracker}{tag}" for tracker in args.trackers}
-        missing = [tracker for tracker, path in streams.items() if _recorded_cpu(path) is None]
+        identity = {tracker: frontend_identity(tracker, settings) for tracker in args.trackers}
+        missing = [tracker for tracker, path in streams.items() if _recorded_cpu(path, identity[tracker]) is None]
         render_cpu = None  # the rendered folder of an earlier run is reused if this renderer version wrote it
         if missing and not (rendered_by_this_version(folder) and (folder / "mav0" / "cam0" / "data").is_dir()):
             shutil.rmtree(folder, ignore_errors=True)
@@ -92,11 +95,11 @@ def main():
             if tracker in missing:
                 t0 = time.process_time()
                 run_frontend(folder, streams[tracker], tracker=tracker, settings=settings, progress=True)
-                _record_cpu(streams[tracker], time.process_time() - t0)
+                _record_cpu(streams[tracker], time.process_time() - t0, identity[tracker])
             stats = tracking_statistics(streams[tracker], folder)
             rows.append([f"{name} rendered {start:g}-{start + duration:g} s", tracker,
                          stats["frames"], *(cell(stats.get(k), d) for k, _, d in COLUMNS),
-                         cell(_recorded_cpu(streams[tracker]) / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
+                         cell(_recorded_cpu(streams[tracker], identity[tracker]) / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
             render_cpu = None
         if args.drop_images:
             for cam in ("cam0", "cam1"):
@@ -108,14 +111,18 @@ def main():
 CPU_RECORD = "frontend_cpu.json"  # the benchmark's CPU seconds of the front end that wrote the stream beside it
 
 
-def _record_cpu(stream_dir, seconds):
-    (stream_dir / CPU_RECORD).write_text(json.dumps({"cpu_s": seconds}))
+def _record_cpu(stream_dir, seconds, identity):
+    (stream_dir / CPU_RECORD).write_text(json.dumps({"cpu_s": seconds, "frontend": identity}))
 
 
-def _recorded_cpu(stream_dir):
-    """CPU seconds of the complete front-end stream in ``stream_dir`` (recorded after it was written), else None."""
+def _recorded_cpu(stream_dir, identity):
+    """CPU seconds of the complete front-end stream in ``stream_dir`` (recorded after it was written) if the front
+    end ``identity`` (:func:`frontend_identity`) wrote it, else None."""
     path = stream_dir / CPU_RECORD
-    return json.loads(path.read_text())["cpu_s"] if path.is_file() and (stream_dir / "stream.yaml").is_file() else None
+    if not (path.is_file() and (stream_dir / "stream.yaml").is_file()):
+        return None
+    record = json.loads(path.read_text())
+    return record["cpu_s"] if record.get("frontend") == identity else None
 
 
 def _write(args, rows):

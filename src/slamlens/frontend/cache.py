@@ -13,12 +13,17 @@ from slamlens.frontend.run import run_frontend
 from slamlens.frontend.settings import FRONTEND_VERSION, FrontendSettings
 
 
+def frontend_identity(tracker, settings):
+    """What, besides its input, determines a front end's output: the code's version, the tracker and every
+    setting (a JSON-able dict; equal dicts, equal streams)."""
+    return {"version": FRONTEND_VERSION, "tracker": tracker, "settings": asdict(settings)}
+
+
 def cache_key(euroc_dir, tracker, settings, max_frames=None, groundtruth=None):
     """A short hash of everything that determines the front end's output stream (``euroc_dir``: a folder, or a
     :class:`SequenceInput`)."""
     source = SequenceInput.of(euroc_dir, groundtruth=groundtruth).check()
-    payload = {"version": FRONTEND_VERSION, **source.fingerprint(), "tracker": tracker, "max_frames": max_frames,
-               "settings": asdict(settings)}  # fmt: skip
+    payload = {**frontend_identity(tracker, settings), **source.fingerprint(), "max_frames": max_frames}
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
 
