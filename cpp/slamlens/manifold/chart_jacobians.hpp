@@ -61,6 +61,22 @@ inline Mat6 pose_chart_to_global(ChartKind chart, const Pose& x) {
   return T;
 }
 
+// The rotation columns, in the chart, of a Jacobian given w.r.t. the global (dtheta, dp) as J_theta, J_p, of a
+// residual that does not depend on a velocity: J_theta_chart = [J_theta J_p] * (the rotation columns of
+// pose_chart_to_global), i.e. J_theta R (traditional local) or J_theta - J_p p^ (right-invariant; a NavState's
+// -v^ block meets J_v = 0). The position columns stay J_p in every chart.
+template <int Rows>
+Eigen::Matrix<double, Rows, 3> rotation_columns_in_chart(ChartKind chart, const Mat3& R, const Vec3& p,
+                                                         const Eigen::Matrix<double, Rows, 3>& J_theta,
+                                                         const Eigen::Matrix<double, Rows, 3>& J_p) {
+  switch (chart) {
+    case ChartKind::TraditionalGlobal: break;
+    case ChartKind::TraditionalLocal: return J_theta * R;
+    case ChartKind::RightInvariant: return J_theta - J_p * so3::hat(p);
+  }
+  return J_theta;
+}
+
 namespace detail {
 
 inline Mat3 rotation_minus_jacobian(ChartKind chart, const Mat3& R, const Mat3& R0) {

@@ -2,6 +2,7 @@
 
 #include "slamlens/cost/storage.hpp"
 #include "slamlens/lie/so3.hpp"
+#include "slamlens/manifold/chart_jacobians.hpp"
 
 namespace slamlens::models {
 
@@ -15,12 +16,9 @@ bool RelativePositionResidual::evaluate(const double* const* values, const manif
   if (jacobians == nullptr) return true;
   if (jacobians[0] != nullptr) {
     Eigen::Matrix<double, 3, 6> H;
-    switch (charts[0]) {
-      case manifold::ChartKind::TraditionalGlobal: H.leftCols<3>() = T.R.transpose() * so3::hat(u); break;
-      case manifold::ChartKind::TraditionalLocal: H.leftCols<3>() = so3::hat(h); break;
-      case manifold::ChartKind::RightInvariant: H.leftCols<3>() = T.R.transpose() * so3::hat(f); break;
-    }
     H.rightCols<3>() = -T.R.transpose();
+    H.leftCols<3>() = manifold::rotation_columns_in_chart<3>(charts[0], T.R, T.p, T.R.transpose() * so3::hat(u),
+                                                             H.rightCols<3>());
     Eigen::Map<Eigen::Matrix<double, 3, 6>>{jacobians[0]} = S_ * H;
   }
   if (jacobians[1] != nullptr) Eigen::Map<Mat3>{jacobians[1]} = S_ * T.R.transpose();

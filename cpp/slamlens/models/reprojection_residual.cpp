@@ -24,21 +24,16 @@ LandmarkModel parse_landmark_model(const std::string& name) {
 namespace {
 
 // Writes the 2 rows [row0, row0 + 2) of a pose variable's Jacobian, given it w.r.t. the global (dtheta, dp) at
-// the variable's pose x. A chart changes only the rotation columns (chart_jacobians.hpp: J_chart = J_global *
-// chart_to_global), and a NavState's velocity columns are zero: no view depends on a velocity, so the
-// right-invariant chart's -v^ block meets only zeros. Written column block by column block, not as the 2x9 by
-// 9x9 product (a general matrix product into the Map: 11 % of an fls frame's instructions on a stereo replay).
+// the variable's pose x. No view depends on a velocity, so a chart changes only the rotation columns
+// (manifold::rotation_columns_in_chart) and a NavState's velocity columns are zero. Written column block by
+// column block, not as the 2x9 by 9x9 product (a general matrix product into the Map: 11 % of an fls frame's
+// instructions on a stereo replay).
 void write_pose_jacobian(cost::VariableKind kind, manifold::ChartKind chart, const manifold::Pose& x,
                          const Mat26& J_global, double* out, int rows, int row0) {
-  Mat23 J_theta = J_global.leftCols<3>();
-  switch (chart) {
-    case manifold::ChartKind::TraditionalGlobal: break;
-    case manifold::ChartKind::TraditionalLocal: J_theta = J_global.leftCols<3>() * x.R; break;
-    case manifold::ChartKind::RightInvariant: J_theta -= J_global.rightCols<3>() * so3::hat(x.p); break;
-  }
   const int cols = kind == cost::VariableKind::NavState ? 9 : 6;
   Eigen::Map<Eigen::MatrixXd> J(out, rows, cols);
-  J.block<2, 3>(row0, 0) = J_theta;
+  J.block<2, 3>(row0, 0) = manifold::rotation_columns_in_chart<2>(chart, x.R, x.p, J_global.leftCols<3>(),
+                                                                  J_global.rightCols<3>());
   if (kind == cost::VariableKind::NavState) J.block<2, 3>(row0, 3).setZero();
   J.block<2, 3>(row0, cols - 3) = J_global.rightCols<3>();
 }
