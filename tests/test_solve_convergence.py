@@ -44,6 +44,33 @@ def test_lm_rejects_a_step_that_increases_the_cost_and_restores_the_values():
                 np.testing.assert_array_equal(p.value(v), before[v])
 
 
+def test_converged_solves_do_not_grow_the_damping_the_next_solve_starts_from():
+    # An engine solves once per frame with one solver, whose LM damping carries over. At a minimum the steps are
+    # rejected by round-off; were each such rejection to grow the damping tenfold, a stretch of converged frames
+    # (an IMU-only stand-still) would leave a damping so large that the first real measurement moved nothing and
+    # the solve reported "converged".
+    p = nonlinear_problem(9)
+    solver = Solver()
+    solver.solve(p, method="lm", max_iterations=200, relative_cost_tolerance=0.0)
+    damping = solver.damping
+    for _ in range(40):
+        summary = solver.solve(p, method="lm")
+        assert summary.converged, summary.reason
+    assert solver.damping <= damping
+    # New information (here: moved values) after the converged solves is solved as by a solver that never saw
+    # them.
+    fresh, fresh_solver = nonlinear_problem(9), Solver()
+    fresh_solver.damping = damping
+    for v in p.variable_ids():
+        p.set_value(v, p.value(v) + 0.05)
+        fresh.set_value(v, p.value(v))
+    moved = solver.solve(p, method="lm", max_iterations=50)
+    assert moved.iterations > 1 and moved.final_cost < moved.initial_cost
+    fresh_solver.solve(fresh, method="lm", max_iterations=50)
+    for v in p.variable_ids():
+        np.testing.assert_allclose(p.value(v), fresh.value(v), atol=1e-9)
+
+
 def test_max_iterations_is_reported():
     p = nonlinear_problem(8)
     summary = Solver().solve(p, max_iterations=1, step_tolerance=0.0, relative_cost_tolerance=0.0)

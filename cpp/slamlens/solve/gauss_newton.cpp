@@ -157,6 +157,7 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
     s.reason = "empty";
     return s;
   }
+  double lambda_before_rejections = lambda_;  // LM: the damping before the current run of rejected steps
   for (s.iterations = 1; s.iterations <= criteria.max_iterations; ++s.iterations) {
     const StepResult r =
         criteria.levenberg_marquardt ? levenberg_marquardt_step(problem) : gauss_newton_step(problem);
@@ -172,8 +173,11 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
     s.final_cost = r.cost_after;
     if (!r.accepted) {
       // Near the minimum no step can lower the cost beyond round-off; a rejected step that is already tiny
-      // means there is nothing left to gain.
+      // means there is nothing left to gain. Rejections by round-off say nothing about the model's trust
+      // region, so they do not grow the damping the next solve starts from: grown at every converged frame (an
+      // IMU-only stretch's cost is round-off), it would damp the first real measurements into a no-op step.
       if (r.step_norm <= criteria.step_tolerance) {
+        lambda_ = lambda_before_rejections;
         s.converged = true;
         s.reason = "step";
         return s;
@@ -184,6 +188,7 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
       }
       continue;
     }
+    lambda_before_rejections = lambda_;
     if (r.step_norm <= criteria.step_tolerance) {
       s.converged = true;
       s.reason = "step";
