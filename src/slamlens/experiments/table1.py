@@ -4,7 +4,7 @@ Every ground truth in ``<shared data>/euroc/groundtruth`` is replayed with EuRoC
 synthetic ADIS16448 IMU (slamlens.sim.euroc_replay), and V1_01_easy once more with its real IMU. Each estimator
 runs on each stream; the table gives the RMSE of translation [m] and rotation [deg] after Umeyama SE(3)
 alignment (P1 ref. [30]), averaged over the runs, beside P1's numbers. Fig. 1 draws drift against distance
-travelled (sampled every 5 m) on Vicon Room 2: P1 uses V2_02, which the shared data lacks, so V2_01.
+travelled (sampled every 5 m) on Vicon Room 2 (medium), V2_02, as P1 does.
 """
 
 from pathlib import Path
@@ -30,7 +30,7 @@ ESTIMATORS = [
     preset("EKF", "ekf"),
     preset("iEKF", "iekf"),
 ]
-FIG1_SEQUENCE = "V2_01"
+FIG1_SEQUENCE = "V2_02"
 VISION_NOTES = {
     "simulated": "replayed EuRoC trajectories (simulated stereo observations, synthetic ADIS16448 IMU), and V1_01 "
                  "with its real IMU; P1 ran on the real images",
