@@ -216,10 +216,18 @@ void IncrementalSolver::linearize(cost::Problem& problem, cost::ResidualId id) {
   std::size_t columns = 0;
   for (std::size_t k = 0; k < c.vars.size(); ++k) columns += variables_.at(c.vars[k]).dim;
   c.J.resize(columns * m);
+  // Linearized at the estimate x = theta [+] delta (the variables' values), the model r(x) + J (d - delta) in
+  // the offset d from theta: its residual at d = 0 is r(x) - J delta. At theta itself (the other variables' theta,
+  // up to the threshold from their estimates) a weakly determined landmark's residuals would be those of poses
+  // it does not fit, and relinearizing it there again and again diverges (docs/batch.md).
+  Eigen::Map<Eigen::VectorXd> shifted(c.r.data(), m);
   for (std::size_t k = 0; k < c.vars.size(); ++k) {
-    const int d = variables_.at(c.vars[k]).dim;
-    std::copy_n(linearizer_.jacobian(static_cast<int>(k)), static_cast<std::size_t>(m) * d,
-                c.J.data() + static_cast<std::size_t>(m) * c.column[k]);
+    const VariableState& v = variables_.at(c.vars[k]);
+    double* J = c.J.data() + static_cast<std::size_t>(m) * c.column[k];
+    std::copy_n(linearizer_.jacobian(static_cast<int>(k)), static_cast<std::size_t>(m) * v.dim, J);
+    if (v.max_offset() > 0.0) {
+      shifted.noalias() -= ConstMap(J, m, v.dim) * Eigen::Map<const Eigen::VectorXd>(v.delta.data(), v.dim);
+    }
   }
 }
 
@@ -286,9 +294,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     }
     changed_.clear();
     for (auto& [id, s] : variables_) {
-      double moved = 0.0;
-      for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(s.delta[i]));
-      if (!(moved > options.relinearize_threshold) || !problem.has_variable(id)) continue;
+      if (!(s.max_offset() > options.relinearize_threshold) || !problem.has_variable(id)) continue;
       double x[cost::kMaxStorageDim];
       cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), x);  // the value apply() wrote
       std::copy(x, x + cost::storage_dim(s.kind), s.theta.begin());
@@ -346,16 +352,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       variables_.erase(lid);
     }
 
-    // Linearize at theta (the variables' values are theta [+] delta until apply()).
-    for (cost::ResidualId rid : todo_) {
-      for (cost::VariableId v : problem.residual(rid).variables) {
-        VariableState& s = variables_.at(v);
-        if (s.at_theta) continue;
-        problem.set_value(v, s.theta.data());
-        s.at_theta = true;
-      }
-      linearize(problem, rid);
-    }
+    for (cost::ResidualId rid : todo_) linearize(problem, rid);
     stats.linearized = static_cast<int>(todo_.size());
     for (cost::ResidualId rid : todo_) {
       CachedResidual& c = cache_.at(rid);
@@ -409,12 +406,12 @@ void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double t
   for (auto& [id, s] : variables_) {
     if (s.reduced >= 0) {
       const Column& col = columns_[s.reduced];
-      if (col.offset + col.dim <= first_solved && !s.at_theta) continue;
+      if (col.offset + col.dim <= first_solved) continue;
       for (int i = 0; i < s.dim; ++i) delta[i] = -x_(col.offset + i);
     } else {
       const Landmark& l = landmarks_.at(id);
       if (!l.in_system) continue;
-      if (!s.at_theta && !std::binary_search(dirty_landmarks_.begin(), dirty_landmarks_.end(), id)) {
+      if (!std::binary_search(dirty_landmarks_.begin(), dirty_landmarks_.end(), id)) {
         int reach = 0;
         for (const Coupling& c : l.couplings) reach = std::max(reach, columns_[c.reduced].offset + columns_[c.reduced].dim);
         if (reach <= first_solved) continue;
@@ -429,8 +426,7 @@ void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double t
     }
     double moved = 0.0;
     for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(delta[i] - s.delta[i]));
-    if (!(moved > tolerance) && !s.at_theta) continue;
-    s.at_theta = false;
+    if (!(moved > tolerance)) continue;
     s.delta = delta;
     cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), out);
     problem.set_value(id, out);

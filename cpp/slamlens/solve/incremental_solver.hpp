@@ -4,11 +4,13 @@
 // T-RO 2008; "iSAM2: Incremental Smoothing and Mapping Using the Bayes Tree", IJRR 2012) on the envelope
 // Cholesky of envelope_cholesky.hpp instead of a Bayes tree:
 //   - The linear system is kept between steps, about a linearization point theta: each residual's whitened
-//     Jacobians and residual at theta are cached, H = sum J^T J and g = sum J^T r (landmarks Schur-eliminated,
-//     3x3 each) are updated only by the residuals that are new, removed, changed (mark_changed) or relinearized,
-//     and the step solves H d = -g for the whole offset d = x [-] theta; the estimate is x = theta [+] d.
+//     Jacobians J are cached, taken at the estimate x = theta [+] delta when it was (re)linearized, with its
+//     residual moved to theta to first order, r(x) - J delta; H = sum J^T J and g = sum J^T r (landmarks
+//     Schur-eliminated, 3x3 each) are updated only by the residuals that are new, removed, changed (mark_changed)
+//     or relinearized, and the step solves H d = -g for the whole offset d = x [-] theta; the estimate is
+//     x = theta [+] d.
 //   - Relinearization by threshold (iSAM2's "fluid relinearization"): a variable whose offset |d|_inf exceeds
-//     relinearize_threshold gets theta = x, and every residual touching it is linearized again there.
+//     relinearize_threshold gets theta = x, and every residual touching it is linearized again at the estimate.
 //   - Incremental factorization: reduced variables keep the order in which they appeared (frame after frame),
 //     so a new frame changes H only in the columns of its own variables and of the variables its residuals and
 //     their landmarks' other observers touch. From the first changed column c on the factor is recomputed
@@ -18,6 +20,7 @@
 // step of Solver::gauss_newton_step at the current values (the same system, summed in another order).
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -75,9 +78,13 @@ class IncrementalSolver {
     int dim = 0;       // tangent
     cost::VariableKind kind;
     manifold::ChartKind chart;
-    bool at_theta = false;  // its value was set to theta for a linearization (apply() writes it again)
     std::array<double, cost::kMaxStorageDim> theta{};
-    std::array<double, cost::kMaxTangentDim> delta{};  // x [-] theta after the last step
+    std::array<double, cost::kMaxTangentDim> delta{};  // x [-] theta after the last step (the value is x)
+    double max_offset() const {
+      double moved = 0.0;
+      for (int i = 0; i < dim; ++i) moved = std::max(moved, std::abs(delta[i]));
+      return moved;
+    }
   };
   struct CachedResidual {
     std::vector<cost::VariableId> vars;  // the residual's (kept: its terms are taken out after it is removed)
