@@ -57,3 +57,15 @@ def test_the_default_threshold_smooths_to_the_same_trajectory(torus, full_step, 
     # The per-frame covariances are those of older linearization points: close, not equal.
     full_cov, inc_cov = full_step.covariance.covariance, incremental.covariance.covariance
     assert np.abs(inc_cov - full_cov).max() <= 0.2 * np.abs(full_cov).max()
+
+
+def test_residuals_linearized_once_at_the_estimate_keep_the_gate_quiet(torus, full_step, tmp_path):
+    # A threshold above any offset relinearizes nothing: every residual keeps the linearization it got when it
+    # entered, at the estimate of that moment (its residual moved to theta by first order). Linearized at theta
+    # instead (the variables' first values: a landmark's first triangulation, a state's IMU prediction) the
+    # per-frame steps drift from the images and the gate rejects correct views: 313 against the full step's 49
+    # on this stream, 46 at the estimate.
+    frozen = _run(torus, tmp_path / "frozen", 1e6)
+    rejected = frozen.info["health"]["landmarks_rejected"]
+    assert rejected <= 1.5 * full_step.info["health"]["landmarks_rejected"]
+    assert frozen.info["status"] == "ok"
