@@ -76,14 +76,15 @@ def main():
         rows.append(["V1_01_easy_head real (static, rotors on)", tracker, stats["frames"],
                      *(cell(stats.get(k), d) for k, _, d in COLUMNS), cell(fe_cpu / stats["frames"] * 1e3, 1),
                      None])  # fmt: skip
+    identity = {tracker: frontend_identity(tracker, settings) for tracker in args.trackers}
     for name in args.sequences:
         groundtruth = groundtruth_file(data, name)
         start, duration = flight_window(groundtruth) if args.flight else (args.start, args.duration)
         start, duration = round(start, 2), round(duration, 2)
         folder = args.work / "rendered" / f"{name}_{start:g}_{duration:g}"
         streams = {tracker: args.work / "streams" / f"{name}-{tracker}{tag}" for tracker in args.trackers}
-        identity = {tracker: frontend_identity(tracker, settings) for tracker in args.trackers}
-        missing = [tracker for tracker, path in streams.items() if _recorded_cpu(path, identity[tracker]) is None]
+        front_end_cpu = {tracker: _recorded_cpu(path, identity[tracker]) for tracker, path in streams.items()}
+        missing = [tracker for tracker, cpu in front_end_cpu.items() if cpu is None]
         render_cpu = None  # the rendered folder of an earlier run is reused if this renderer version wrote it
         if missing and not (rendered_by_this_version(folder) and (folder / "mav0" / "cam0" / "data").is_dir()):
             shutil.rmtree(folder, ignore_errors=True)
@@ -95,11 +96,12 @@ def main():
             if tracker in missing:
                 t0 = time.process_time()
                 run_frontend(folder, streams[tracker], tracker=tracker, settings=settings, progress=True)
-                _record_cpu(streams[tracker], time.process_time() - t0, identity[tracker])
+                front_end_cpu[tracker] = time.process_time() - t0
+                _record_cpu(streams[tracker], front_end_cpu[tracker], identity[tracker])
             stats = tracking_statistics(streams[tracker], folder)
             rows.append([f"{name} rendered {start:g}-{start + duration:g} s", tracker,
                          stats["frames"], *(cell(stats.get(k), d) for k, _, d in COLUMNS),
-                         cell(_recorded_cpu(streams[tracker], identity[tracker]) / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
+                         cell(front_end_cpu[tracker] / stats["frames"] * 1e3, 1), cell(render_cpu, 1)])  # fmt: skip
             render_cpu = None
         if args.drop_images:
             for cam in ("cam0", "cam1"):
