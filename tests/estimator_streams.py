@@ -72,3 +72,26 @@ def run_ate(run_dir):
     out = read_run_output(run_dir)
     assert out.info["status"] == "ok", out.info["message"]
     return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none"), out
+
+
+def hover_stream(folder, hover=(3.0, 6.0), ramp=0.5, duration=8.0, seed=0, room=None):
+    """A built-in stereo replay (noise-free) whose flight slows down to a hover over ``hover`` (seconds; speed and
+    turn rate eased to zero over ``ramp`` s either side) and then flies on: the built-in figure-eight on a clock
+    that stops."""
+    from slamlens.io.states import NavStates
+    from slamlens.sim.euroc_replay import builtin_trajectory, simulate_replay
+
+    rate = 200.0
+    t = np.arange(int(round(duration * rate)) + 1) / rate
+    ease = np.clip(np.minimum(t - (hover[0] - ramp), (hover[1] + ramp) - t) / ramp, 0.0, 1.0)
+    speed = 0.5 * (1.0 + np.cos(np.pi * ease))  # 1 in flight, 0 in the hover, C1 in between
+    clock = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) / rate)])
+    # Sampled at 2 kHz, the nearest rotation is within 0.25 ms of the clock (the replay fits a spline anyway).
+    fine = builtin_trajectory(duration=clock[-1] + 0.01, rate=2000.0)
+    s = (fine.t_ns - fine.t_ns[0]) * 1e-9
+    p = np.column_stack([np.interp(clock, s, fine.p[:, i]) for i in range(3)])
+    q = fine.q_wxyz[np.round(clock * 2000.0).astype(int)]
+    truth = NavStates(t_ns=fine.t_ns[0] + np.round(t * 1e9).astype(np.int64), p=p, q_wxyz=q)
+    config = ReplayConfig(pixel_sigma=0.0, imu_noise=False, target_per_frame=60, room=room)
+    simulate_replay(folder, truth, seed=seed, config=config, progress=False)
+    return folder

@@ -4,7 +4,7 @@ below a measured bound; failures are reported with the frame and reason, not as 
 import numpy as np
 import pytest
 
-from estimator_streams import run_ate, without_observations
+from estimator_streams import hover_stream, run_ate, without_observations
 from slamlens.estimators.presets import PRESETS
 from slamlens.estimators.runner import run_stream
 from slamlens.io.run_output import read_run_output
@@ -54,6 +54,51 @@ def test_losing_all_landmarks_is_reported_as_a_failed_run(clean_replay, tmp_path
     # The states up to the failure are kept, and none is NaN.
     assert 5 < len(out.trajectory) < 61
     assert np.all(np.isfinite(out.trajectory.p))
+
+
+@pytest.fixture(scope="module")
+def far_hover(tmp_path_factory):
+    """8 s of stereo flight with a 3 s hover (frames 60-120) in a 20 m hall: hovering, the 11 cm stereo baseline
+    gives the walls' points less than P1's 1 deg of parallax, so no track is usable until the flight goes on."""
+    return hover_stream(tmp_path_factory.mktemp("hover") / "stream", room=((-10, -10, -2), (10, 10, 7)))
+
+
+def hovering(health):
+    t = health["t"] - health["t"][0]
+    return (t > 3.2) & (t < 5.8)
+
+
+def longest_run(flags):
+    best = run = 0
+    for f in flags:
+        run = run + 1 if f else 0
+        best = max(best, run)
+    return best
+
+
+def test_a_hover_without_parallax_is_bridged_not_reported_lost(far_hover, tmp_path):
+    # The MSCKF uses no track for more frames than max_frames_without_landmarks (50), but its tracks are there,
+    # consistent and short of parallax only: the estimator is not lost and the run goes on.
+    result = run_stream(far_hover, tmp_path / "run", "msckf", progress=False)
+    assert result.failure == ""
+    health = np.genfromtxt(tmp_path / "run" / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
+                           deletechars="")  # fmt: skip
+    assert longest_run(health["used"] == 0) > 50
+    assert np.all(health["low_parallax"][hovering(health)] > 0)
+    ate, _ = run_ate(tmp_path / "run")
+    assert ate.translation_rmse_m < 0.15, ate.translation_rmse_m
+    # The same hover without any observation is a run that lost its images.
+    blind = without_observations(far_hover, tmp_path / "blind", after_frame=40)
+    assert "no usable landmarks for 51 frames" in run_stream(blind, tmp_path / "blind_run", "msckf",
+                                                             progress=False).failure  # fmt: skip
+
+
+@pytest.mark.parametrize("preset, overrides", [("fls", []), ("ri-fls", ["landmarks=smart"])])
+def test_tracks_short_of_parallax_are_counted_by_every_landmark_policy(preset, overrides, far_hover, tmp_path):
+    run_stream(far_hover, tmp_path / "run", preset, overrides, progress=False)
+    health = np.genfromtxt(tmp_path / "run" / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
+                           deletechars="")  # fmt: skip
+    assert np.all(health["low_parallax"][hovering(health)] > 0)
 
 
 def test_bad_settings_are_clear_errors(clean_replay, tmp_path):

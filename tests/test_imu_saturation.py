@@ -51,7 +51,7 @@ class _Result:
     """The FrameResult fields the monitor reads, for a healthy frame."""
 
     visual_chi2, visual_dof, landmarks_used, landmarks_rejected, landmarks_undetermined = 10.0, 20, 10, 0, 0
-    tracks_refused = 0
+    tracks_refused = tracks_low_parallax = 0
     imu_gap_s = 0.005
     covariance = np.eye(15) * 1e-4
 

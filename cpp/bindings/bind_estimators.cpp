@@ -215,6 +215,7 @@ void bind_estimators(nb::module_& m) {
       .def_ro("reintegrations", &estimators::FrameResult::reintegrations)
       .def_ro("landmarks_undetermined", &estimators::FrameResult::landmarks_undetermined)
       .def_ro("tracks_refused", &estimators::FrameResult::tracks_refused)
+      .def_ro("tracks_low_parallax", &estimators::FrameResult::tracks_low_parallax)
       .def_ro("visual_chi2", &estimators::FrameResult::visual_chi2)
       .def_ro("visual_dof", &estimators::FrameResult::visual_dof)
       .def_ro("imu_gap_s", &estimators::FrameResult::imu_gap_s)

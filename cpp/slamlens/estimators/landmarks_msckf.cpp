@@ -53,7 +53,10 @@ class MsckfTracks final : public LandmarkPolicy {
       if (status == models::TriangulationStatus::Ok) {
         used.push_back(landmark);
         ++result.landmarks_used;
-      } else if (lost) {
+      } else if (status == models::TriangulationStatus::LowParallax) {
+        ++result.tracks_low_parallax;
+      }
+      if (status != models::TriangulationStatus::Ok && lost) {
         finished.push_back(landmark);
         if (status == models::TriangulationStatus::LargeReprojectionError ||
             status == models::TriangulationStatus::BehindCamera) {

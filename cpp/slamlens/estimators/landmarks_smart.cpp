@@ -65,9 +65,12 @@ class SmartTracks final : public LandmarkPolicy {
       const TrackObservation& newest = track.observations.back();
       if (newest.frame != cost.frame() || !cost.uses_any_camera(newest.pixels)) continue;
       const bool extends = track.smart >= 0;
-      if (rebuild(cost, track, extends)) {
+      const models::TriangulationStatus status = rebuild(cost, track, extends);
+      if (status == models::TriangulationStatus::Ok) {
         extended_.push_back(o.landmark);
         ++result.landmarks_used;
+      } else if (!extends && status == models::TriangulationStatus::LowParallax) {
+        ++result.tracks_low_parallax;
       } else if (extends) {
         // The new view broke the triangulation: keep the track as it was, without it.
         track.observations.back().rejected = true;
@@ -128,8 +131,8 @@ class SmartTracks final : public LandmarkPolicy {
  private:
   // Rebuilds the track's smart residual from its observations in window states (every camera used), gated ones
   // left out. `extends`: the track had a residual, so only the evaluation gate applies; otherwise the full
-  // triangulation gate. Returns whether the track has a residual now.
-  static bool rebuild(RunningCost& cost, Track& track, bool extends) {
+  // triangulation gate. Returns the triangulation's status: Ok when the track has a residual now.
+  static models::TriangulationStatus rebuild(RunningCost& cost, Track& track, bool extends) {
     cost::Problem& problem = cost.problem();
     const EngineSettings& settings = cost.settings();
     if (track.smart >= 0) {
@@ -151,16 +154,15 @@ class SmartTracks final : public LandmarkPolicy {
       ids.push_back(RunningCost::nav_id(o.frame));
     }
     // One state alone carries no pose information (the point moves with the rigid rig).
-    if (ids.size() < 2) return false;
+    if (ids.size() < 2) return models::TriangulationStatus::TooFewViews;
     auto block = std::make_unique<models::SmartReprojectionResidual>(
         cost::VariableKind::NavState, std::move(views), settings.pixel_sigma, evaluation_gate(cost.triangulation()));
     std::vector<const double*> values;
     for (cost::VariableId id : ids) values.push_back(problem.variable(id).value.data());
     const models::TriangulationResult tri = extends ? block->triangulate_point(values.data())
                                                    : block->triangulate_point(values.data(), cost.triangulation());
-    if (tri.status != models::TriangulationStatus::Ok) return false;
-    track.smart = problem.add_residual(std::move(block), ids, cost.loss());
-    return true;
+    if (tri.status == models::TriangulationStatus::Ok) track.smart = problem.add_residual(std::move(block), ids, cost.loss());
+    return tri.status;
   }
 
   std::vector<std::int64_t> extended_;  // tracks whose residual took this frame's observation

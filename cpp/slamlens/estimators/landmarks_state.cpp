@@ -24,6 +24,8 @@ class StateLandmarks final : public LandmarkPolicy {
         const models::TriangulationStatus status = cost.try_add_landmark(o.landmark, track);
         if (status == models::TriangulationStatus::Ok) {
           ++result.landmarks_used;
+        } else if (status == models::TriangulationStatus::LowParallax) {
+          ++result.tracks_low_parallax;
         } else if (status == models::TriangulationStatus::LargeReprojectionError ||
                    status == models::TriangulationStatus::BehindCamera) {
           // The views disagree: one of them is a wrong match. Kept, it would fail every later attempt, so the

@@ -147,7 +147,11 @@ FrameResult RunningCost::finish(FrameResult result, std::chrono::steady_clock::t
   if (x.v.norm() > settings_.divergence_speed) {
     throw EstimatorFailure(frame_, t_, "divergence: speed " + std::to_string(x.v.norm()) + " m/s");
   }
-  frames_without_landmarks_ = result.landmarks_used > 0 || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
+  // Lost: frames in a row from which the images gave nothing -- no landmark used, and no track that only lacked
+  // parallax. A hover or a stand-still (views there, baseline not) does not count: IMU-only stretches are judged
+  // by their covariance (slamlens.estimators.health), not ended.
+  const bool images_told_something = result.landmarks_used > 0 || result.tracks_low_parallax > 0;
+  frames_without_landmarks_ = images_told_something || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
   if (frames_without_landmarks_ > settings_.max_frames_without_landmarks) {
     throw EstimatorFailure(frame_, t_, "no usable landmarks for " + std::to_string(frames_without_landmarks_) +
                                            " frames");

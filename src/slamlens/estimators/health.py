@@ -60,20 +60,21 @@ class FrameHealth:
     rejected: int
     undetermined: int
     refused: int  # MSCKF tracks whose views disagree (triangulation), not a gate rejection: not in the rate
+    low_parallax: int  # tracks short of parallax only (a hover, a stand-still): the images carry no translation
     imu_gap_s: float
     position_sigma_m: float
     reasons: list = field(default_factory=list)
 
 
-HEALTH_COLUMNS = ("frame", "t", "chi2", "dof", "used", "rejected", "undetermined", "refused", "imu_gap_s",
-                  "position_sigma_m", "flags")
+HEALTH_COLUMNS = ("frame", "t", "chi2", "dof", "used", "rejected", "undetermined", "refused", "low_parallax",
+                  "imu_gap_s", "position_sigma_m", "flags")
 
 
 def health_row(h):
     """One line of health.csv."""
     flags = ";".join(r.split(":", 1)[0] for r in h.reasons)
     return (f"{h.frame},{h.t:.6f},{h.chi2:.6g},{h.dof},{h.used},{h.rejected},{h.undetermined},{h.refused},"
-            f"{h.imu_gap_s:.6f},{h.position_sigma_m:.6g},{flags}\n")
+            f"{h.low_parallax},{h.imu_gap_s:.6f},{h.position_sigma_m:.6g},{flags}\n")
 
 
 class ImuSaturation:
@@ -111,7 +112,7 @@ class HealthMonitor:
         sigma = float(np.sqrt(max(np.max(np.linalg.eigvalsh(result.covariance[POSITION, POSITION])), 0.0)))
         h = FrameHealth(frame, float(t), float(result.visual_chi2), int(result.visual_dof), int(result.landmarks_used),
                         int(result.landmarks_rejected), int(result.landmarks_undetermined), int(result.tracks_refused),
-                        float(result.imu_gap_s), sigma)  # fmt: skip
+                        int(result.tracks_low_parallax), float(result.imu_gap_s), sigma)  # fmt: skip
         self.undetermined += h.undetermined
         self.window.append(h)
         h.reasons = self._reasons(h)

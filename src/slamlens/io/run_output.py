@@ -10,8 +10,8 @@ this one, never a mix):
                             (dtheta, dv, dp, db_g, db_a) of the chart named by run.json ``covariance_chart``,
                             and ``t`` (N,) int64 nanoseconds on the states' clock;
 - ``health.csv``            optional: the estimator's per-frame self-assessment (``slamlens.estimators.health``):
-                            ``frame, t, chi2, dof, used, rejected, undetermined, refused, imu_gap_s, position_sigma_m,
-                            flags`` (flags: the reasons the frame was flagged, ``;``-separated, empty if none);
+                            ``frame, t, chi2, dof, used, rejected, undetermined, refused, low_parallax, imu_gap_s,
+                            position_sigma_m, flags`` (flags: the reasons the frame was flagged, ``;``-separated, empty if none);
 - ``timing.json``           a JSON object of timings, e.g. ``{"frames": N, "total_seconds": s,
                             "per_frame_seconds": [...]}`` (free keys; numbers must be finite);
 - ``groundtruth_states.csv``, ``groundtruth.txt`` or ``groundtruth_positions.csv``: optional ground truth (full
