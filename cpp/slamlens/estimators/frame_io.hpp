@@ -42,8 +42,8 @@ struct FrameResult {
   // triangulation, or a point behind a camera): outliers caught before the chi-square gate sees them.
   int tracks_refused = 0;
   // Tracks this frame tried to triangulate that fell short of the parallax gate only: their views are there but
-  // the baseline is not (a hover, a stand-still, a distant scene). Such a frame is not one "without landmarks"
-  // for max_frames_without_landmarks: the estimator is not lost, its images just carry no translation yet.
+  // the baseline is not (a hover, a stand-still, a distant scene). A frame where they are most of its tracks is
+  // not one "without landmarks" for max_frames_without_landmarks: its images carry no translation yet.
   int tracks_low_parallax = 0;
   // The frame's visual terms after the update: sum of their whitened squared norms (before any robust loss) and
   // their rows (State: this frame's reprojections; Msckf: every view of the used tracks; Smart: the residuals

@@ -161,7 +161,9 @@ class SmartTracks final : public LandmarkPolicy {
     for (cost::VariableId id : ids) values.push_back(problem.variable(id).value.data());
     const models::TriangulationResult tri = extends ? block->triangulate_point(values.data())
                                                    : block->triangulate_point(values.data(), cost.triangulation());
-    if (tri.status == models::TriangulationStatus::Ok) track.smart = problem.add_residual(std::move(block), ids, cost.loss());
+    if (tri.status == models::TriangulationStatus::Ok) {
+      track.smart = problem.add_residual(std::move(block), ids, cost.loss());
+    }
     return tri.status;
   }
 

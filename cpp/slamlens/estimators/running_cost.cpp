@@ -114,8 +114,10 @@ double RunningCost::propagate(double t, const std::vector<TimedImuSample>& imu) 
 }
 
 void RunningCost::record_observations(const std::vector<FrameObservation>& observations) {
+  tracks_in_frame_ = 0;
   for (const FrameObservation& o : observations) {
     if (!uses_any_camera(o)) continue;
+    ++tracks_in_frame_;
     Track& track = tracks_[o.landmark];
     track.observations.push_back({frame_, o, -1});
     track.last_seen = frame_;
@@ -147,11 +149,12 @@ FrameResult RunningCost::finish(FrameResult result, std::chrono::steady_clock::t
   if (x.v.norm() > settings_.divergence_speed) {
     throw EstimatorFailure(frame_, t_, "divergence: speed " + std::to_string(x.v.norm()) + " m/s");
   }
-  // Lost: frames in a row from which the images gave nothing -- no landmark used, and no track that only lacked
-  // parallax. A hover or a stand-still (views there, baseline not) does not count: IMU-only stretches are judged
-  // by their covariance (slamlens.estimators.health), not ended.
-  const bool images_told_something = result.landmarks_used > 0 || result.tracks_low_parallax > 0;
-  frames_without_landmarks_ = images_told_something || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
+  // Lost: frames in a row from which the images gave nothing. A hover or a stand-still far from the walls --
+  // most of the frame's tracks there and short of parallax only -- does not count: its IMU-only stretch is judged
+  // by its covariance (slamlens.estimators.health), not ended. A few low-parallax tracks among views the estimate
+  // no longer explains (a diverged state) do not make a hover.
+  const bool hovering = result.tracks_low_parallax > 0 && 2 * result.tracks_low_parallax >= tracks_in_frame_;
+  frames_without_landmarks_ = result.landmarks_used > 0 || hovering || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
   if (frames_without_landmarks_ > settings_.max_frames_without_landmarks) {
     throw EstimatorFailure(frame_, t_, "no usable landmarks for " + std::to_string(frames_without_landmarks_) +
                                            " frames");

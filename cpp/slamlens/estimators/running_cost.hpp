@@ -171,6 +171,7 @@ class RunningCost {
   TimedImuSample last_imu_;
   bool have_imu_ = false;
   int frames_without_landmarks_ = 0;
+  int tracks_in_frame_ = 0;  // observations of the newest frame (record_observations)
   std::map<std::int64_t, cost::ResidualId> imu_residuals_;  // end frame of the interval -> its IMU residual
   int reintegrations_ = 0;
   std::vector<cost::ResidualId> marginalization_priors_;  // the priors marginalize_variables added (some gone since)
