@@ -40,3 +40,12 @@ def test_flagged_runs_name_their_reason(outcomes):
         if o.status in ("degraded", "failed"):
             assert o.reasons and all(r.strip() for r in o.reasons), (o.fault, o.preset)
             assert not any("[1125899906842" in r or "variable(s) [" in r for r in o.reasons), o.reasons
+
+
+def test_an_imu_that_contradicts_the_images_ends_the_run(outcomes):
+    # Swapped accelerometer axes: the images stop agreeing within a second. Stray low-parallax tracks among the
+    # views the diverged state cannot explain do not pass for a hover (engine: max_frames_without_landmarks), so
+    # the run fails rather than drifting on `degraded`. batch, whose health monitor sees only rejections here,
+    # is the exception (docs/reliability.md).
+    swapped = {o.preset: o.status for o in outcomes if o.fault == "swapped accel x/z" and o.preset != "batch"}
+    assert swapped and all(s == "failed" for s in swapped.values()), swapped
