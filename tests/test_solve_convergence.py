@@ -71,6 +71,27 @@ def test_converged_solves_do_not_grow_the_damping_the_next_solve_starts_from():
         np.testing.assert_allclose(p.value(v), fresh.value(v), atol=1e-9)
 
 
+def test_single_levenberg_marquardt_steps_at_a_minimum_do_not_grow_the_damping():
+    # The engine's one-step mode (gauss_newton=one, solver=lm) takes one step per frame; at a minimum each is
+    # rejected by round-off and must not grow the damping the next frame's step is taken with.
+    p = nonlinear_problem(9)
+    solver = Solver()
+    solver.solve(p, method="lm", max_iterations=200, relative_cost_tolerance=0.0)
+    damping = solver.damping
+    rejected = 0
+    for _ in range(40):
+        rejected += not solver.lm_step(p).accepted
+    assert rejected > 0 and solver.damping <= damping
+    # A real rejection still grows it: far from the minimum the undamped step overshoots (the model promised a
+    # decrease of the cost's own size).
+    for v in p.variable_ids():
+        p.set_value(v, p.value(v) + 10.0)
+    solver.damping = 1e-12
+    r = solver.lm_step(p)
+    assert not r.accepted and r.predicted_decrease > 0.5 * r.cost_before
+    assert solver.damping == pytest.approx(1e-11)
+
+
 def test_max_iterations_is_reported():
     p = nonlinear_problem(8)
     summary = Solver().solve(p, max_iterations=1, step_tolerance=0.0, relative_cost_tolerance=0.0)

@@ -1,4 +1,5 @@
 // Solver::gauss_newton_step, levenberg_marquardt_step and solve (P1 Alg. 3, Thm 4.1, App. B4 eq. 14-15).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,6 +12,17 @@
 #include "slamlens/solve/solver.hpp"
 
 namespace slamlens::solve {
+
+namespace {
+
+// A step whose model gain is at the cost's round-off: nothing is left to gain, so the step's rejection (the cost
+// not lower, by round-off) says nothing about the model's trust region.
+bool gains_only_roundoff(const StepResult& r) {
+  constexpr double kRoundoffGain = 1e-12;
+  return r.predicted_decrease <= kRoundoffGain * std::max(r.cost_before, 1.0);
+}
+
+}  // namespace
 
 const Ordering& Solver::free_ordering(const cost::Problem& problem, bool schur) {
   if (cached_problem_ != problem.instance_id() || cached_version_ != problem.structure_version() ||
@@ -145,8 +157,14 @@ StepResult Solver::gauss_newton_step(cost::Problem& problem, const StepOptions& 
 
 StepResult Solver::levenberg_marquardt_step(cost::Problem& problem, const StepOptions& opts) {
   StepResult r = step(problem, opts, lambda_);
-  // Marquardt's schedule: shrink the damping after a successful step, grow it after a rejected one.
-  lambda_ = r.accepted ? std::max(lambda_ / 10.0, 1e-12) : lambda_ * 10.0;
+  // Marquardt's schedule: shrink the damping after a successful step, grow it after a rejected one -- unless
+  // the step was rejected by round-off. Grown at every converged frame (an IMU-only stand-still's cost is
+  // round-off), the damping would make the first real measurements' step a no-op.
+  if (r.accepted) {
+    lambda_ = std::max(lambda_ / 10.0, 1e-12);
+  } else if (!gains_only_roundoff(r)) {
+    lambda_ *= 10.0;
+  }
   return r;
 }
 
@@ -172,14 +190,13 @@ SolveSummary Solver::solve(cost::Problem& problem, const ConvergenceCriteria& cr
     }
     s.final_cost = r.cost_after;
     if (!r.accepted) {
-      // Near the minimum no step can lower the cost beyond round-off; a rejected step that is already tiny
-      // means there is nothing left to gain. Rejections by round-off say nothing about the model's trust
-      // region, so they do not grow the damping the next solve starts from: grown at every converged frame (an
-      // IMU-only stretch's cost is round-off), it would damp the first real measurements into a no-op step.
-      if (r.step_norm <= criteria.step_tolerance) {
+      // Near the minimum no step can lower the cost beyond round-off: a rejected step that is already tiny, or
+      // whose model gains only round-off, means there is nothing left to gain. The damping its run of rejections
+      // grew is not what the next solve should start from (see levenberg_marquardt_step).
+      if (r.step_norm <= criteria.step_tolerance || gains_only_roundoff(r)) {
         lambda_ = lambda_before_rejections;
         s.converged = true;
-        s.reason = "step";
+        s.reason = r.step_norm <= criteria.step_tolerance ? "step" : "cost";
         return s;
       }
       if (lambda_ > 1e16) {
