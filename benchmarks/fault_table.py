@@ -53,6 +53,9 @@ How the presets handle them:
 - **IMU gaps and odd rates**: a stretch without samples is integrated from its bracketing samples in pieces of
   at most 20 ms (every interval in at least three), so its covariance is positive definite and grows with the
   gap; the gap is named in the run's health.
+- **Lost**: 50 frames in a row without a usable landmark (`max_frames_without_landmarks`) end the run `failed`.
+  A hover or a stand-still far from any surface, where most of a frame's tracks fall short of the triangulation's
+  parallax only (`health.csv` column `low_parallax`), is not lost: the IMU bridges it, judged by its covariance.
 
 Regenerate: `python benchmarks/fault_table.py --out docs/` (commit {commit}).
 
