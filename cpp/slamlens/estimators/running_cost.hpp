@@ -151,6 +151,11 @@ class RunningCost {
   // Before `leaving` is marginalized: re-anchors the inverse-depth landmarks anchored in a leaving state and seen
   // by a staying one, where the landmark is in no other residual than its reprojections (running_cost_reanchor.cpp).
   void reanchor_landmarks(const std::set<std::int64_t>& leaving);
+  // settings.delayed_marginalization (running_cost_delayed_marginalization.cpp): whether the leaving states are
+  // better kept linearized for a frame than marginalized now, and keeping them so.
+  bool delaying_pays(const std::vector<cost::VariableId>& states,
+                     const std::vector<cost::VariableId>& leaving_landmarks) const;
+  void keep_linearized(const std::vector<cost::VariableId>& states);
   // Before `leaving` is marginalized, with settings.drop_shared_observations: removes the leaving states'
   // reprojection residuals of the landmarks a staying state also observes (running_cost_drop_shared.cpp).
   void drop_shared_observations(const std::set<std::int64_t>& leaving);
@@ -173,6 +178,7 @@ class RunningCost {
   int frames_without_landmarks_ = 0;
   std::map<std::int64_t, cost::ResidualId> imu_residuals_;  // end frame of the interval -> its IMU residual
   int reintegrations_ = 0;
+  std::vector<cost::VariableId> linearized_states_;  // left the window, kept with frozen residuals for a frame
   std::vector<cost::ResidualId> marginalization_priors_;  // the priors marginalize_variables added (some gone since)
 };
 

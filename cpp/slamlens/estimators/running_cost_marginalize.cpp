@@ -14,19 +14,22 @@ bool is_linear_prior(const cost::Problem& problem, cost::ResidualId id) {
 
 // Marginalizes the frames' NavState and Bias together with the landmarks that no other window state observes
 // (P1 Alg. 4 with x_M = those variables); the residuals touching them become one linear prior on the blanket.
+// States an earlier call kept linearized (running_cost_delayed_marginalization.cpp) leave now; the frames' own
+// states are kept so instead when their prior would hold many landmarks.
 void RunningCost::marginalize_frames(const std::vector<std::int64_t>& frames) {
   if (frames.empty()) return;
   const std::set<std::int64_t> leaving(frames.begin(), frames.end());
-  std::vector<cost::VariableId> ids;
+  std::vector<cost::VariableId> states;
   for (std::int64_t f : frames) {
-    ids.push_back(body_id(f));
-    if (problem_.has_variable(bias_id(f))) ids.push_back(bias_id(f));  // a pose-only clone has none
+    states.push_back(body_id(f));
+    if (problem_.has_variable(bias_id(f))) states.push_back(bias_id(f));  // a pose-only clone has none
   }
   if (settings_.reanchor && settings_.landmark_model == LandmarkModel::InverseDepth) {
     reanchor_landmarks(leaving);
   }
   if (settings_.drop_shared_observations) drop_shared_observations(leaving);
   std::vector<std::int64_t> landmarks;
+  std::vector<cost::VariableId> landmark_ids;
   for (auto& [landmark, track] : tracks_) {
     if (!track.in_problem) continue;
     bool seen_elsewhere = false, seen_here = false;
@@ -37,11 +40,17 @@ void RunningCost::marginalize_frames(const std::vector<std::int64_t>& frames) {
     // An inverse-depth landmark cannot outlive its anchor: it is marginalized with it.
     const bool anchor_leaves = leaving.count(track.anchor) > 0;
     if ((seen_here && !seen_elsewhere) || anchor_leaves) {
-      ids.push_back(landmark_variable(landmark));
+      landmark_ids.push_back(landmark_variable(landmark));
       landmarks.push_back(landmark);
     }
   }
-  marginalize_variables(ids);
+  const bool delay = delaying_pays(states, landmark_ids);
+  std::vector<cost::VariableId> ids = delay ? std::vector<cost::VariableId>{} : states;
+  ids.insert(ids.end(), linearized_states_.begin(), linearized_states_.end());
+  ids.insert(ids.end(), landmark_ids.begin(), landmark_ids.end());
+  linearized_states_.clear();
+  if (!ids.empty()) marginalize_variables(ids);
+  if (delay) keep_linearized(states);
   for (std::int64_t landmark : landmarks) tracks_.erase(landmark);
   forget_frames(frames);
 }

@@ -147,6 +147,10 @@ std::vector<SettingSpec> make_schema() {
               "at most this many re-anchored landmarks join the leaving state's prior per marginalization, those "
               "seen by the most staying states first (each adds 3 unknowns to the dense reduced system for a "
               "frame); the others lose the leaving state's views instead; 0 = no limit"),
+      boolean("delayed_marginalization", &E::delayed_marginalization, kReanchor,
+              "a leaving state whose prior would hold landmarks that stay (3 dense unknowns each) stays one more "
+              "frame as a variable of its residuals frozen at their linearization, then leaves with them: the same "
+              "estimate, the landmarks eliminated as 3x3 blocks; false: marginalized at once"),
       boolean("drop_shared_observations", &E::drop_shared_observations, kStateLandmarks,
               "approximation: a marginalized state's views of landmarks a staying state still sees are dropped, "
               "so priors never hold landmarks (VINS-Mono style; changes the estimator)"),
