@@ -233,7 +233,9 @@ def test_a_reanchoring_budget_bounds_the_landmarks_that_join_a_prior(clean_repla
     stream = Stream.open(clean_replay)
 
     def in_priors(overrides):
-        engine = engine_for(stream, "fls", overrides)
+        # Marginalized at once: delayed, the re-anchored landmarks never enter a dense prior at all
+        # (test_delayed_marginalization.py), budget or not.
+        engine = engine_for(stream, "fls", [*overrides, "delayed_marginalization=false"])
         return np.array([step_engine(engine, stream, frame)[0].landmarks_in_priors for frame in stream.frames()])
 
     unbounded, bounded = in_priors([]), in_priors(["max_reanchored=5"])
