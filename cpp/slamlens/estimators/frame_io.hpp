@@ -33,7 +33,9 @@ struct FrameResult {
   int landmarks_used = 0;      // reprojection residuals of this frame kept after gating (Msckf: used tracks)
   int landmarks_rejected = 0;  // removed by chi-square gating
   int landmarks_in_window = 0;
-  int landmarks_in_priors = 0;  // landmark variables some linear prior touches (they leave the 3x3 Schur blocks)
+  // Landmark variables some marginalization prior touches (they leave the 3x3 Schur blocks); the frozen residuals
+  // of a delayed marginalization, each on one landmark, leave them in their blocks and are not counted.
+  int landmarks_in_priors = 0;
   int states_in_window = 0;
   int iterations = 0;
   int reintegrations = 0;      // IMU intervals re-preintegrated in this frame (moved bias estimates)

@@ -30,7 +30,9 @@ namespace slamlens::estimators {
 // run every landmark still tracked shares the first anchor, and all of them joining the prior (~140 on a
 // 150-landmark stereo replay) quadruples that frame's factorization. Those that join are the ones seen by the
 // most staying states; the others are re-anchored all the same, with the leaving states' views of them dropped
-// (that information is lost, the landmark and its links to the staying states are kept).
+// (that information is lost, the landmark and its links to the staying states are kept). With
+// settings.delayed_marginalization (the default) no re-anchored landmark joins a dense prior in the first place
+// (running_cost_delayed_marginalization.cpp), so the budget only matters with it off.
 void RunningCost::reanchor_landmarks(const std::set<std::int64_t>& leaving) {
   std::vector<Reanchoring> items;
   std::vector<std::pair<std::int64_t, std::int64_t>> moves;  // (landmark, new anchor frame), as items
