@@ -43,8 +43,13 @@ ESTIMATORS = {
 }
 # What trades accuracy for time, measured beside the presets (``--with-tradeoffs``): the fixed-lag smoothers with a
 # budget on the landmarks re-anchored at once (the first marginalization otherwise re-anchors every landmark of
-# the first frame), and swf without its landmark-dense prior (not P1's exact SWF).
+# the first frame), and swf without its landmark-dense prior (not P1's exact SWF). Beside them, for the A/B in one
+# run, the fixed-lag smoothers marginalizing every leaving state at once (the same estimate, but the re-anchored
+# landmarks then sit in a dense prior for a frame: `delayed_marginalization`, docs/speed-and-scaling.md).
 TRADEOFFS = {
+    "fls-at-once": ("fls", ("delayed_marginalization=false",)),
+    "ri-fls-at-once": ("ri-fls", ("delayed_marginalization=false",)),
+    "fej-fls-at-once": ("fej-fls", ("delayed_marginalization=false",)),
     "fls-budget20": ("fls", ("max_reanchored=20",)),
     "ri-fls-budget20": ("ri-fls", ("max_reanchored=20",)),
     "fej-fls-budget20": ("fej-fls", ("max_reanchored=20",)),
