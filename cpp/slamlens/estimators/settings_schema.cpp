@@ -146,7 +146,8 @@ std::vector<SettingSpec> make_schema() {
       integer("max_reanchored", &E::max_reanchored, closed(0, 1e9), kReanchor,
               "at most this many re-anchored landmarks join the leaving state's prior per marginalization, those "
               "seen by the most staying states first (each adds 3 unknowns to the dense reduced system for a "
-              "frame); the others lose the leaving state's views instead; 0 = no limit"),
+              "frame, unless delayed_marginalization keeps them out of dense priors); the others lose the leaving "
+              "state's views instead; 0 = no limit"),
       boolean("delayed_marginalization", &E::delayed_marginalization, kReanchor,
               "a leaving state whose prior would hold landmarks that stay (3 dense unknowns each) stays one more "
               "frame as a variable of its residuals frozen at their linearization, then leaves with them: the same "
