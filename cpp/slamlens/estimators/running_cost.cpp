@@ -154,7 +154,8 @@ FrameResult RunningCost::finish(FrameResult result, std::chrono::steady_clock::t
   // by its covariance (slamlens.estimators.health), not ended. A few low-parallax tracks among views the estimate
   // no longer explains (a diverged state) do not make a hover.
   const bool hovering = result.tracks_low_parallax > 0 && 2 * result.tracks_low_parallax >= tracks_in_frame_;
-  frames_without_landmarks_ = result.landmarks_used > 0 || hovering || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
+  const bool images_told_something = result.landmarks_used > 0 || hovering;
+  frames_without_landmarks_ = images_told_something || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
   if (frames_without_landmarks_ > settings_.max_frames_without_landmarks) {
     throw EstimatorFailure(frame_, t_, "no usable landmarks for " + std::to_string(frames_without_landmarks_) +
                                            " frames");
