@@ -198,6 +198,16 @@ void bind_estimators(nb::module_& m) {
       "TEXT parsed as TYPE (bool, int, float; anything else: the text) by the rules of --set; ValueError naming "
       "NAME otherwise.");
 
+  nb::class_<solve::IncrementalStepStats>(m, "IncrementalStepStats")
+      .def_ro("linearized", &solve::IncrementalStepStats::linearized)
+      .def_ro("relinearized_states", &solve::IncrementalStepStats::relinearized_states)
+      .def_ro("relinearized_landmarks", &solve::IncrementalStepStats::relinearized_landmarks)
+      .def_ro("landmarks_updated", &solve::IncrementalStepStats::landmarks_updated)
+      .def_ro("refactored_columns", &solve::IncrementalStepStats::refactored_columns)
+      .def_ro("refactored_flops", &solve::IncrementalStepStats::refactored_flops)
+      .def_ro("solved_rows", &solve::IncrementalStepStats::solved_rows)
+      .def_ro("columns", &solve::IncrementalStepStats::columns);
+
   nb::class_<estimators::FrameResult>(m, "FrameResult")
       .def_prop_ro("frame", [](const estimators::FrameResult& r) { return r.state.frame; })
       .def_prop_ro("t", [](const estimators::FrameResult& r) { return r.state.t; })
@@ -218,7 +228,8 @@ void bind_estimators(nb::module_& m) {
       .def_ro("visual_chi2", &estimators::FrameResult::visual_chi2)
       .def_ro("visual_dof", &estimators::FrameResult::visual_dof)
       .def_ro("imu_gap_s", &estimators::FrameResult::imu_gap_s)
-      .def_ro("seconds", &estimators::FrameResult::seconds);
+      .def_ro("seconds", &estimators::FrameResult::seconds)
+      .def_ro("incremental", &estimators::FrameResult::incremental);
 
   m.def(
       "integrate_interval",

@@ -8,6 +8,7 @@
 
 #include "slamlens/manifold/nav_state.hpp"
 #include "slamlens/models/camera.hpp"
+#include "slamlens/solve/incremental_stats.hpp"
 
 namespace slamlens::estimators {
 
@@ -48,6 +49,7 @@ struct FrameResult {
   int visual_dof = 0;
   double imu_gap_s = 0.0;      // longest stretch of this frame's IMU interval without a sample
   double seconds = 0.0;        // back-end time of this frame
+  solve::IncrementalStepStats incremental;  // batch's incremental steps of this frame, summed (else zero)
 };
 
 // Raised when the estimate cannot go on: singular system, divergence, no landmarks for too long.

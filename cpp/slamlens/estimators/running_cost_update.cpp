@@ -23,7 +23,7 @@ int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
         solve::IncrementalOptions options;
         options.relinearize_threshold = settings_.relinearize_threshold;
         options.rank_tolerance = solver_.options().rank_tolerance;
-        incremental_.step(problem_, options);
+        result.incremental += incremental_.step(problem_, options);
       } else if (settings_.levenberg_marquardt()) {
         solver_.levenberg_marquardt_step(problem_);
       } else {

@@ -45,14 +45,15 @@ void for_each_panel(const std::vector<int>& first, F&& f) {
   }
 }
 
+// Multiply-adds of one panel of w columns with h rows above its diagonal block (forward substitution against
+// the earlier panels, the rank update, the w x w Cholesky).
+double panel_flops(double h, double w) { return h * h * w + h * w * w + w * w * w / 3.0; }
+
 }  // namespace
 
 double EnvelopeCholesky::flops(const Eigen::SparseMatrix<double>& H_upper) {
   double f = 0.0;
-  for_each_panel(envelope(H_upper), [&](int k0, int k1, int s) {
-    const double h = k0 - s, w = k1 - k0;
-    f += h * h * w + h * w * w + w * w * w / 3.0;
-  });
+  for_each_panel(envelope(H_upper), [&](int k0, int k1, int s) { f += panel_flops(k0 - s, k1 - k0); });
   return f;
 }
 
@@ -91,8 +92,10 @@ bool EnvelopeCholesky::compute_tail(const Eigen::SparseMatrix<double>& H, int c0
   failed_.clear();
   panel_of_.resize(n_);
   const std::vector<int> first = envelope(H, c0);
+  tail_flops_ = 0.0;
   for_each_panel(first, [&](int k0, int k1, int s) {
     k0 += c0, k1 += c0;
+    tail_flops_ += panel_flops(k0 - s, k1 - k0);
     std::fill(panel_of_.begin() + k0, panel_of_.begin() + k1, static_cast<int>(panels_.size()));
     panels_.push_back({k0, k1, s, size});
     size += static_cast<std::size_t>(k1 - s) * static_cast<std::size_t>(k1 - k0);

@@ -35,6 +35,8 @@ class EnvelopeCholesky {
   // columns up to its own and on the panels before it: after a change of H in columns >= c only, the panels
   // before c's panel stay as they are. refactor_start(c) is the first column of that panel (n with c >= n).
   int refactor_start(int c) const;
+  // Multiply-adds of the last compute_tail (of compute: the whole factorization).
+  double tail_flops() const { return tail_flops_; }
   // Keeps the panels before column c0 (from refactor_start, or 0) and factorizes columns [c0, n) of H, given as
   // H_tail: n rows, columns [c0, n) of H's upper triangle. The same factor as compute() on the whole H when H's
   // columns before c0 are those factorized before; false as compute() (failed_pivots: columns >= c0).
@@ -70,6 +72,7 @@ class EnvelopeCholesky {
   void back_substitute(Eigen::Ref<Eigen::MatrixXd> x) const;  // U x = y in place (all n rows)
 
   int n_ = 0;
+  double tail_flops_ = 0.0;
   std::vector<Panel> panels_;
   std::vector<int> panel_of_;  // column -> its panel
   std::vector<double> values_;

@@ -300,7 +300,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       std::copy(x, x + cost::storage_dim(s.kind), s.theta.begin());
       s.delta.fill(0.0);
       const cost::Variable& v = problem.variable(id);
-      ++stats.relinearized_variables;
+      ++(s.reduced >= 0 ? stats.relinearized_states : stats.relinearized_landmarks);
       todo_.insert(todo_.end(), v.residuals.begin(), v.residuals.end());
     }
     std::sort(todo_.begin(), todo_.end());
@@ -329,6 +329,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     }
     std::sort(dirty_landmarks_.begin(), dirty_landmarks_.end());
     dirty_landmarks_.erase(std::unique(dirty_landmarks_.begin(), dirty_landmarks_.end()), dirty_landmarks_.end());
+    stats.landmarks_updated = static_cast<int>(dirty_landmarks_.size());
     for (cost::VariableId lid : dirty_landmarks_) add_landmark(lid, landmarks_.at(lid), -1.0);
     for (cost::ResidualId rid : removed_) {
       const auto it = cache_.find(rid);
@@ -385,6 +386,8 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     const double tolerance = options.estimate_tolerance * options.relinearize_threshold;
     const int first_solved = factor_.solve_tail(g_, c0, tolerance, x_);
     stats.refactored_columns = n_ - c0;
+    stats.refactored_flops = factor_.tail_flops();
+    stats.solved_rows = n_ - first_solved;
     stats.columns = n_;
     apply(problem, first_solved, tolerance);
   } catch (const UndeterminedLandmarks&) {

@@ -32,6 +32,7 @@
 #include "slamlens/cost/residual_linearizer.hpp"
 #include "slamlens/lie/types.hpp"
 #include "slamlens/solve/envelope_cholesky.hpp"
+#include "slamlens/solve/incremental_stats.hpp"
 
 namespace slamlens::solve {
 
@@ -44,13 +45,6 @@ struct IncrementalOptions {
   // 1e-3 left the final solve a worse start (ATE 0.365 against 0.307 m) and saved no time (docs/batch.md).
   double estimate_tolerance = 0.0;
   double rank_tolerance = 1e-12;       // pivot test of checked_cholesky.hpp
-};
-
-struct IncrementalStepStats {
-  int linearized = 0;            // residuals linearized by this step (new, changed, relinearized)
-  int relinearized_variables = 0;
-  int refactored_columns = 0;    // scalar columns of the factor recomputed
-  int columns = 0;               // of the reduced system
 };
 
 class IncrementalSolver {
