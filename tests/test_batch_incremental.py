@@ -60,11 +60,12 @@ def test_the_default_threshold_smooths_to_the_same_trajectory(torus, full_step, 
 
 
 def test_residuals_linearized_once_at_the_estimate_keep_the_gate_quiet(torus, full_step, tmp_path):
-    # A threshold above any offset relinearizes nothing: every residual keeps the linearization it got when it
-    # entered, at the estimate of that moment (its residual moved to theta by first order). Linearized at theta
+    # A threshold above any offset relinearizes no state: a state's residuals keep the linearization they got
+    # when they entered, at the estimate of that moment (their residual moved to theta by first order); only a
+    # landmark is relinearized, with all its views, when its Schur complement is rebuilt. Linearized at theta
     # instead (the variables' first values: a landmark's first triangulation, a state's IMU prediction) the
     # per-frame steps drift from the images and the gate rejects correct views: 313 against the full step's 49
-    # on this stream, 46 at the estimate.
+    # on this stream, 49 at the estimate.
     frozen = _run(torus, tmp_path / "frozen", 1e6)
     rejected = frozen.info["health"]["landmarks_rejected"]
     assert rejected <= 1.5 * full_step.info["health"]["landmarks_rejected"]

@@ -25,6 +25,13 @@ bool eliminated_kind(cost::VariableKind kind) {
 
 }  // namespace
 
+void IncrementalSolver::VariableState::relinearize() {
+  double x[cost::kMaxStorageDim];
+  cost::storage_plus(kind, chart, theta.data(), delta.data(), x);
+  std::copy(x, x + cost::storage_dim(kind), theta.begin());
+  delta.fill(0.0);
+}
+
 void IncrementalSolver::reset() { valid_ = false; }
 
 void IncrementalSolver::start(cost::Problem& problem) {
@@ -295,10 +302,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     changed_.clear();
     for (auto& [id, s] : variables_) {
       if (!(s.max_offset() > options.relinearize_threshold) || !problem.has_variable(id)) continue;
-      double x[cost::kMaxStorageDim];
-      cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), x);  // the value apply() wrote
-      std::copy(x, x + cost::storage_dim(s.kind), s.theta.begin());
-      s.delta.fill(0.0);
+      s.relinearize();
       const cost::Variable& v = problem.variable(id);
       ++(s.reduced >= 0 ? stats.relinearized_states : stats.relinearized_landmarks);
       todo_.insert(todo_.end(), v.residuals.begin(), v.residuals.end());
@@ -353,6 +357,16 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       variables_.erase(lid);
     }
 
+    // Every landmark whose Schur complement is rebuilt is relinearized with all its views: a landmark's residuals
+    // then share its linearization point (docs/batch.md, "One linearization point per landmark").
+    for (cost::VariableId lid : dirty_landmarks_) {
+      const auto it = landmarks_.find(lid);
+      if (it == landmarks_.end()) continue;
+      variables_.at(lid).relinearize();
+      todo_.insert(todo_.end(), it->second.residuals.begin(), it->second.residuals.end());
+    }
+    std::sort(todo_.begin(), todo_.end());
+    todo_.erase(std::unique(todo_.begin(), todo_.end()), todo_.end());
     for (cost::ResidualId rid : todo_) linearize(problem, rid);
     stats.linearized = static_cast<int>(todo_.size());
     for (cost::ResidualId rid : todo_) {

@@ -11,6 +11,8 @@
 //     x = theta [+] d.
 //   - Relinearization by threshold (iSAM2's "fluid relinearization"): a variable whose offset |d|_inf exceeds
 //     relinearize_threshold gets theta = x, and every residual touching it is linearized again at the estimate.
+//     A landmark whose Schur complement is rebuilt (a view added or removed, an observer relinearized) is
+//     relinearized with all its views, so that its residuals share one linearization point.
 //   - Incremental factorization: reduced variables keep the order in which they appeared (frame after frame),
 //     so a new frame changes H only in the columns of its own variables and of the variables its residuals and
 //     their landmarks' other observers touch. From the first changed column c on the factor is recomputed
@@ -79,6 +81,8 @@ class IncrementalSolver {
       for (int i = 0; i < dim; ++i) moved = std::max(moved, std::abs(delta[i]));
       return moved;
     }
+    // theta = x (the value apply() wrote), offset 0.
+    void relinearize();
   };
   struct CachedResidual {
     std::vector<cost::VariableId> vars;  // the residual's (kept: its terms are taken out after it is removed)
