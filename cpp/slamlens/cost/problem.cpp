@@ -78,6 +78,24 @@ void Problem::set_value(VariableId id, const double* value) {
   std::copy(value, value + v.storage(), v.value.begin());
 }
 
+void Problem::set_values(const std::vector<VariableId>& ids, const std::vector<double>& values) {
+  auto it = variables_.begin();
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (i > 0 && ids[i] <= ids[i - 1]) throw std::invalid_argument("set_values: ids not strictly increasing");
+    // The next variable when the ids are consecutive ones of the problem, a search otherwise.
+    if (it != variables_.end() && it->first != ids[i]) ++it;
+    if (it == variables_.end() || it->first != ids[i]) it = variables_.find(ids[i]);
+    if (it == variables_.end()) throw std::out_of_range("no variable with id " + std::to_string(ids[i]));
+    Variable& v = it->second;
+    if (at + v.storage() > values.size()) throw std::invalid_argument("set_values: fewer values than the ids need");
+    check_finite(values.data() + at, v.storage(), v.id, "value");
+    std::copy_n(values.data() + at, v.storage(), v.value.begin());
+    at += v.storage();
+  }
+  if (at != values.size()) throw std::invalid_argument("set_values: more values than the ids need");
+}
+
 void Problem::set_fixed(VariableId id, bool fixed) {
   Variable& v = mutable_variable(id);
   if (v.fixed != fixed) ++structure_version_;

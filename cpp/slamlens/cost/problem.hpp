@@ -62,6 +62,9 @@ class Problem {
   bool has_variable(VariableId id) const { return variables_.count(id) != 0; }
   const Variable& variable(VariableId id) const;
   void set_value(VariableId id, const double* value);
+  // set_value for many variables in one walk over them: `ids` strictly increasing, `values` their storage packed
+  // in that order (a solver that writes most of a large problem's estimates at every step).
+  void set_values(const std::vector<VariableId>& ids, const std::vector<double>& values);
   void set_fixed(VariableId id, bool fixed);
   void set_first_estimate(VariableId id, const double* value);
   void clear_first_estimate(VariableId id);

@@ -63,9 +63,7 @@ IncrementalSolver::VariableState& IncrementalSolver::register_variable(const cos
   s.kind = v.kind;
   s.chart = v.chart;
   std::copy(v.value.begin(), v.value.end(), s.theta.begin());
-  if (eliminated_kind(v.kind)) {
-    landmarks_[id];
-  } else {
+  if (!eliminated_kind(v.kind)) {
     // Appended: the order of first appearance (a frame's states after the previous frame's).
     s.reduced = static_cast<int>(columns_.size());
     columns_.push_back({id, n_, s.dim, {}});
@@ -73,7 +71,9 @@ IncrementalSolver::VariableState& IncrementalSolver::register_variable(const cos
     g_.conservativeResize(n_);
     g_.tail(s.dim).setZero();
   }
-  return variables_.emplace(id, s).first->second;
+  VariableState& state = variables_.emplace(id, s).first->second;  // stays put: an unordered_map's nodes do not move
+  (s.reduced >= 0 ? columns_.back().state : landmarks_[id].state) = &state;
+  return state;
 }
 
 double* IncrementalSolver::block(int row, int col) {
@@ -158,6 +158,8 @@ void IncrementalSolver::add_landmark(cost::VariableId id, Landmark& l, double si
   l.H_inv = llt.solve(Mat3::Identity());
   l.b = b;
   l.couplings = couplings_;
+  l.reach = 0;
+  for (const Coupling& c : l.couplings) l.reach = std::max(l.reach, columns_[c.reduced].offset + columns_[c.reduced].dim);
   add_schur_complement(l, -1.0);
   l.in_system = true;
 }
@@ -418,36 +420,58 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
 void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double tolerance) {
   // d_r = -H^{-1} g; each landmark's d_l = -H_ll^{-1} (b_l + sum_a W_a^T d_a); x = theta [+] d. Columns before
   // first_solved kept their solution, and so did the landmarks coupled only to them whose system is the same.
-  double out[cost::kMaxStorageDim];
+  // The states (in the order of their columns) and the landmarks (by id) are written in one walk.
+  written_ids_.clear();
+  written_values_.clear();
   std::array<double, cost::kMaxTangentDim> delta;
-  for (auto& [id, s] : variables_) {
-    if (s.reduced >= 0) {
-      const Column& col = columns_[s.reduced];
-      if (col.offset + col.dim <= first_solved) continue;
-      for (int i = 0; i < s.dim; ++i) delta[i] = -x_(col.offset + i);
-    } else {
-      const Landmark& l = landmarks_.at(id);
-      if (!l.in_system) continue;
-      if (!std::binary_search(dirty_landmarks_.begin(), dirty_landmarks_.end(), id)) {
-        int reach = 0;
-        for (const Coupling& c : l.couplings) reach = std::max(reach, columns_[c.reduced].offset + columns_[c.reduced].dim);
-        if (reach <= first_solved) continue;
-      }
-      Vec3 rhs = l.b;
-      for (const Coupling& c : l.couplings) {
-        const Column& col = columns_[c.reduced];
-        rhs.noalias() -= c.W.topRows(col.dim).transpose() * x_.segment(col.offset, col.dim);
-      }
-      const Vec3 d = -l.H_inv * rhs;
-      for (int i = 0; i < 3; ++i) delta[i] = d(i);
-    }
+  const auto write = [&](cost::VariableId id, VariableState& s) {
     double moved = 0.0;
     for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(delta[i] - s.delta[i]));
-    if (!(moved > tolerance)) continue;
+    if (!(moved > tolerance)) return;
     s.delta = delta;
-    cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), out);
-    problem.set_value(id, out);
+    const std::size_t at = written_values_.size();
+    written_values_.resize(at + static_cast<std::size_t>(cost::storage_dim(s.kind)));
+    cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), written_values_.data() + at);
+    written_ids_.push_back(id);
+  };
+  for (Column& col : columns_) {
+    if (col.offset + col.dim <= first_solved) continue;
+    for (int i = 0; i < col.dim; ++i) delta[i] = -x_(col.offset + i);
+    write(col.id, *col.state);
   }
+  for (auto& [id, l] : landmarks_) {
+    if (!l.in_system) continue;
+    if (l.reach <= first_solved && !std::binary_search(dirty_landmarks_.begin(), dirty_landmarks_.end(), id)) continue;
+    Vec3 rhs = l.b;
+    for (const Coupling& c : l.couplings) {
+      const Column& col = columns_[c.reduced];
+      rhs.noalias() -= c.W.topRows(col.dim).transpose() * x_.segment(col.offset, col.dim);
+    }
+    const Vec3 d = -l.H_inv * rhs;
+    for (int i = 0; i < 3; ++i) delta[i] = d(i);
+    write(id, *l.state);
+  }
+  // States are appended as they first appear, not always by id (a residual may name a later state first).
+  if (!std::is_sorted(written_ids_.begin(), written_ids_.end())) {
+    sorted_.clear();
+    std::size_t at = 0;
+    for (cost::VariableId id : written_ids_) {
+      const int size = cost::storage_dim(variables_.at(id).kind);
+      sorted_.push_back({id, at});
+      at += static_cast<std::size_t>(size);
+    }
+    std::sort(sorted_.begin(), sorted_.end());
+    std::vector<double> values;
+    values.reserve(written_values_.size());
+    for (std::size_t i = 0; i < sorted_.size(); ++i) {
+      written_ids_[i] = sorted_[i].first;
+      const int size = cost::storage_dim(variables_.at(sorted_[i].first).kind);
+      values.insert(values.end(), written_values_.begin() + static_cast<std::ptrdiff_t>(sorted_[i].second),
+                    written_values_.begin() + static_cast<std::ptrdiff_t>(sorted_[i].second + size));
+    }
+    written_values_.swap(values);
+  }
+  problem.set_values(written_ids_, written_values_);
 }
 
 Eigen::MatrixXd IncrementalSolver::covariance(const std::vector<cost::VariableId>& ids) const {

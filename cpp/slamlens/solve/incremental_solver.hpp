@@ -24,7 +24,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -97,11 +99,13 @@ class IncrementalSolver {
     Eigen::Matrix<double, cost::kMaxTangentDim, 3> W;  // H_{reduced, landmark}, top dim rows
   };
   struct Landmark {
+    VariableState* state = nullptr;  // its entry of variables_
     std::vector<cost::ResidualId> residuals;
     bool in_system = false;  // its Schur complement is in H, g (with the values below)
     Mat3 H_inv = Mat3::Zero();
     Vec3 b = Vec3::Zero();
     std::vector<Coupling> couplings;
+    int reach = 0;  // end of the last scalar column it couples to
   };
   struct Entry {
     int row;             // block row
@@ -111,6 +115,7 @@ class IncrementalSolver {
     cost::VariableId id;
     int offset, dim;
     std::vector<Entry> entries;  // by row
+    VariableState* state = nullptr;  // its entry of variables_
   };
 
   void start(cost::Problem& problem);
@@ -138,7 +143,7 @@ class IncrementalSolver {
   cost::ResidualId next_new_ = 0;  // residual ids below this one have been seen
   std::unordered_map<cost::VariableId, VariableState> variables_;
   std::unordered_map<cost::ResidualId, CachedResidual> cache_;
-  std::unordered_map<cost::VariableId, Landmark> landmarks_;
+  std::map<cost::VariableId, Landmark> landmarks_;  // by id: apply() writes the estimates in the problem's order
   std::vector<Column> columns_;
   std::vector<double> pool_;
   int n_ = 0;
@@ -150,7 +155,9 @@ class IncrementalSolver {
   // Scratch, kept between steps.
   std::vector<cost::ResidualId> changed_, removed_, todo_;
   std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
-  std::vector<int> slots_;
+  std::vector<cost::VariableId> written_ids_;
+  std::vector<double> written_values_;
+  std::vector<std::pair<cost::VariableId, std::size_t>> sorted_;  // (id, offset into written_values_)
   std::vector<Coupling> couplings_;
 };
 
