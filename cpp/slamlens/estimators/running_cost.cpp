@@ -125,6 +125,8 @@ void RunningCost::record_observations(const std::vector<FrameObservation>& obser
 int RunningCost::finalize() {
   solve::ConvergenceCriteria criteria;
   criteria.max_iterations = std::max(settings_.max_iterations, 20);
+  criteria.relative_cost_tolerance = settings_.cost_tolerance;
+  criteria.model_tolerance = settings_.model_tolerance;
   criteria.levenberg_marquardt = settings_.levenberg_marquardt();
   try {
     // Moved biases re-preintegrate their intervals; a few rounds until none moves far any more.

@@ -65,8 +65,11 @@ PRESETS = {
     "fej-fls": dict(FIXED_LAG, imu_error="body", fej=True),
     # One GN step per frame keeps the linearization point current; the run ends with GN until converged. The
     # per-frame step is incremental (iSAM2's ideas: relinearization at iSAM2's threshold, the factor recomputed
-    # from the first column a frame changes; docs/batch.md): relinearize_threshold=0 for the full step.
-    "batch": dict(landmarks="state", marginalize="none", gauss_newton="one", batch=True, relinearize_threshold=0.1),
+    # from the first column a frame changes; docs/batch.md): relinearize_threshold=0 for the full step. The final
+    # solve stops when a step gains less than 1e-6 of the cost (1e-12: 9 steps instead of 3 on a 120 s torus,
+    # for 2e-5 m of ATE).
+    "batch": dict(landmarks="state", marginalize="none", gauss_newton="one", batch=True, relinearize_threshold=0.1,
+                  cost_tolerance=1e-6),
 }
 
 DESCRIPTIONS = {
