@@ -159,7 +159,9 @@ void IncrementalSolver::add_landmark(cost::VariableId id, Landmark& l, double si
   l.b = b;
   l.couplings = couplings_;
   l.reach = 0;
-  for (const Coupling& c : l.couplings) l.reach = std::max(l.reach, columns_[c.reduced].offset + columns_[c.reduced].dim);
+  for (const Coupling& c : l.couplings) {
+    l.reach = std::max(l.reach, columns_[c.reduced].offset + columns_[c.reduced].dim);
+  }
   add_schur_complement(l, -1.0);
   l.in_system = true;
 }
