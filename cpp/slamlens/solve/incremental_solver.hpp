@@ -11,6 +11,8 @@
 //     x = theta [+] d.
 //   - Relinearization by threshold (iSAM2's "fluid relinearization"): a variable whose offset |d|_inf exceeds
 //     relinearize_threshold gets theta = x, and every residual touching it is linearized again at the estimate.
+//     A landmark whose Schur complement is rebuilt (a view added or removed, an observer relinearized) is
+//     relinearized with all its views, so that its residuals share one linearization point.
 //   - Incremental factorization: reduced variables keep the order in which they appeared (frame after frame),
 //     so a new frame changes H only in the columns of its own variables and of the variables its residuals and
 //     their landmarks' other observers touch. From the first changed column c on the factor is recomputed
@@ -22,7 +24,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -32,6 +36,7 @@
 #include "slamlens/cost/residual_linearizer.hpp"
 #include "slamlens/lie/types.hpp"
 #include "slamlens/solve/envelope_cholesky.hpp"
+#include "slamlens/solve/incremental_stats.hpp"
 
 namespace slamlens::solve {
 
@@ -44,13 +49,6 @@ struct IncrementalOptions {
   // 1e-3 left the final solve a worse start (ATE 0.365 against 0.307 m) and saved no time (docs/batch.md).
   double estimate_tolerance = 0.0;
   double rank_tolerance = 1e-12;       // pivot test of checked_cholesky.hpp
-};
-
-struct IncrementalStepStats {
-  int linearized = 0;            // residuals linearized by this step (new, changed, relinearized)
-  int relinearized_variables = 0;
-  int refactored_columns = 0;    // scalar columns of the factor recomputed
-  int columns = 0;               // of the reduced system
 };
 
 class IncrementalSolver {
@@ -85,6 +83,8 @@ class IncrementalSolver {
       for (int i = 0; i < dim; ++i) moved = std::max(moved, std::abs(delta[i]));
       return moved;
     }
+    // theta = x (the value apply() wrote), offset 0.
+    void relinearize();
   };
   struct CachedResidual {
     std::vector<cost::VariableId> vars;  // the residual's (kept: its terms are taken out after it is removed)
@@ -99,11 +99,13 @@ class IncrementalSolver {
     Eigen::Matrix<double, cost::kMaxTangentDim, 3> W;  // H_{reduced, landmark}, top dim rows
   };
   struct Landmark {
+    VariableState* state = nullptr;  // its entry of variables_
     std::vector<cost::ResidualId> residuals;
     bool in_system = false;  // its Schur complement is in H, g (with the values below)
     Mat3 H_inv = Mat3::Zero();
     Vec3 b = Vec3::Zero();
     std::vector<Coupling> couplings;
+    int reach = 0;  // end of the last scalar column it couples to
   };
   struct Entry {
     int row;             // block row
@@ -113,6 +115,7 @@ class IncrementalSolver {
     cost::VariableId id;
     int offset, dim;
     std::vector<Entry> entries;  // by row
+    VariableState* state = nullptr;  // its entry of variables_
   };
 
   void start(cost::Problem& problem);
@@ -140,7 +143,7 @@ class IncrementalSolver {
   cost::ResidualId next_new_ = 0;  // residual ids below this one have been seen
   std::unordered_map<cost::VariableId, VariableState> variables_;
   std::unordered_map<cost::ResidualId, CachedResidual> cache_;
-  std::unordered_map<cost::VariableId, Landmark> landmarks_;
+  std::map<cost::VariableId, Landmark> landmarks_;  // by id: apply() writes the estimates in the problem's order
   std::vector<Column> columns_;
   std::vector<double> pool_;
   int n_ = 0;
@@ -152,7 +155,9 @@ class IncrementalSolver {
   // Scratch, kept between steps.
   std::vector<cost::ResidualId> changed_, removed_, todo_;
   std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
-  std::vector<int> slots_;
+  std::vector<cost::VariableId> written_ids_;
+  std::vector<double> written_values_;
+  std::vector<std::pair<cost::VariableId, std::size_t>> sorted_;  // (id, offset into written_values_)
   std::vector<Coupling> couplings_;
 };
 
