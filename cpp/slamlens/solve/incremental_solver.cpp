@@ -459,19 +459,18 @@ void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double t
     std::size_t at = 0;
     for (cost::VariableId id : written_ids_) {
       const int size = cost::storage_dim(variables_.at(id).kind);
-      sorted_.push_back({id, at});
+      sorted_.push_back({id, at, size});
       at += static_cast<std::size_t>(size);
     }
     std::sort(sorted_.begin(), sorted_.end());
-    std::vector<double> values;
-    values.reserve(written_values_.size());
+    sorted_values_.clear();
     for (std::size_t i = 0; i < sorted_.size(); ++i) {
-      written_ids_[i] = sorted_[i].first;
-      const int size = cost::storage_dim(variables_.at(sorted_[i].first).kind);
-      values.insert(values.end(), written_values_.begin() + static_cast<std::ptrdiff_t>(sorted_[i].second),
-                    written_values_.begin() + static_cast<std::ptrdiff_t>(sorted_[i].second + size));
+      const auto [id, offset, size] = sorted_[i];
+      written_ids_[i] = id;
+      sorted_values_.insert(sorted_values_.end(), written_values_.begin() + static_cast<std::ptrdiff_t>(offset),
+                            written_values_.begin() + static_cast<std::ptrdiff_t>(offset + size));
     }
-    written_values_.swap(values);
+    written_values_.swap(sorted_values_);
   }
   problem.set_values(written_ids_, written_values_);
 }

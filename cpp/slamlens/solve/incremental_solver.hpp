@@ -25,8 +25,8 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <tuple>
 #include <unordered_map>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -157,7 +157,8 @@ class IncrementalSolver {
   std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
   std::vector<cost::VariableId> written_ids_;
   std::vector<double> written_values_;
-  std::vector<std::pair<cost::VariableId, std::size_t>> sorted_;  // (id, offset into written_values_)
+  std::vector<std::tuple<cost::VariableId, std::size_t, int>> sorted_;  // (id, offset into written_values_, size)
+  std::vector<double> sorted_values_;
   std::vector<Coupling> couplings_;
 };
 
