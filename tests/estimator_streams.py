@@ -74,6 +74,12 @@ def run_ate(run_dir):
     return absolute_trajectory_error(out.groundtruth.trajectory(), out.trajectory, "none"), out
 
 
+def read_health(run_folder):
+    """A run folder's health.csv as a numpy record array, one row per frame, fields named by its header."""
+    return np.genfromtxt(run_folder / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
+                         comments=None, deletechars="")  # fmt: skip
+
+
 def hover_stream(folder, hover=(3.0, 6.0), ramp=0.5, duration=8.0, seed=0, room=None):
     """A built-in stereo replay (noise-free) whose flight slows down to a hover over ``hover`` (seconds; speed and
     turn rate eased to zero over ``ramp`` s either side) and then flies on: the built-in figure-eight on a clock

@@ -4,7 +4,7 @@ below a measured bound; failures are reported with the frame and reason, not as 
 import numpy as np
 import pytest
 
-from estimator_streams import hover_stream, run_ate, without_observations
+from estimator_streams import hover_stream, read_health, run_ate, without_observations
 from slamlens.estimators.presets import PRESETS
 from slamlens.estimators.runner import run_stream
 from slamlens.io.run_output import read_run_output
@@ -81,8 +81,7 @@ def test_a_hover_without_parallax_is_bridged_not_reported_lost(far_hover, tmp_pa
     # consistent and short of parallax only: the estimator is not lost and the run goes on.
     result = run_stream(far_hover, tmp_path / "run", "msckf", progress=False)
     assert result.failure == ""
-    health = np.genfromtxt(tmp_path / "run" / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
-                           deletechars="")  # fmt: skip
+    health = read_health(tmp_path / "run")
     assert longest_run(health["used"] == 0) > 50
     assert np.all(health["low_parallax"][hovering(health)] > 0)
     ate, _ = run_ate(tmp_path / "run")
@@ -96,8 +95,7 @@ def test_a_hover_without_parallax_is_bridged_not_reported_lost(far_hover, tmp_pa
 @pytest.mark.parametrize("preset, overrides", [("fls", []), ("ri-fls", ["landmarks=smart"])])
 def test_tracks_short_of_parallax_are_counted_by_every_landmark_policy(preset, overrides, far_hover, tmp_path):
     run_stream(far_hover, tmp_path / "run", preset, overrides, progress=False)
-    health = np.genfromtxt(tmp_path / "run" / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
-                           deletechars="")  # fmt: skip
+    health = read_health(tmp_path / "run")
     assert np.all(health["low_parallax"][hovering(health)] > 0)
 
 

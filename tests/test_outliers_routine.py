@@ -4,9 +4,9 @@ complement): not positive definite in the directions of variable(s) [11258999068
 preset; an undetermined landmark is dropped and counted (health.csv and run.json), and a failure names things in
 the user's terms."""
 
-import numpy as np
 import pytest
 
+from estimator_streams import read_health
 from slamlens.cli.main import main
 from slamlens.estimators.presets import PRESETS
 from slamlens.experiments.metrics import run_ate
@@ -31,8 +31,7 @@ def test_two_percent_outliers_every_preset_completes(outlier_stream, tmp_path, p
     health = run.info["health"]
     # The outliers were seen: gated, or (an MSCKF with a wide gate) their tracks refused at triangulation.
     assert health["landmarks_rejected"] + health["tracks_refused"] > 0
-    rows = np.genfromtxt(out / "health.csv", delimiter=",", names=True, dtype=None, encoding="utf-8",
-                         comments=None, deletechars="")  # fmt: skip
+    rows = read_health(out)
     assert rows.size == 201
     assert int(rows["undetermined"].sum()) == health["landmarks_undetermined_dropped"]
     assert int(rows["rejected"].sum()) == health["landmarks_rejected"]
