@@ -48,14 +48,17 @@ How the presets handle them:
   (`min_landmark_frames`; one stereo match triangulates a wrong match as well as a right one), and starts again
   from its newest view when its views disagree; Huber at 3 sigma bounds an outlier's pull on the step, the
   chi-square gate (on the raw squared norm) removes it, and a landmark the remaining views no longer determine is
-  dropped and counted (`health.csv` column `undetermined`), never fatal. An MSCKF track whose views disagree
-  with one point is not used, and counted (`refused`).
+  dropped and counted (`health.csv` column `undetermined`), never fatal. A track whose views fit no point in
+  front of the cameras, in the depth range and the triangulation's pixel gate is not used, and counted
+  (`refused`).
 - **IMU gaps and odd rates**: a stretch without samples is integrated from its bracketing samples in pieces of
   at most 20 ms (every interval in at least three), so its covariance is positive definite and grows with the
   gap; the gap is named in the run's health.
 - **Lost**: 50 frames in a row without a usable landmark (`max_frames_without_landmarks`) end the run `failed`.
-  A hover or a stand-still far from any surface, where most of a frame's tracks fall short of the triangulation's
-  parallax only (`health.csv` column `low_parallax`), is not lost: the IMU bridges it, judged by its covariance.
+  A frame that uses a landmark or two but refuses nine times as many new tracks counts as one without: a diverged
+  estimate keeps fitting a few points while every other track disagrees with its poses. A hover or a stand-still
+  far from any surface, where most of a frame's tracks fall short of the triangulation's parallax only
+  (`health.csv` column `low_parallax`), is not lost: the IMU bridges it, judged by its covariance.
 
 Regenerate: `python benchmarks/fault_table.py --out docs/` (commit {commit}).
 

@@ -44,8 +44,8 @@ def test_flagged_runs_name_their_reason(outcomes):
 
 def test_an_imu_that_contradicts_the_images_ends_the_run(outcomes):
     # Swapped accelerometer axes: the images stop agreeing within a second. Stray low-parallax tracks among the
-    # views the diverged state cannot explain do not pass for a hover (engine: max_frames_without_landmarks), so
-    # the run fails rather than drifting on `degraded`. batch, whose health monitor sees only rejections here,
-    # is the exception (docs/reliability.md).
-    swapped = {o.preset: o.status for o in outcomes if o.fault == "swapped accel x/z" and o.preset != "batch"}
+    # views the diverged state cannot explain do not pass for a hover, nor do the one or two landmarks it keeps
+    # fitting while it refuses every new track (engine: max_frames_without_landmarks), so every preset fails
+    # rather than drifting on `degraded`.
+    swapped = {o.preset: o.status for o in outcomes if o.fault == "swapped accel x/z"}
     assert swapped and all(s == "failed" for s in swapped.values()), swapped

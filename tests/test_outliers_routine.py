@@ -4,7 +4,9 @@ complement): not positive definite in the directions of variable(s) [11258999068
 preset; an undetermined landmark is dropped and counted (health.csv and run.json), and a failure names things in
 the user's terms."""
 
+import numpy as np
 import pytest
+import yaml
 
 from estimator_streams import read_health
 from slamlens.cli.main import main
@@ -36,8 +38,11 @@ def test_two_percent_outliers_every_preset_completes(outlier_stream, tmp_path, p
     assert int(rows["undetermined"].sum()) == health["landmarks_undetermined_dropped"]
     assert int(rows["rejected"].sum()) == health["landmarks_rejected"]
     assert int(rows["refused"].sum()) == health["tracks_refused"]
-    if PRESETS[preset]["landmarks"] != "msckf":
-        assert health["tracks_refused"] == 0
+    # A refused track is an outlier's doing on a sound estimate: no more of them than outliers in the stream, and
+    # never the share of a frame's tracks that would make it count as lost (running_cost.cpp: 9 per used one).
+    outliers = yaml.safe_load((outlier_stream / "stream.yaml").read_text())["meta"]["result"]["outliers"]
+    assert health["tracks_refused"] <= outliers
+    assert (rows["refused"] < 9 * np.maximum(rows["used"], 1)).all()
 
 
 @pytest.fixture(scope="module")

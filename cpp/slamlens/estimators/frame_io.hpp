@@ -41,8 +41,10 @@ struct FrameResult {
   int iterations = 0;
   int reintegrations = 0;      // IMU intervals re-preintegrated in this frame (moved bias estimates)
   int landmarks_undetermined = 0;  // landmarks dropped because the residuals left no longer determined them
-  // Msckf: ended tracks never used because their views disagree with one point (the reprojection gate of the
-  // triangulation, or a point behind a camera): outliers caught before the chi-square gate sees them.
+  // Tracks whose views disagree with one point (models::views_disagree: a point behind a camera, out of the depth
+  // range or off the triangulation's pixel gate): outliers caught before the chi-square gate sees them, or poses
+  // gone wrong. Msckf: ended tracks never
+  // used; State: new tracks, restarted from their newest view; Smart: new tracks, tried again next frame.
   int tracks_refused = 0;
   // Tracks this frame tried to triangulate that fell short of the parallax gate only: their views are there but
   // the baseline is not (a hover, a stand-still, a distant scene). A frame where they are most of its tracks is

@@ -58,10 +58,7 @@ class MsckfTracks final : public LandmarkPolicy {
       }
       if (status != models::TriangulationStatus::Ok && lost) {
         finished.push_back(landmark);
-        if (status == models::TriangulationStatus::LargeReprojectionError ||
-            status == models::TriangulationStatus::BehindCamera) {
-          ++result.tracks_refused;
-        }
+        if (models::views_disagree(status)) ++result.tracks_refused;
       }
     }
     for (std::int64_t landmark : finished) cost.tracks().erase(landmark);

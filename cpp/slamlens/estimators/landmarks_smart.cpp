@@ -71,6 +71,8 @@ class SmartTracks final : public LandmarkPolicy {
         ++result.landmarks_used;
       } else if (!extends && status == models::TriangulationStatus::LowParallax) {
         ++result.tracks_low_parallax;
+      } else if (!extends && models::views_disagree(status)) {
+        ++result.tracks_refused;
       } else if (extends) {
         // The new view broke the triangulation: keep the track as it was, without it.
         track.observations.back().rejected = true;

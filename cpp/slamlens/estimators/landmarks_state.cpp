@@ -26,11 +26,15 @@ class StateLandmarks final : public LandmarkPolicy {
           ++result.landmarks_used;
         } else if (status == models::TriangulationStatus::LowParallax) {
           ++result.tracks_low_parallax;
-        } else if (status == models::TriangulationStatus::LargeReprojectionError ||
-                   status == models::TriangulationStatus::BehindCamera) {
-          // The views disagree: one of them is a wrong match. Kept, it would fail every later attempt, so the
-          // track starts again from this frame's view.
-          track.observations.erase(track.observations.begin(), track.observations.end() - 1);
+        } else if (models::views_disagree(status)) {
+          ++result.tracks_refused;
+          // A point behind a camera or off the pixel gate: one of the views is a wrong match (or the window's
+          // poses are wrong). Kept, it would fail every later attempt, so the track starts again from this
+          // frame's view. Out of the depth range only, every view may be right (a point nearer or farther than
+          // the configured range): kept.
+          if (status != models::TriangulationStatus::DepthOutOfRange) {
+            track.observations.erase(track.observations.begin(), track.observations.end() - 1);
+          }
         }
       }
     }

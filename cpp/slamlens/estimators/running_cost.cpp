@@ -154,13 +154,23 @@ FrameResult RunningCost::finish(FrameResult result, std::chrono::steady_clock::t
   // Lost: frames in a row from which the images gave nothing. A hover or a stand-still far from the walls --
   // most of the frame's tracks there and short of parallax only -- does not count: its IMU-only stretch is judged
   // by its covariance (slamlens.estimators.health), not ended. A few low-parallax tracks among views the estimate
-  // no longer explains (a diverged state) do not make a hover.
+  // no longer explains (a diverged state) do not make a hover. Nor does a frame whose new tracks the poses
+  // contradict -- refused by the triangulation at least kRefusedPerUsed times as often as a landmark is used: a
+  // diverged estimate keeps a landmark or two that fit it and refuses every other track.
+  constexpr int kRefusedPerUsed = 9;
   const bool hovering = result.tracks_low_parallax > 0 && 2 * result.tracks_low_parallax >= tracks_in_frame_;
-  const bool images_told_something = result.landmarks_used > 0 || hovering;
+  const bool contradicted = result.tracks_refused >= kRefusedPerUsed * std::max(result.landmarks_used, 1);
+  const bool images_told_something = (result.landmarks_used > 0 && !contradicted) || hovering;
   frames_without_landmarks_ = images_told_something || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
+  tracks_refused_while_lost_ = frames_without_landmarks_ == 0 ? 0 : tracks_refused_while_lost_ + result.tracks_refused;
   if (frames_without_landmarks_ > settings_.max_frames_without_landmarks) {
+    const std::string refused =
+        tracks_refused_while_lost_ == 0
+            ? ""
+            : " (" + std::to_string(tracks_refused_while_lost_) +
+                  " new tracks refused meanwhile: their views disagree with the estimated poses)";
     throw EstimatorFailure(frame_, t_, "no usable landmarks for " + std::to_string(frames_without_landmarks_) +
-                                           " frames");
+                                           " frames" + refused);
   }
   try {
     // From the last GN step's factorization when the problem has not changed since (the EKF convention:

@@ -176,6 +176,7 @@ class RunningCost {
   TimedImuSample last_imu_;
   bool have_imu_ = false;
   int frames_without_landmarks_ = 0;
+  int tracks_refused_while_lost_ = 0;  // over the current stretch of frames_without_landmarks_
   int tracks_in_frame_ = 0;  // observations of the newest frame (record_observations)
   std::map<std::int64_t, cost::ResidualId> imu_residuals_;  // end frame of the interval -> its IMU residual
   int reintegrations_ = 0;

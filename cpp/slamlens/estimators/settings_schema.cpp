@@ -189,8 +189,9 @@ std::vector<SettingSpec> make_schema() {
       number("max_depth", &E::max_depth, positive(1e9), kEverywhere,
              "triangulation gate: farthest depth of a new landmark in each of its cameras [m]"),
       integer("max_frames_without_landmarks", &E::max_frames_without_landmarks, closed(1, 1e9), kEverywhere,
-              "frames in a row without a usable landmark (a hover, where most tracks are short of parallax "
-              "only, does not count) before the run is reported as failed"),
+              "frames in a row without a usable landmark (a frame refusing 9 new tracks per landmark it uses "
+              "counts as one; a hover, where most tracks are short of parallax only, does not) before the run is "
+              "reported as failed"),
       number("divergence_speed", &E::divergence_speed, positive(1e9), kEverywhere,
              "an estimated speed above this [m/s] is reported as divergence"),
   };

@@ -23,6 +23,13 @@ enum class TriangulationStatus {
 
 const char* to_string(TriangulationStatus s);
 
+// The views have enough parallax but fit no point in front of every camera, inside the depth range and the pixel
+// gate: one of them is a wrong match, or the poses they were seen from are wrong.
+inline bool views_disagree(TriangulationStatus s) {
+  return s == TriangulationStatus::BehindCamera || s == TriangulationStatus::DepthOutOfRange ||
+         s == TriangulationStatus::LargeReprojectionError;
+}
+
 struct TriangulationGate {
   double min_parallax_deg = 1.0;
   double min_depth = 0.1;

@@ -59,7 +59,7 @@ class FrameHealth:
     used: int
     rejected: int
     undetermined: int
-    refused: int  # MSCKF tracks whose views disagree (triangulation), not a gate rejection: not in the rate
+    refused: int  # tracks whose views fit no point (triangulation), not a gate rejection: not in the rate
     low_parallax: int  # tracks short of parallax only (a hover, a stand-still): the images carry no translation
     imu_gap_s: float
     position_sigma_m: float
