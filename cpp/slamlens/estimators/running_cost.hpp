@@ -7,8 +7,8 @@
 //
 // Files: running_cost.cpp (variables, propagation, report), running_cost_update.cpp (the step and its
 // failures), running_cost_vision.cpp (reprojections), running_cost_marginalize.cpp, running_cost_clones.cpp
-// (MSCKF pose clones), running_cost_reanchor.cpp, running_cost_drop_shared.cpp, running_cost_imu.cpp
-// (re-preintegration).
+// (MSCKF pose clones), running_cost_reanchor.cpp, running_cost_kept_poses.cpp, running_cost_drop_shared.cpp,
+// running_cost_imu.cpp (re-preintegration).
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -156,6 +156,10 @@ class RunningCost {
   bool delaying_pays(const std::vector<cost::VariableId>& states,
                      const std::vector<cost::VariableId>& leaving_landmarks) const;
   void keep_linearized(const std::vector<cost::VariableId>& states);
+  // settings.max_kept_poses (running_cost_kept_poses.cpp): whether it applies, and the move that turns the leaving
+  // frames that see landmarks a staying frame also sees into pose-only variables; returns the frames that leave.
+  bool keeps_poses() const;
+  std::vector<std::int64_t> keep_observing_poses(const std::vector<std::int64_t>& frames);
   // Before `leaving` is marginalized, with settings.drop_shared_observations: removes the leaving states'
   // reprojection residuals of the landmarks a staying state also observes (running_cost_drop_shared.cpp).
   void drop_shared_observations(const std::set<std::int64_t>& leaving);

@@ -16,8 +16,11 @@ bool is_linear_prior(const cost::Problem& problem, cost::ResidualId id) {
 // (P1 Alg. 4 with x_M = those variables); the residuals touching them become one linear prior on the blanket.
 // States an earlier call kept linearized (running_cost_delayed_marginalization.cpp) leave now; the frames' own
 // states are kept so instead when their prior would hold many landmarks.
-void RunningCost::marginalize_frames(const std::vector<std::int64_t>& frames) {
-  if (frames.empty()) return;
+void RunningCost::marginalize_frames(const std::vector<std::int64_t>& departures) {
+  if (departures.empty()) return;
+  // Kept poses (settings.max_kept_poses) are departures that stay; a frame's delayed states still leave now.
+  const std::vector<std::int64_t> frames = keeps_poses() ? keep_observing_poses(departures) : departures;
+  if (frames.empty() && linearized_states_.empty()) return;
   const std::set<std::int64_t> leaving(frames.begin(), frames.end());
   std::vector<cost::VariableId> states;
   for (std::int64_t f : frames) {

@@ -152,6 +152,10 @@ std::vector<SettingSpec> make_schema() {
               "a leaving state whose prior would hold landmarks that stay (3 dense unknowns each) stays one more "
               "frame as a variable of its residuals frozen at their linearization, then leaves with them: the same "
               "estimate, the landmarks eliminated as 3x3 blocks; false: marginalized at once"),
+      integer("max_kept_poses", &E::max_kept_poses, closed(0, 1e9), kReanchor,
+              "a leaving state that sees a landmark a staying state also sees stays as its pose alone (velocity "
+              "and biases marginalized, 6 unknowns) with its views, so the landmark stays a 3x3 block and is never "
+              "re-anchored into a dense prior; at most this many such poses, the oldest leaves first; 0 = off"),
       boolean("drop_shared_observations", &E::drop_shared_observations, kStateLandmarks,
               "approximation: a marginalized state's views of landmarks a staying state still sees are dropped, "
               "so priors never hold landmarks (VINS-Mono style; changes the estimator)"),

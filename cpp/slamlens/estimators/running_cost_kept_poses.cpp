@@ -1,0 +1,81 @@
+// Keeping a leaving state's pose while it sees landmarks that stay (settings max_kept_poses).
+//
+// Marginalizing a state x_a whose views include landmarks a staying state also sees makes its prior dense over
+// those landmarks: each is 3 unknowns of the dense reduced system from then on (re-anchored inside the prior, to
+// first order, with reanchor_in_prior), or, without reanchor_in_prior, the landmarks end with their next anchor.
+// A fixed-lag smoother on world points (GTSAM's) keeps such points in a marginal dense over them, as long as they
+// are observed. Here x_a's velocity and biases are marginalized instead (the pose-only clones of
+// running_cost_clones.cpp: its IMU residuals fold into a prior over poses and the next state) and its pose stays
+// a variable with its views as nonlinear reprojections. Every landmark then has reprojections only and stays a
+// 3x3 block of the Schur complement (solve/ordering.hpp); one anchored in x_a keeps its anchor and needs no
+// re-anchoring; x_a costs 6 unknowns, not 3 per landmark.
+//
+// The frames that leave together are closed under "sees a landmark a staying or kept frame also sees": every
+// landmark they see leaves with them, so their prior holds poses and states only. At most max_kept_poses poses
+// are kept (6 unknowns each in the reduced system); beyond that the oldest leaves as any state does (its
+// landmarks re-anchored, running_cost_reanchor.cpp, or its departure delayed, running_cost_delayed_marginalization.cpp).
+#include <set>
+
+#include "slamlens/cost/split_nav_state_residual.hpp"
+#include "slamlens/estimators/running_cost.hpp"
+
+namespace slamlens::estimators {
+
+bool RunningCost::keeps_poses() const {
+  return settings_.max_kept_poses > 0 && settings_.landmarks == Landmarks::State &&
+         settings_.landmark_model == LandmarkModel::InverseDepth && settings_.reanchor &&
+         !settings_.drop_shared_observations;
+}
+
+std::vector<std::int64_t> RunningCost::keep_observing_poses(const std::vector<std::int64_t>& frames) {
+  std::set<std::int64_t> leaving(frames.begin(), frames.end());
+  // Removing a frame from the leaving set can make another landmark shared between leaving and staying frames,
+  // so the pass repeats until nothing changes (each pass removes a frame or ends).
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto& [landmark, track] : tracks_) {
+      if (!track.in_problem) continue;
+      // The anchor counts as an observer: its own view is a residual on the landmark alone.
+      bool leaves = leaving.count(track.anchor) > 0, stays = !leaves;
+      for (const TrackObservation& o : track.observations) {
+        if (o.residual >= 0) (leaving.count(o.frame) ? leaves : stays) = true;
+      }
+      if (!leaves || !stays) continue;
+      changed |= leaving.erase(track.anchor) > 0;
+      for (const TrackObservation& o : track.observations) {
+        if (o.residual >= 0) changed |= leaving.erase(o.frame) > 0;
+      }
+    }
+  }
+  std::vector<std::int64_t> kept;
+  for (std::int64_t f : frames) {
+    if (!leaving.count(f)) kept.push_back(f);  // frames come oldest first
+  }
+  const std::size_t room = static_cast<std::size_t>(settings_.max_kept_poses);
+  const std::size_t excess = kept.size() > room ? kept.size() - room : 0;
+  for (std::size_t i = 0; i < excess; ++i) leaving.insert(kept[i]);
+  for (std::size_t i = excess; i < kept.size(); ++i) {
+    const std::int64_t f = kept[i];
+    if (!problem_.has_variable(nav_id(f))) continue;  // already a pose
+    // f's views, and other frames' views of the landmarks anchored in f, are taken out and added again on the
+    // Pose below, as ordinary reprojections (the split would re-express them through a NavState wrapper).
+    for (auto& [landmark, track] : tracks_) {
+      if (!track.in_problem) continue;
+      for (TrackObservation& o : track.observations) {
+        if (o.residual < 0 || o.frame == track.anchor || (o.frame != f && track.anchor != f)) continue;
+        problem_.remove_residual(o.residual);
+        o.residual = -2;
+      }
+    }
+    cost::split_nav_state(problem_, nav_id(f), pose_id(f), velocity_id(f));
+    marginalize_variables({velocity_id(f), bias_id(f)});
+    for (auto& [landmark, track] : tracks_) {
+      for (TrackObservation& o : track.observations) {
+        if (o.residual == -2) add_reprojection(landmark, track, o);
+      }
+    }
+  }
+  return {leaving.begin(), leaving.end()};
+}
+
+}  // namespace slamlens::estimators
