@@ -56,5 +56,5 @@ def test_kept_poses_run_end_to_end_no_less_accurate(mono_torus, tmp_path):
     ates = {}
     for label, overrides in (("plain", []), ("kept", ["max_kept_poses=10"])):
         run_stream(mono_torus, tmp_path / label, "fls", overrides, progress=False)
-        ates[label] = run_ate(tmp_path / label)
+        ates[label] = run_ate(tmp_path / label)[0].translation_rmse_m
     assert ates["kept"] <= ates["plain"] * 1.05, ates

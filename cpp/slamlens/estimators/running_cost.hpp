@@ -156,10 +156,12 @@ class RunningCost {
   bool delaying_pays(const std::vector<cost::VariableId>& states,
                      const std::vector<cost::VariableId>& leaving_landmarks) const;
   void keep_linearized(const std::vector<cost::VariableId>& states);
-  // settings.max_kept_poses (running_cost_kept_poses.cpp): whether it applies, and the move that turns the leaving
-  // frames that see landmarks a staying frame also sees into pose-only variables; returns the frames that leave.
+  // settings.max_kept_poses (running_cost_kept_poses.cpp): whether it applies; of the departing frames, those
+  // that stay as poses; and the move that makes a frame's NavState a Pose, adding its velocity and bias to the
+  // variables to marginalize.
   bool keeps_poses() const;
-  std::vector<std::int64_t> keep_observing_poses(const std::vector<std::int64_t>& frames);
+  std::set<std::int64_t> kept_poses(const std::vector<std::int64_t>& departures) const;
+  void keep_pose(std::int64_t frame, std::vector<cost::VariableId>& to_marginalize);
   // Before `leaving` is marginalized, with settings.drop_shared_observations: removes the leaving states'
   // reprojection residuals of the landmarks a staying state also observes (running_cost_drop_shared.cpp).
   void drop_shared_observations(const std::set<std::int64_t>& leaving);

@@ -27,10 +27,10 @@ bool RunningCost::keeps_poses() const {
          !settings_.drop_shared_observations;
 }
 
-std::vector<std::int64_t> RunningCost::keep_observing_poses(const std::vector<std::int64_t>& frames) {
-  std::set<std::int64_t> leaving(frames.begin(), frames.end());
+std::set<std::int64_t> RunningCost::kept_poses(const std::vector<std::int64_t>& departures) const {
+  std::set<std::int64_t> leaving(departures.begin(), departures.end());
   // Removing a frame from the leaving set can make another landmark shared between leaving and staying frames,
-  // so the pass repeats until nothing changes (each pass removes a frame or ends).
+  // so the pass repeats until nothing changes (each pass but the last removes a frame).
   for (bool changed = true; changed;) {
     changed = false;
     for (const auto& [landmark, track] : tracks_) {
@@ -48,34 +48,36 @@ std::vector<std::int64_t> RunningCost::keep_observing_poses(const std::vector<st
     }
   }
   std::vector<std::int64_t> kept;
-  for (std::int64_t f : frames) {
-    if (!leaving.count(f)) kept.push_back(f);  // frames come oldest first
+  for (std::int64_t f : departures) {
+    if (!leaving.count(f)) kept.push_back(f);  // departures come oldest first
   }
   const std::size_t room = static_cast<std::size_t>(settings_.max_kept_poses);
   const std::size_t excess = kept.size() > room ? kept.size() - room : 0;
-  for (std::size_t i = 0; i < excess; ++i) leaving.insert(kept[i]);
-  for (std::size_t i = excess; i < kept.size(); ++i) {
-    const std::int64_t f = kept[i];
-    if (!problem_.has_variable(nav_id(f))) continue;  // already a pose
-    // f's views, and other frames' views of the landmarks anchored in f, are taken out and added again on the
-    // Pose below, as ordinary reprojections (the split would re-express them through a NavState wrapper).
-    for (auto& [landmark, track] : tracks_) {
-      if (!track.in_problem) continue;
-      for (TrackObservation& o : track.observations) {
-        if (o.residual < 0 || o.frame == track.anchor || (o.frame != f && track.anchor != f)) continue;
-        problem_.remove_residual(o.residual);
-        o.residual = -2;
-      }
-    }
-    cost::split_nav_state(problem_, nav_id(f), pose_id(f), velocity_id(f));
-    marginalize_variables({velocity_id(f), bias_id(f)});
-    for (auto& [landmark, track] : tracks_) {
-      for (TrackObservation& o : track.observations) {
-        if (o.residual == -2) add_reprojection(landmark, track, o);
-      }
+  return {kept.begin() + static_cast<std::ptrdiff_t>(excess), kept.end()};
+}
+
+// The split (cost/split_nav_state_residual.hpp) is exact for the traditional charts; the velocity and bias are
+// marginalized by the caller in the same elimination as the departing states.
+void RunningCost::keep_pose(std::int64_t frame, std::vector<cost::VariableId>& to_marginalize) {
+  if (!problem_.has_variable(nav_id(frame))) return;  // already a pose
+  // The frame's views, and other frames' views of the landmarks anchored in it, are taken out and added again
+  // on the Pose, as ordinary reprojections (the split would re-express them through a NavState wrapper).
+  for (auto& [landmark, track] : tracks_) {
+    if (!track.in_problem) continue;
+    for (TrackObservation& o : track.observations) {
+      if (o.residual < 0 || o.frame == track.anchor || (o.frame != frame && track.anchor != frame)) continue;
+      problem_.remove_residual(o.residual);
+      o.residual = -2;
     }
   }
-  return {leaving.begin(), leaving.end()};
+  cost::split_nav_state(problem_, nav_id(frame), pose_id(frame), velocity_id(frame));
+  for (auto& [landmark, track] : tracks_) {
+    for (TrackObservation& o : track.observations) {
+      if (o.residual == -2) add_reprojection(landmark, track, o);
+    }
+  }
+  to_marginalize.push_back(velocity_id(frame));
+  to_marginalize.push_back(bias_id(frame));
 }
 
 }  // namespace slamlens::estimators

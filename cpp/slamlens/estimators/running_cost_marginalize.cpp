@@ -19,8 +19,14 @@ bool is_linear_prior(const cost::Problem& problem, cost::ResidualId id) {
 void RunningCost::marginalize_frames(const std::vector<std::int64_t>& departures) {
   if (departures.empty()) return;
   // Kept poses (settings.max_kept_poses) are departures that stay; a frame's delayed states still leave now.
-  const std::vector<std::int64_t> frames = keeps_poses() ? keep_observing_poses(departures) : departures;
-  if (frames.empty() && linearized_states_.empty()) return;
+  const std::set<std::int64_t> kept = keeps_poses() ? kept_poses(departures) : std::set<std::int64_t>{};
+  std::vector<std::int64_t> frames;
+  bool new_poses = false;
+  for (std::int64_t f : departures) {
+    if (!kept.count(f)) frames.push_back(f);
+    new_poses |= kept.count(f) && problem_.has_variable(nav_id(f));
+  }
+  if (frames.empty() && linearized_states_.empty() && !new_poses) return;
   const std::set<std::int64_t> leaving(frames.begin(), frames.end());
   std::vector<cost::VariableId> states;
   for (std::int64_t f : frames) {
@@ -52,6 +58,8 @@ void RunningCost::marginalize_frames(const std::vector<std::int64_t>& departures
   ids.insert(ids.end(), linearized_states_.begin(), linearized_states_.end());
   ids.insert(ids.end(), landmark_ids.begin(), landmark_ids.end());
   linearized_states_.clear();
+  // One elimination for everything that leaves: each one rebuilds the prior, dense over the window states.
+  for (std::int64_t f : kept) keep_pose(f, ids);
   if (!ids.empty()) marginalize_variables(ids);
   if (delay) keep_linearized(states);
   for (std::int64_t landmark : landmarks) tracks_.erase(landmark);
