@@ -1,8 +1,8 @@
-"""Kept poses (setting ``max_kept_poses``, cpp/slamlens/estimators/running_cost_kept_poses.cpp): a state leaving
+"""Kept poses (setting ``kept_poses_s``, cpp/slamlens/estimators/running_cost_kept_poses.cpp): a state leaving
 the fixed-lag smoother's horizon while it sees a landmark that a staying state also sees stays as its pose alone
 (velocity and biases marginalized), with its views, so that the landmark keeps reprojections only. The properties:
 the frames that leave are closed under shared landmarks, so no marginalization prior ever holds a landmark while
-the bound does not bind; at most ``max_kept_poses`` poses are kept; landmarks outlive their first anchor's
+the bound does not bind; poses are kept at most ``kept_poses_s`` beyond the horizon; landmarks outlive their first anchor's
 horizon; a kept state is a pose (no velocity, no biases)."""
 
 import numpy as np
@@ -28,7 +28,7 @@ def per_frame(stream_dir, preset, overrides):
 @pytest.mark.parametrize("preset", ["fls", "ri-fls", "fej-fls"])
 def test_unbounded_kept_poses_keep_every_landmark_out_of_priors(noisy_replay, preset):
     plain, _ = per_frame(noisy_replay, preset, [])
-    kept, window = per_frame(noisy_replay, preset, ["max_kept_poses=1000"])
+    kept, window = per_frame(noisy_replay, preset, ["kept_poses_s=1000"])
     assert plain["states_in_window"].max() <= HORIZON_STATES + 1, plain["states_in_window"].max()
     # The stereo replay's landmarks are tracked for seconds: the states that saw them stay as poses.
     assert kept["states_in_window"].max() > HORIZON_STATES + 10, kept["states_in_window"].max()
@@ -46,7 +46,7 @@ def test_unbounded_kept_poses_keep_every_landmark_out_of_priors(noisy_replay, pr
 
 
 def test_the_bound_sends_the_oldest_kept_pose_out(noisy_replay):
-    counts, _ = per_frame(noisy_replay, "fls", ["max_kept_poses=3"])
+    counts, _ = per_frame(noisy_replay, "fls", ["kept_poses_s=0.16"])
     assert counts["states_in_window"].max() == HORIZON_STATES + 1 + 3, counts["states_in_window"].max()
 
 
@@ -54,7 +54,7 @@ def test_kept_poses_run_end_to_end_no_less_accurate(mono_torus, tmp_path):
     """On the monocular torus (tracks outlive the 1 s horizon) the kept poses' views keep the tracks' early
     parallax: the ATE is not worse than without them (measured on this 4 s stream: ... m against ... m)."""
     ates = {}
-    for label, overrides in (("plain", []), ("kept", ["max_kept_poses=10"])):
+    for label, overrides in (("plain", []), ("kept", ["kept_poses_s=1"])):
         run_stream(mono_torus, tmp_path / label, "fls", overrides, progress=False)
         ates[label] = run_ate(tmp_path / label)[0].translation_rmse_m
     assert ates["kept"] <= ates["plain"] * 1.05, ates

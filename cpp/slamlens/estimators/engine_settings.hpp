@@ -84,7 +84,7 @@ struct EngineSettings {
   bool reanchor_in_prior = false;
   int max_reanchored = 0;
   bool delayed_marginalization = true;
-  int max_kept_poses = 0;
+  double kept_poses_s = 0.0;
   bool drop_shared_observations = false;
   bool stereo = true;
   // Huber at 3 sigma bounds the pull of an outlier on the step before the chi-square gate removes it, and

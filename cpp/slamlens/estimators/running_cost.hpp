@@ -156,7 +156,7 @@ class RunningCost {
   bool delaying_pays(const std::vector<cost::VariableId>& states,
                      const std::vector<cost::VariableId>& leaving_landmarks) const;
   void keep_linearized(const std::vector<cost::VariableId>& states);
-  // settings.max_kept_poses (running_cost_kept_poses.cpp): whether it applies; of the departing frames, those
+  // settings.kept_poses_s (running_cost_kept_poses.cpp): whether it applies; of the departing frames, those
   // that stay as poses; and the move that makes a frame's NavState a Pose, adding its velocity and bias to the
   // variables to marginalize.
   bool keeps_poses() const;

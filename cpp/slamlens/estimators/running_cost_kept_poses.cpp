@@ -1,4 +1,4 @@
-// Keeping a leaving state's pose while it sees landmarks that stay (settings max_kept_poses).
+// Keeping a leaving state's pose while it sees landmarks that stay (settings kept_poses_s).
 //
 // Marginalizing a state x_a whose views include landmarks a staying state also sees makes its prior dense over
 // those landmarks: each is 3 unknowns of the dense reduced system from then on (re-anchored inside the prior, to
@@ -11,9 +11,13 @@
 // re-anchoring; x_a costs 6 unknowns, not 3 per landmark.
 //
 // The frames that leave together are closed under "sees a landmark a staying or kept frame also sees": every
-// landmark they see leaves with them, so their prior holds poses and states only. At most max_kept_poses poses
-// are kept (6 unknowns each in the reduced system); beyond that the oldest leaves as any state does (its
-// landmarks re-anchored, running_cost_reanchor.cpp, or its departure delayed, running_cost_delayed_marginalization.cpp).
+// landmark they see leaves with them, so their prior holds poses and states only. A pose is kept at most
+// kept_poses_s beyond the horizon (6 unknowns each in the reduced system: a bound in time, so that a 20 Hz stream
+// keeps twice the poses of a 10 Hz one over the same track lengths); then it leaves as any state does (its
+// landmarks re-anchored, running_cost_reanchor.cpp, or its departure delayed,
+// running_cost_delayed_marginalization.cpp). The split is exact for the traditional charts; with the
+// right-invariant one the cost is unchanged and a step differs at second order (split_nav_state_residual.hpp).
+#include <algorithm>
 #include <set>
 
 #include "slamlens/cost/split_nav_state_residual.hpp"
@@ -22,8 +26,9 @@
 namespace slamlens::estimators {
 
 bool RunningCost::keeps_poses() const {
-  return settings_.max_kept_poses > 0 && settings_.landmarks == Landmarks::State &&
+  return settings_.kept_poses_s > 0.0 && settings_.landmarks == Landmarks::State &&
          settings_.landmark_model == LandmarkModel::InverseDepth && settings_.reanchor &&
+         settings_.marginalize == Marginalize::Oldest && settings_.horizon_s > 0.0 &&
          !settings_.drop_shared_observations;
 }
 
@@ -47,17 +52,21 @@ std::set<std::int64_t> RunningCost::kept_poses(const std::vector<std::int64_t>& 
       }
     }
   }
-  std::vector<std::int64_t> kept;
-  for (std::int64_t f : departures) {
-    if (!leaving.count(f)) kept.push_back(f);  // departures come oldest first
+  // The horizon's reference time as marginalize_oldest.cpp takes it.
+  const double now = settings_.horizon_after_update ? t_previous_ : t_;
+  const double oldest_kept = now - settings_.horizon_s - settings_.kept_poses_s - 1e-9;
+  std::set<std::int64_t> kept;
+  for (const WindowState& w : window_) {
+    if (w.t >= oldest_kept && !leaving.count(w.frame) &&
+        std::binary_search(departures.begin(), departures.end(), w.frame)) {
+      kept.insert(w.frame);
+    }
   }
-  const std::size_t room = static_cast<std::size_t>(settings_.max_kept_poses);
-  const std::size_t excess = kept.size() > room ? kept.size() - room : 0;
-  return {kept.begin() + static_cast<std::ptrdiff_t>(excess), kept.end()};
+  return kept;
 }
 
-// The split (cost/split_nav_state_residual.hpp) is exact for the traditional charts; the velocity and bias are
-// marginalized by the caller in the same elimination as the departing states.
+// The velocity and bias are marginalized by the caller in the same elimination as the departing states: each
+// elimination rebuilds the prior, which is dense over the window's states.
 void RunningCost::keep_pose(std::int64_t frame, std::vector<cost::VariableId>& to_marginalize) {
   if (!problem_.has_variable(nav_id(frame))) return;  // already a pose
   // The frame's views, and other frames' views of the landmarks anchored in it, are taken out and added again

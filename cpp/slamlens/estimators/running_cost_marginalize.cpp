@@ -15,10 +15,11 @@ bool is_linear_prior(const cost::Problem& problem, cost::ResidualId id) {
 // Marginalizes the frames' NavState and Bias together with the landmarks that no other window state observes
 // (P1 Alg. 4 with x_M = those variables); the residuals touching them become one linear prior on the blanket.
 // States an earlier call kept linearized (running_cost_delayed_marginalization.cpp) leave now; the frames' own
-// states are kept so instead when their prior would hold many landmarks.
+// states are kept so instead when their prior would hold many landmarks. With kept_poses_s the departures that
+// see landmarks a staying state sees stay as poses (running_cost_kept_poses.cpp).
 void RunningCost::marginalize_frames(const std::vector<std::int64_t>& departures) {
   if (departures.empty()) return;
-  // Kept poses (settings.max_kept_poses) are departures that stay; a frame's delayed states still leave now.
+  // Kept poses (settings.kept_poses_s) are departures that stay; a frame's delayed states still leave now.
   const std::set<std::int64_t> kept = keeps_poses() ? kept_poses(departures) : std::set<std::int64_t>{};
   std::vector<std::int64_t> frames;
   bool new_poses = false;
@@ -58,7 +59,7 @@ void RunningCost::marginalize_frames(const std::vector<std::int64_t>& departures
   ids.insert(ids.end(), linearized_states_.begin(), linearized_states_.end());
   ids.insert(ids.end(), landmark_ids.begin(), landmark_ids.end());
   linearized_states_.clear();
-  // One elimination for everything that leaves: each one rebuilds the prior, dense over the window states.
+  // The kept poses' velocities and biases leave in this same elimination (keep_pose).
   for (std::int64_t f : kept) keep_pose(f, ids);
   if (!ids.empty()) marginalize_variables(ids);
   if (delay) keep_linearized(states);

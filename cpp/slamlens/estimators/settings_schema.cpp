@@ -43,6 +43,12 @@ const SettingCondition kInverseDepth{"landmarks=state with landmark_model=invers
 const SettingCondition kReanchor{"landmarks=state with landmark_model=inverse_depth and reanchor=true", [](S s) {
   return s.landmarks == Landmarks::State && s.landmark_model == LandmarkModel::InverseDepth && s.reanchor;
 }};
+const SettingCondition kKeptPoses{"landmarks=state with landmark_model=inverse_depth, reanchor=true and horizon_s > 0",
+                                  [](S s) {
+                                    return s.landmarks == Landmarks::State &&
+                                           s.landmark_model == LandmarkModel::InverseDepth && s.reanchor &&
+                                           s.marginalize == Marginalize::Oldest && s.horizon_s > 0.0;
+                                  }};
 const SettingCondition kConverged{"gauss_newton=converged", [](S s) { return s.until_converged(); }};
 const SettingCondition kConvergedOrBatch{"gauss_newton=converged or batch=true", [](S s) {
   return s.until_converged() || (s.batch && s.marginalize == Marginalize::None);
@@ -152,10 +158,10 @@ std::vector<SettingSpec> make_schema() {
               "a leaving state whose prior would hold landmarks that stay (3 dense unknowns each) stays one more "
               "frame as a variable of its residuals frozen at their linearization, then leaves with them: the same "
               "estimate, the landmarks eliminated as 3x3 blocks; false: marginalized at once"),
-      integer("max_kept_poses", &E::max_kept_poses, closed(0, 1e9), kReanchor,
-              "a leaving state that sees a landmark a staying state also sees stays as its pose alone (velocity "
-              "and biases marginalized, 6 unknowns) with its views, so the landmark stays a 3x3 block and is never "
-              "re-anchored into a dense prior; at most this many such poses, the oldest leaves first; 0 = off"),
+      number("kept_poses_s", &E::kept_poses_s, closed(0, 1e6), kKeptPoses,
+             "a state leaving the horizon that sees a landmark a staying state also sees stays, up to this many "
+             "seconds longer, as its pose alone (velocity and biases marginalized: 6 unknowns) with its views, so "
+             "the landmark stays a 3x3 block instead of entering a dense prior; 0 = off"),
       boolean("drop_shared_observations", &E::drop_shared_observations, kStateLandmarks,
               "approximation: a marginalized state's views of landmarks a staying state still sees are dropped, "
               "so priors never hold landmarks (VINS-Mono style; changes the estimator)"),
