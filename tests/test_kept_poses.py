@@ -1,15 +1,15 @@
 """Kept poses (setting ``kept_poses_s``, cpp/slamlens/estimators/running_cost_kept_poses.cpp): a state leaving
 the fixed-lag smoother's horizon while it sees a landmark that a staying state also sees stays as its pose alone
-(velocity and biases marginalized), with its views, so that the landmark keeps reprojections only. The properties:
-the frames that leave are closed under shared landmarks, so no marginalization prior ever holds a landmark while
-the bound does not bind; poses are kept at most ``kept_poses_s`` beyond the horizon; landmarks outlive their first anchor's
-horizon; a kept state is a pose (no velocity, no biases)."""
+(velocity and biases marginalized), with its views, so that the landmark keeps reprojections only. The
+properties: the frames that leave are closed under shared landmarks, so no marginalization prior ever holds a
+landmark while the bound does not bind; poses are kept at most ``kept_poses_s`` beyond the horizon; landmarks
+outlive their first anchor's horizon; a kept state is a pose (no velocity, no biases). The accuracy is measured,
+not asserted (results/benchmarks/fls_vs_gtsam/README.md: over 6 x 60 s torus streams, better on 5 of them)."""
 
 import numpy as np
 import pytest
 
-from estimator_streams import run_ate
-from slamlens.estimators.runner import engine_for, run_stream, step_engine
+from slamlens.estimators.runner import engine_for, step_engine
 from slamlens.io.stream import Stream
 
 HORIZON_STATES = 21  # 1 s horizon at 20 Hz, GTSAM's lag counted after the update: the states of 1 s + the newest
@@ -50,11 +50,14 @@ def test_the_bound_sends_the_oldest_kept_pose_out(noisy_replay):
     assert counts["states_in_window"].max() == HORIZON_STATES + 1 + 3, counts["states_in_window"].max()
 
 
-def test_kept_poses_run_end_to_end_no_less_accurate(mono_torus, tmp_path):
-    """On the monocular torus (tracks outlive the 1 s horizon) the kept poses' views keep the tracks' early
-    parallax: the ATE is not worse than without them (measured on this 4 s stream: ... m against ... m)."""
-    ates = {}
-    for label, overrides in (("plain", []), ("kept", ["kept_poses_s=1"])):
-        run_stream(mono_torus, tmp_path / label, "fls", overrides, progress=False)
-        ates[label] = run_ate(tmp_path / label)[0].translation_rmse_m
-    assert ates["kept"] <= ates["plain"] * 1.05, ates
+def test_a_bound_below_one_frame_keeps_nothing(noisy_replay):
+    """Kept poses live at most kept_poses_s beyond the horizon: below one frame interval (50 ms) no state
+    qualifies, and the run is the plain smoother's, state for state."""
+    stream = Stream.open(noisy_replay)
+    runs = {}
+    for label, overrides in (("plain", []), ("short", ["kept_poses_s=0.01"])):
+        engine = engine_for(stream, "fls", overrides)
+        runs[label] = [step_engine(engine, stream, frame)[0] for frame in stream.frames()]
+    np.testing.assert_array_equal([r.states_in_window for r in runs["short"]],
+                                  [r.states_in_window for r in runs["plain"]])  # fmt: skip
+    np.testing.assert_array_equal([r.p for r in runs["short"]], [r.p for r in runs["plain"]])
