@@ -8,12 +8,17 @@ shown without and with that query; the ratios are against the one with it (the s
 (``time.process_time``) of each frame's call, which for slamlens includes its one Python -> C++ crossing and for
 GTSAM the adapter that builds the frame's factors; single-threaded, never asserted anywhere.
 
+``--repeat N`` runs every estimator N times on each stream, the N rounds interleaved (fls, ri-fls, fej-fls,
+GTSAM, then again), and keeps each one's round of lowest median: on a shared machine whose load comes and goes
+over minutes, a ratio of two runs minutes apart moves by tens of percent; the least loaded round of each is the
+closer estimate of what the code costs. The estimates are deterministic, so the ATE is every round's.
+
 Streams: ``--seeds`` P2 mono torus streams of ``--duration`` s (10 Hz camera), and with ``--replay`` the built-in
 20 Hz stereo EuRoC-like replay with 150 landmarks per frame (``--replay-duration`` s). Streams are kept in
 ``--out``, so a second call only re-runs the estimators.
 
 Run: .venv/bin/python benchmarks/fls_vs_gtsam.py --out /tmp/fls_gtsam [--seeds 0,1,2,3,4,5] [--duration 60]
-[--replay] [--estimators fls,ri-fls,fej-fls,gtsam-inc-fls] [--set key=value ...] [--results DIR]
+[--replay] [--estimators fls,ri-fls,fej-fls,gtsam-inc-fls] [--set key=value ...] [--repeat N] [--results DIR]
 """
 
 from pathlib import Path
@@ -45,6 +50,12 @@ def run_estimator(name, stream_dir, out_dir, overrides):
     cpu = np.asarray(run.timing["per_frame_cpu_seconds"], dtype=float)
     covariance = np.asarray(run.timing.get("per_frame_covariance_cpu_seconds", np.zeros_like(cpu)), dtype=float)
     return cpu, cpu + covariance, run_ate(out_dir, "posyaw").translation_rmse_m
+
+
+def least_loaded(rounds):
+    """Of one estimator's rounds on a stream (each as run_estimator returns it), the one whose per-frame CPU with
+    the covariance has the lowest median."""
+    return min(rounds, key=lambda run: float(np.median(run[1])))
 
 
 def streams_of(args):
@@ -103,15 +114,22 @@ def main():
     parser.add_argument("--estimators", default=",".join(ESTIMATORS))
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override for the slamlens presets (repeatable)")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="rounds per stream, interleaved; each estimator's least loaded round is kept")
     parser.add_argument("--results", type=Path, help="also write fls_vs_gtsam.md / .csv and per_stream.* here")
     args = parser.parse_args()
     names = [n.strip() for n in args.estimators.split(",") if n.strip()]
+    if args.repeat < 1:
+        parser.error(f"--repeat {args.repeat}: expected at least 1 round")
     results = []
     for label, stream in streams_of(args).items():
+        rounds = {name: [] for name in names}
+        for _ in range(args.repeat):
+            for name in names:
+                run_name = name if name.startswith("gtsam") or not args.set else f"{name}_{'_'.join(args.set)}"
+                rounds[name].append(run_estimator(name, stream, args.out / "runs" / stream.name / run_name, args.set))
         for name in names:
-            run_name = name if name.startswith("gtsam") or not args.set else f"{name}_{'_'.join(args.set)}"
-            run_dir = args.out / "runs" / stream.name / run_name
-            cpu, with_cov, ate = run_estimator(name, stream, run_dir, args.set)
+            cpu, with_cov, ate = least_loaded(rounds[name])
             scene = "torus" if label.startswith("torus") else label
             results.append(dict(scene=scene, stream=label, estimator=name, cpu=cpu, cpu_with_covariance=with_cov,
                                 ate=ate))  # fmt: skip
@@ -121,6 +139,7 @@ def main():
     per_stream = [[r["stream"], r["estimator"], len(r["cpu"]), round(1e3 * np.median(r["cpu_with_covariance"]), 2),
                    round(1e3 * np.mean(r["cpu_with_covariance"]), 2), round(r["ate"], 4)] for r in results]  # fmt: skip
     overrides = f"; slamlens overrides: {' '.join(args.set)}" if args.set else ""
+    overrides += f"; least loaded of {args.repeat} interleaved rounds" if args.repeat > 1 else ""
     comments = [f"{args.seeds.count(',') + 1 if args.seeds.strip() else 0} torus streams of {args.duration:g} s"
                 f"{', the 20 Hz stereo replay' if args.replay else ''}; CPU per frame; both sides compute the newest "
                 f"state's covariance ('with cov.': GTSAM's marginal query added; slamlens always includes it); "

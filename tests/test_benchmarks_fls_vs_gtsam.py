@@ -28,6 +28,13 @@ def test_ratios_are_against_the_peer_with_its_covariance():
     assert peer["median / GTSAM"] == peer["mean / GTSAM"] == peer["ATE / GTSAM"] == 1.0
 
 
+def test_repeated_rounds_keep_the_least_loaded_one():
+    quiet = (np.array([1.0, 1.0, 9.0]), np.array([1.0, 1.0, 9.0]), 0.05)  # median 1, one slow frame
+    loaded = (np.array([2.0, 2.0, 2.0]), np.array([2.0, 2.0, 2.0]), 0.05)  # median 2, mean lower
+    assert bench.least_loaded([loaded, quiet]) is quiet
+    assert bench.least_loaded([quiet]) is quiet
+
+
 def test_a_short_torus_run_times_both_sides(tmp_path):
     pytest.importorskip("gtsam")
     from slamlens.sim.torus import simulate_torus
