@@ -7,8 +7,8 @@
 //
 // Files: running_cost.cpp (variables, propagation, report), running_cost_update.cpp (the step and its
 // failures), running_cost_vision.cpp (reprojections), running_cost_marginalize.cpp, running_cost_clones.cpp
-// (MSCKF pose clones), running_cost_reanchor.cpp, running_cost_drop_shared.cpp, running_cost_imu.cpp
-// (re-preintegration).
+// (MSCKF pose clones), running_cost_reanchor.cpp, running_cost_kept_poses.cpp, running_cost_drop_shared.cpp,
+// running_cost_imu.cpp (re-preintegration).
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -156,6 +156,12 @@ class RunningCost {
   bool delaying_pays(const std::vector<cost::VariableId>& states,
                      const std::vector<cost::VariableId>& leaving_landmarks) const;
   void keep_linearized(const std::vector<cost::VariableId>& states);
+  // settings.kept_poses_s (running_cost_kept_poses.cpp): whether it applies; of the departing frames, those
+  // that stay as poses; and the move that makes a frame's NavState a Pose, adding its velocity and bias to the
+  // variables to marginalize.
+  bool keeps_poses() const;
+  std::set<std::int64_t> kept_poses(const std::vector<std::int64_t>& departures) const;
+  void keep_pose(std::int64_t frame, std::vector<cost::VariableId>& to_marginalize);
   // Before `leaving` is marginalized, with settings.drop_shared_observations: removes the leaving states'
   // reprojection residuals of the landmarks a staying state also observes (running_cost_drop_shared.cpp).
   void drop_shared_observations(const std::set<std::int64_t>& leaving);
