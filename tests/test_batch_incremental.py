@@ -26,8 +26,8 @@ def torus(tmp_path_factory):
     return folder
 
 
-def _run(stream, out, threshold):
-    result = run_stream(stream, out, "batch", [f"relinearize_threshold={threshold:g}"], progress=False)
+def _run(stream, out, threshold, *overrides):
+    result = run_stream(stream, out, "batch", [f"relinearize_threshold={threshold:g}", *overrides], progress=False)
     assert result.failure == ""
     return read_run_output(out)
 
@@ -70,3 +70,19 @@ def test_residuals_linearized_once_at_the_estimate_keep_the_gate_quiet(torus, fu
     rejected = frozen.info["health"]["landmarks_rejected"]
     assert rejected <= 1.5 * full_step.info["health"]["landmarks_rejected"]
     assert frozen.info["status"] == "ok"
+
+
+def test_deferring_the_estimates_outside_the_frames_tail_changes_no_value(torus, tmp_path):
+    # With defer_estimates (the preset's), the step before the chi-square gate writes only the estimates of what it
+    # changed; the gate tests the newest views at them, and the re-solve linearizes at estimates written on demand
+    # from the same solution. A gate or a linearization that read an estimate not yet written (the previous
+    # frame's) would gate other views or linearize elsewhere, and the run would differ from one that writes every
+    # estimate at every step by far more than nothing.
+    threshold = preset_settings("batch").relinearize_threshold
+    deferred = _run(torus, tmp_path / "deferred", threshold, "defer_estimates=true")
+    written = _run(torus, tmp_path / "written", threshold, "defer_estimates=false")
+    assert written.info["health"]["landmarks_rejected"] > 0  # frames with a re-solve after the gate
+    assert deferred.info["health"]["landmarks_rejected"] == written.info["health"]["landmarks_rejected"]
+    np.testing.assert_allclose(deferred.states.p, written.states.p, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(deferred.states.v, written.states.v, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(deferred.covariance.covariance, written.covariance.covariance, rtol=0, atol=1e-12)

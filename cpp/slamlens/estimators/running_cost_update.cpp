@@ -10,7 +10,7 @@ namespace slamlens::estimators {
 
 int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
   int iterations = 0;
-  auto solve_once = [&]() {
+  auto solve_once = [&](bool resolve) {
     if (settings_.until_converged()) {
       solve::ConvergenceCriteria criteria;
       criteria.max_iterations = settings_.max_iterations;
@@ -23,6 +23,8 @@ int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
         solve::IncrementalOptions options;
         options.relinearize_threshold = settings_.relinearize_threshold;
         options.rank_tolerance = solver_.options().rank_tolerance;
+        options.resolve = resolve;
+        options.defer_estimates = settings_.defer_estimates;
         result.incremental += incremental_.step(problem_, options);
       } else if (settings_.levenberg_marquardt()) {
         solver_.levenberg_marquardt_step(problem_);
@@ -41,15 +43,16 @@ int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
   // A reduced system that is only numerically indefinite (states named, no landmark to drop: an ill-conditioned
   // step, seen with 10 % outliers in swf) gets one damped Levenberg-Marquardt step instead, which is positive
   // definite; a preset that already damps reports it.
-  auto steps = [&]() {
+  auto steps = [&](bool resolve) {
     for (;;) {
       try {
-        solve_once();
+        solve_once(resolve);
         return;
       } catch (const solve::RankDeficientError& e) {
         const int dropped = drop_undetermined_landmarks(e.variables());
         if (dropped == 0) {
           if (settings_.levenberg_marquardt()) throw;
+          incremental_.finish(problem_);  // from the values a step that wrote everything would have left
           solver_.levenberg_marquardt_step(problem_);
           incremental_.reset();  // the values moved outside its system
           ++iterations;
@@ -60,8 +63,14 @@ int RunningCost::update(FrameResult& result, LandmarkPolicy& policy) {
       }
     }
   };
-  steps();
-  if (policy.gate_outliers(*this, result) > 0) steps();
+  steps(false);
+  // The gate reads only the newest frame's views: a deferring incremental step wrote their estimates, and the
+  // re-solve or finish() writes the rest.
+  if (policy.gate_outliers(*this, result) > 0) {
+    steps(true);
+  } else if (settings_.incremental_batch()) {
+    incremental_.finish(problem_);
+  }
   policy.measure_visual_terms(*this, result);
   // The next marginalization and the next frame's steps use intervals preintegrated near the new biases.
   result.reintegrations += reintegrate_moved_intervals();

@@ -175,6 +175,10 @@ std::vector<SettingSpec> make_schema() {
              "when its offset from its linearization point exceeds this (max abs of its tangent components, "
              "iSAM2's relinearizeThreshold), and only the factor's columns the frame changed are recomputed; "
              "0 = every residual relinearized and the whole system refactorized at every frame"),
+      boolean("defer_estimates", &E::defer_estimates, kBatch,
+              "batch's incremental step: the step before the chi-square gate writes only the estimates of what "
+              "it changed (the gate reads the newest views), the others once the frame's steps are done, from "
+              "the same solution; false: every step writes every estimate (the same values, once more per re-solve)"),
       number("pixel_sigma", &E::pixel_sigma, closed(0, 1e6), kEverywhere,
              "measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)"),
       integer("min_landmark_frames", &E::min_landmark_frames, closed(1, kMaxStates), kStateLandmarks,

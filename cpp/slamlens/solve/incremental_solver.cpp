@@ -32,7 +32,10 @@ void IncrementalSolver::VariableState::relinearize() {
   delta.fill(0.0);
 }
 
-void IncrementalSolver::reset() { valid_ = false; }
+void IncrementalSolver::reset() {
+  valid_ = false;
+  deferred_ = false;  // the caller moves the values: the kept-back solution is stale
+}
 
 void IncrementalSolver::start(cost::Problem& problem) {
   variables_.clear();
@@ -45,6 +48,11 @@ void IncrementalSolver::start(cost::Problem& problem) {
   x_.resize(0);
   next_new_ = 0;
   changed_.clear();
+  over_threshold_.clear();
+  rebuilt_.clear();
+  tail_landmarks_.clear();
+  tail_column_ = 0;
+  deferred_ = false;
   factor_ = EnvelopeCholesky();
   problem.record_removals(true);  // from now on: what this solver must take out of its system
   problem_id_ = problem.instance_id();
@@ -164,6 +172,7 @@ void IncrementalSolver::add_landmark(cost::VariableId id, Landmark& l, double si
   }
   add_schur_complement(l, -1.0);
   l.in_system = true;
+  rebuilt_.push_back(id);
 }
 
 void IncrementalSolver::remove_residual_terms(const Landmark& l) {
@@ -286,8 +295,11 @@ void IncrementalSolver::assemble_tail(int c0) {
 }
 
 IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const IncrementalOptions& options) {
+  // Only a re-solve of the kept system may linearize without the kept-back estimates written.
+  if (deferred_ && (!options.resolve || !valid_ || problem.instance_id() != problem_id_)) finish(problem);
   if (!valid_ || problem.instance_id() != problem_id_ || !problem.recording_removals()) start(problem);
   rank_tolerance_ = options.rank_tolerance;
+  threshold_ = options.relinearize_threshold;
   undetermined_.clear();
   IncrementalStepStats stats;
   try {
@@ -304,13 +316,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       if (cache_.count(rid) && problem.has_residual(rid)) todo_.push_back(rid);
     }
     changed_.clear();
-    for (auto& [id, s] : variables_) {
-      if (!(s.max_offset() > options.relinearize_threshold) || !problem.has_variable(id)) continue;
-      s.relinearize();
-      const cost::Variable& v = problem.variable(id);
-      ++(s.reduced >= 0 ? stats.relinearized_states : stats.relinearized_landmarks);
-      todo_.insert(todo_.end(), v.residuals.begin(), v.residuals.end());
-    }
+    relinearize_over_threshold(problem, options, stats);
     std::sort(todo_.begin(), todo_.end());
     todo_.erase(std::unique(todo_.begin(), todo_.end()), todo_.end());
 
@@ -338,6 +344,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     std::sort(dirty_landmarks_.begin(), dirty_landmarks_.end());
     dirty_landmarks_.erase(std::unique(dirty_landmarks_.begin(), dirty_landmarks_.end()), dirty_landmarks_.end());
     stats.landmarks_updated = static_cast<int>(dirty_landmarks_.size());
+    if (deferred_) write_deferred_inputs(problem);
     for (cost::VariableId lid : dirty_landmarks_) add_landmark(lid, landmarks_.at(lid), -1.0);
     for (cost::ResidualId rid : removed_) {
       const auto it = cache_.find(rid);
@@ -345,6 +352,7 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
       for (cost::VariableId v : it->second.vars) {
         // A state that left the problem would leave its columns without residuals: start afresh.
         if (variables_.at(v).reduced >= 0 && !problem.has_variable(v)) {
+          if (deferred_) finish(problem);
           valid_ = false;
           return step(problem, options);
         }
@@ -407,7 +415,14 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     stats.refactored_flops = factor_.tail_flops();
     stats.solved_rows = n_ - first_solved;
     stats.columns = n_;
-    apply(problem, first_solved, tolerance);
+    if (!options.resolve) tail_column_ = c0;
+    const bool tail_only = options.defer_estimates && !options.resolve;
+    // A re-solve also writes what the first step kept back (its solution, corrected by this step).
+    apply(problem, deferred_ ? std::min(first_solved, deferred_from_) : first_solved, tolerance, tail_only);
+    if (!options.resolve) tail_landmarks_.swap(rebuilt_);  // sorted by apply()
+    rebuilt_.clear();
+    deferred_ = tail_only;
+    deferred_from_ = first_solved;
   } catch (const UndeterminedLandmarks&) {
     throw RankDeficientError("landmark elimination (Schur complement)", undetermined_);
   } catch (...) {
@@ -419,40 +434,164 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
   return stats;
 }
 
-void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double tolerance) {
+void IncrementalSolver::relinearize_over_threshold(const cost::Problem& problem, const IncrementalOptions& options,
+                                                   IncrementalStepStats& stats) {
+  // An offset changes only when its estimate is written (stage) or relinearized, so the variables stage() listed
+  // are all those above the threshold: no walk over every variable.
+  std::size_t kept = 0;
+  for (const cost::VariableId id : over_threshold_) {
+    const auto it = variables_.find(id);
+    if (it == variables_.end()) continue;
+    VariableState& s = it->second;
+    if (!s.listed) continue;  // listed twice (removed and added again): handled by its first entry
+    if (!(s.max_offset() > options.relinearize_threshold) || !problem.has_variable(id)) {
+      s.listed = false;
+      continue;
+    }
+    const bool in_tail = s.reduced >= 0
+                             ? columns_[s.reduced].offset + s.dim > tail_column_
+                             : std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
+    if (options.resolve && !in_tail) {
+      over_threshold_[kept++] = id;  // at the next frame's first step
+      continue;
+    }
+    s.listed = false;
+    s.relinearize();
+    const cost::Variable& v = problem.variable(id);
+    ++(s.reduced >= 0 ? stats.relinearized_states : stats.relinearized_landmarks);
+    todo_.insert(todo_.end(), v.residuals.begin(), v.residuals.end());
+  }
+  over_threshold_.resize(kept);
+}
+
+bool IncrementalSolver::deferred(cost::VariableId id, const VariableState& s) const {
+  if (!deferred_) return false;
+  if (s.reduced >= 0) {
+    const Column& col = columns_[s.reduced];
+    return col.offset + col.dim > deferred_from_ && col.offset + col.dim <= tail_column_;
+  }
+  const auto it = landmarks_.find(id);
+  return it != landmarks_.end() && it->second.in_system && it->second.reach > deferred_from_ &&
+         !std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
+}
+
+void IncrementalSolver::write_deferred_inputs(cost::Problem& problem) {
+  // What the re-solve linearizes: todo_'s residuals, and every view of a landmark it rebuilds. Their variables'
+  // estimates must be the first step's solution, as a step that wrote everything would have left them; a
+  // landmark's from its system before it is rebuilt.
+  inputs_.clear();
+  for (cost::ResidualId rid : todo_) {
+    const auto& vars = problem.residual(rid).variables;
+    inputs_.insert(inputs_.end(), vars.begin(), vars.end());
+  }
+  for (cost::VariableId lid : dirty_landmarks_) {
+    const auto it = landmarks_.find(lid);
+    if (it == landmarks_.end() || !problem.has_variable(lid)) continue;
+    inputs_.push_back(lid);
+    for (cost::ResidualId rid : it->second.residuals) {
+      const auto& vars = cache_.at(rid).vars;
+      inputs_.insert(inputs_.end(), vars.begin(), vars.end());
+    }
+  }
+  std::sort(inputs_.begin(), inputs_.end());
+  inputs_.erase(std::unique(inputs_.begin(), inputs_.end()), inputs_.end());
+  written_ids_.clear();
+  written_values_.clear();
+  for (cost::VariableId id : inputs_) {
+    const auto it = variables_.find(id);
+    if (it == variables_.end() || !problem.has_variable(id) || !deferred(id, it->second)) continue;
+    if (it->second.reduced >= 0) {
+      stage_state(columns_[it->second.reduced], 0.0);
+    } else {
+      stage_landmark(id, landmarks_.at(id), 0.0);
+    }
+  }
+  commit_staged(problem);
+}
+
+void IncrementalSolver::finish(cost::Problem& problem) {
+  if (!deferred_) return;
+  written_ids_.clear();
+  written_values_.clear();
+  if (problem.instance_id() == problem_id_) {
+    // Everything outside the tail from the first solved column on, but a landmark rebuilt since (by a re-solve
+    // that failed): write_deferred_inputs() wrote it from the first step's system, which it no longer holds.
+    std::sort(rebuilt_.begin(), rebuilt_.end());
+    const bool removed_since = problem.structure_version() != version_;
+    for (Column& col : columns_) {
+      if (!deferred(col.id, *col.state)) continue;
+      if (removed_since && !problem.has_variable(col.id)) continue;
+      stage_state(col, 0.0);
+    }
+    for (auto& [id, l] : landmarks_) {
+      if (!deferred(id, *l.state) || std::binary_search(rebuilt_.begin(), rebuilt_.end(), id)) continue;
+      if (removed_since && !problem.has_variable(id)) continue;
+      stage_landmark(id, l, 0.0);
+    }
+    commit_staged(problem);
+  }
+  deferred_ = false;
+}
+
+void IncrementalSolver::apply(cost::Problem& problem, int first_solved, double tolerance, bool tail_only) {
   // d_r = -H^{-1} g; each landmark's d_l = -H_ll^{-1} (b_l + sum_a W_a^T d_a); x = theta [+] d. Columns before
   // first_solved kept their solution, and so did the landmarks coupled only to them whose system is the same.
   // The states (in the order of their columns) and the landmarks (by id) are written in one walk.
   written_ids_.clear();
   written_values_.clear();
-  std::array<double, cost::kMaxTangentDim> delta;
-  const auto write = [&](cost::VariableId id, VariableState& s) {
-    double moved = 0.0;
-    for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(delta[i] - s.delta[i]));
-    if (!(moved > tolerance)) return;
-    s.delta = delta;
-    const std::size_t at = written_values_.size();
-    written_values_.resize(at + static_cast<std::size_t>(cost::storage_dim(s.kind)));
-    cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), written_values_.data() + at);
-    written_ids_.push_back(id);
-  };
+  std::sort(rebuilt_.begin(), rebuilt_.end());
+  rebuilt_.erase(std::unique(rebuilt_.begin(), rebuilt_.end()), rebuilt_.end());
+  const int first = tail_only ? std::max(first_solved, tail_column_) : first_solved;
   for (Column& col : columns_) {
-    if (col.offset + col.dim <= first_solved) continue;
-    for (int i = 0; i < col.dim; ++i) delta[i] = -x_(col.offset + i);
-    write(col.id, *col.state);
+    if (col.offset + col.dim > first) stage_state(col, tolerance);
   }
-  for (auto& [id, l] : landmarks_) {
-    if (!l.in_system) continue;
-    if (l.reach <= first_solved && !std::binary_search(dirty_landmarks_.begin(), dirty_landmarks_.end(), id)) continue;
-    Vec3 rhs = l.b;
-    for (const Coupling& c : l.couplings) {
-      const Column& col = columns_[c.reduced];
-      rhs.noalias() -= c.W.topRows(col.dim).transpose() * x_.segment(col.offset, col.dim);
+  if (tail_only) {
+    for (cost::VariableId id : rebuilt_) {
+      const auto it = landmarks_.find(id);
+      if (it != landmarks_.end() && it->second.in_system) stage_landmark(id, it->second, tolerance);
     }
-    const Vec3 d = -l.H_inv * rhs;
-    for (int i = 0; i < 3; ++i) delta[i] = d(i);
-    write(id, *l.state);
+  } else {
+    for (auto& [id, l] : landmarks_) {
+      if (!l.in_system) continue;
+      if (l.reach <= first_solved && !std::binary_search(rebuilt_.begin(), rebuilt_.end(), id)) continue;
+      stage_landmark(id, l, tolerance);
+    }
   }
+  commit_staged(problem);
+}
+
+void IncrementalSolver::stage(cost::VariableId id, VariableState& s, const double* delta, double tolerance) {
+  double moved = 0.0;
+  for (int i = 0; i < s.dim; ++i) moved = std::max(moved, std::abs(delta[i] - s.delta[i]));
+  if (!(moved > tolerance)) return;
+  std::copy_n(delta, s.dim, s.delta.begin());
+  const std::size_t at = written_values_.size();
+  written_values_.resize(at + static_cast<std::size_t>(cost::storage_dim(s.kind)));
+  cost::storage_plus(s.kind, s.chart, s.theta.data(), s.delta.data(), written_values_.data() + at);
+  written_ids_.push_back(id);
+  if (!s.listed && s.max_offset() > threshold_) {
+    s.listed = true;
+    over_threshold_.push_back(id);
+  }
+}
+
+void IncrementalSolver::stage_state(const Column& col, double tolerance) {
+  std::array<double, cost::kMaxTangentDim> delta;
+  for (int i = 0; i < col.dim; ++i) delta[i] = -x_(col.offset + i);
+  stage(col.id, *col.state, delta.data(), tolerance);
+}
+
+void IncrementalSolver::stage_landmark(cost::VariableId id, Landmark& l, double tolerance) {
+  Vec3 rhs = l.b;
+  for (const Coupling& c : l.couplings) {
+    const Column& col = columns_[c.reduced];
+    rhs.noalias() -= c.W.topRows(col.dim).transpose() * x_.segment(col.offset, col.dim);
+  }
+  const Vec3 d = -l.H_inv * rhs;
+  stage(id, *l.state, d.data(), tolerance);
+}
+
+void IncrementalSolver::commit_staged(cost::Problem& problem) {
   // States are appended as they first appear, not always by id (a residual may name a later state first).
   if (!std::is_sorted(written_ids_.begin(), written_ids_.end())) {
     sorted_.clear();

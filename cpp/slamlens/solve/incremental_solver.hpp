@@ -49,6 +49,16 @@ struct IncrementalOptions {
   // 1e-3 left the final solve a worse start (ATE 0.365 against 0.307 m) and saved no time (docs/batch.md).
   double estimate_tolerance = 0.0;
   double rank_tolerance = 1e-12;       // pivot test of checked_cholesky.hpp
+  // The steps of one frame: its first, and after the chi-square gate removed views the re-solve (resolve =
+  // true). A frame's tail is what its first step changed: the states of the refactorized columns and the rebuilt
+  // landmarks (the newest frame's, whose views the gate tests). The re-solve relinearizes by threshold only within
+  // that tail; an offset elsewhere is relinearized at the next frame's first step.
+  bool resolve = false;
+  // A first step writes only the tail's estimates (all the gate reads, and with the estimates the re-solve
+  // linearizes at, written on demand, all it reads) and keeps the others in its solution until the re-solve or
+  // finish() writes them: the same values, but the estimates over the whole run written once per frame instead
+  // of once per step. false: every step writes every estimate.
+  bool defer_estimates = false;
 };
 
 class IncrementalSolver {
@@ -60,6 +70,9 @@ class IncrementalSolver {
   // A residual whose block changed its values without a change of structure (an IMU interval re-preintegrated):
   // linearized again by the next step.
   void mark_changed(cost::ResidualId id) { changed_.push_back(id); }
+  // Writes the estimates a first step with defer_estimates kept back (no-op when none are): called once the
+  // frame's steps are done, before anything reads the whole run's values. A step does it itself when it needs to.
+  void finish(cost::Problem& problem);
   // Forget the kept system: the next step linearizes everything at the current values.
   void reset();
   // Whether the last step's factor is that of `problem` as it is now (no residual or variable added or removed
@@ -78,6 +91,7 @@ class IncrementalSolver {
     manifold::ChartKind chart;
     std::array<double, cost::kMaxStorageDim> theta{};
     std::array<double, cost::kMaxTangentDim> delta{};  // x [-] theta after the last step (the value is x)
+    bool listed = false;  // in over_threshold_
     double max_offset() const {
       double moved = 0.0;
       for (int i = 0; i < dim; ++i) moved = std::max(moved, std::abs(delta[i]));
@@ -135,7 +149,23 @@ class IncrementalSolver {
   int block_of_column(int c) const;
   void linearize(cost::Problem& problem, cost::ResidualId id);
   void assemble_tail(int c0);
-  void apply(cost::Problem& problem, int first_solved, double tolerance);
+  // Relinearizes the variables whose offset passed the threshold when they were written (a re-solve: only those
+  // of the frame's tail) and queues their residuals in todo_.
+  void relinearize_over_threshold(const cost::Problem& problem, const IncrementalOptions& options,
+                                  IncrementalStepStats& stats);
+  // Whether a variable's estimate is one a deferring first step kept back (not written since).
+  bool deferred(cost::VariableId id, const VariableState& s) const;
+  // Writes the kept-back estimates of the variables the re-solve is about to linearize at (todo_'s residuals and
+  // the rebuilt landmarks with their views), from the first step's solution.
+  void write_deferred_inputs(cost::Problem& problem);
+  // Writes the estimates of the last solve: states from column first_solved on (tail_only: and from the frame's
+  // tail on) and the landmarks coupled to them (tail_only: the rebuilt ones).
+  void apply(cost::Problem& problem, int first_solved, double tolerance, bool tail_only);
+  // Stages x = theta [+] delta for set_values (when delta moved by more than tolerance since it was written).
+  void stage(cost::VariableId id, VariableState& s, const double* delta, double tolerance);
+  void stage_state(const Column& col, double tolerance);
+  void stage_landmark(cost::VariableId id, Landmark& l, double tolerance);
+  void commit_staged(cost::Problem& problem);
 
   bool valid_ = false;
   double rank_tolerance_ = 1e-12;
@@ -155,6 +185,14 @@ class IncrementalSolver {
   // Scratch, kept between steps.
   std::vector<cost::ResidualId> changed_, removed_, todo_;
   std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
+  std::vector<cost::VariableId> rebuilt_;         // landmarks rebuilt since the last apply()
+  std::vector<cost::VariableId> tail_landmarks_;  // those the frame's first step rebuilt, sorted
+  int tail_column_ = 0;                           // the frame's first step's first refactorized column
+  bool deferred_ = false;    // that step kept back the estimates outside its tail (finish() writes them)
+  int deferred_from_ = 0;    // its first solved column: what it kept back starts there
+  double threshold_ = 0.0;   // the relinearization threshold of the last step
+  std::vector<cost::VariableId> over_threshold_;  // written with an offset above the threshold
+  std::vector<cost::VariableId> inputs_;
   std::vector<cost::VariableId> written_ids_;
   std::vector<double> written_values_;
   std::vector<std::tuple<cost::VariableId, std::size_t, int>> sorted_;  // (id, offset into written_values_, size)
