@@ -77,12 +77,15 @@ def test_deferring_the_estimates_outside_the_frames_tail_changes_no_value(torus,
     # changed; the gate tests the newest views at them, and the re-solve linearizes at estimates written on demand
     # from the same solution. A gate or a linearization that read an estimate not yet written (the previous
     # frame's) would gate other views or linearize elsewhere, and the run would differ from one that writes every
-    # estimate at every step by far more than nothing.
+    # estimate at every step by far more than round-off (the deferred back substitution corrects the rows before
+    # the tail once, with the re-solve's correction, instead of twice: the same sum in another order).
     threshold = preset_settings("batch").relinearize_threshold
     deferred = _run(torus, tmp_path / "deferred", threshold, "defer_estimates=true")
     written = _run(torus, tmp_path / "written", threshold, "defer_estimates=false")
     assert written.info["health"]["landmarks_rejected"] > 0  # frames with a re-solve after the gate
     assert deferred.info["health"]["landmarks_rejected"] == written.info["health"]["landmarks_rejected"]
-    np.testing.assert_allclose(deferred.states.p, written.states.p, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(deferred.states.v, written.states.v, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(deferred.covariance.covariance, written.covariance.covariance, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(deferred.states.p, written.states.p, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(deferred.states.v, written.states.v, rtol=0, atol=1e-10)
+    cov, written_cov = deferred.covariance.covariance, written.covariance.covariance
+    # Measured 2.5e-9 of the largest entry (the round-off of the linearization points, through the factor).
+    assert np.abs(cov - written_cov).max() <= 1e-7 * np.abs(written_cov).max()

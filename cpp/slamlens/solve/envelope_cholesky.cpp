@@ -79,6 +79,10 @@ bool EnvelopeCholesky::compute_tail(const Eigen::SparseMatrix<double>& H, int c0
   if (c0 < 0 || c0 > std::min(n, n_) || c0 + H.cols() != n) {
     throw std::logic_error("EnvelopeCholesky::compute_tail: the tail does not start at a factorized column");
   }
+  if (unsolved_ > c0) {
+    throw std::logic_error("EnvelopeCholesky::compute_tail: a stopped back substitution needs the panels from column " +
+                           std::to_string(c0));
+  }
   // The panels before c0 stay; the tail is partitioned anew (its profile may have changed).
   while (!panels_.empty() && panels_.back().k1 > c0) panels_.pop_back();
   if ((panels_.empty() ? 0 : panels_.back().k1) != c0) {
@@ -189,7 +193,8 @@ Eigen::MatrixXd EnvelopeCholesky::solve(const Eigen::MatrixXd& b) const {
   return x;
 }
 
-int EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, double tolerance, Eigen::VectorXd& x) {
+int EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, double tolerance, Eigen::VectorXd& x,
+                                  int stop_row) {
   forward_.conservativeResize(n_);
   forward_.tail(n_ - c0) = b.tail(n_ - c0);
   forward_substitute(forward_, c0 < n_ ? static_cast<std::size_t>(panel_of_[c0]) : panels_.size(), 0);
@@ -198,11 +203,18 @@ int EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, double tolera
   if (n_ > old) x.tail(n_ - old).setZero();
   if (n_ == 0 || c0 >= n_) return n_;
   // U x = y changed only where the new columns reach: rows from s on, s the first row of the panel holding the
-  // first row of any column >= c0. There the correction's right side is y - U x; above it, y - U x = 0 still.
+  // first row of any column >= c0. There the correction's right side is y - U x; above it, y - U x = 0 still,
+  // but where a stopped back substitution left its right side (U's rows there are unchanged: they reach no
+  // column >= c0).
   int s = c0;
   for (std::size_t pi = static_cast<std::size_t>(panel_of_[c0]); pi < panels_.size(); ++pi) s = std::min(s, panels_[pi].start);
   s = panels_[panel_of_[s]].k0;
-  carry_.resize(n_);
+  carry_.conservativeResize(n_);
+  int pending = s;
+  if (unsolved_ > 0) {
+    if (unsolved_ < s) carry_.segment(unsolved_, s - unsolved_).setZero();  // substituted already
+    pending = std::min(s, carried_from_);
+  }
   carry_.segment(s, n_ - s) = forward_.segment(s, n_ - s);
   for (std::size_t pi = static_cast<std::size_t>(panel_of_[s]); pi < panels_.size(); ++pi) {
     const Panel& p = panels_[pi];
@@ -210,11 +222,30 @@ int EnvelopeCholesky::solve_tail(const Eigen::VectorXd& b, int c0, double tolera
     const int lo = std::max(p.start, s);
     carry_.segment(lo, p.k1 - lo).noalias() -= A.middleRows(lo - p.start, p.k1 - lo) * x.segment(p.k0, p.k1 - p.k0);
   }
-  // Back substitution of the correction, from the last panel up while anything is carried (rows >= pending).
-  int pending = s, first_changed = n_;
-  for (std::size_t pi = panels_.size(); pi-- > 0;) {
+  return substitute_correction(x, panels_.size(), pending, c0, tolerance, stop_row);
+}
+
+int EnvelopeCholesky::finish_back_substitution(Eigen::VectorXd& x) {
+  if (unsolved_ == 0) return n_;
+  return substitute_correction(x, static_cast<std::size_t>(panel_of_[unsolved_ - 1]) + 1, carried_from_, stopped_c0_,
+                               stopped_tolerance_, 0);
+}
+
+int EnvelopeCholesky::substitute_correction(Eigen::VectorXd& x, std::size_t end, int pending, int c0, double tolerance,
+                                            int stop_row) {
+  // From the last panel up while anything is carried (rows >= pending).
+  int first_changed = n_;
+  unsolved_ = 0;
+  for (std::size_t pi = end; pi-- > 0;) {
     const Panel& p = panels_[pi];
     if (p.k1 <= pending) break;
+    if (p.k1 <= stop_row) {
+      unsolved_ = p.k1;
+      carried_from_ = pending;
+      stopped_c0_ = c0;
+      stopped_tolerance_ = tolerance;
+      break;
+    }
     const Block A = panel(p);
     const int w = p.k1 - p.k0, h = p.k0 - p.start;
     auto d = carry_.segment(p.k0, w);

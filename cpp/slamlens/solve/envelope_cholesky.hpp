@@ -47,7 +47,16 @@ class EnvelopeCholesky {
   // vanishes above the rows the changed columns reach. The correction's back substitution runs upwards until
   // nothing is left to carry, and leaves a panel before c0 as it was where its correction is at most
   // `tolerance` (iSAM2's wildfire threshold; 0: none left out, the exact solution). Returns the first row changed.
-  int solve_tail(const Eigen::VectorXd& b, int c0, double tolerance, Eigen::VectorXd& x);
+  // With stop_row > 0 the back substitution stops above the panel holding stop_row: rows before that panel keep
+  // their old values and their part of the correction waits (back_substitution_pending) until the next solve_tail
+  // carries it with its own, or finish_back_substitution completes it; compute_tail may then refactorize only
+  // columns from the first such row on.
+  int solve_tail(const Eigen::VectorXd& b, int c0, double tolerance, Eigen::VectorXd& x, int stop_row = 0);
+  bool back_substitution_pending() const { return unsolved_ > 0; }
+  int unsolved_rows() const { return unsolved_; }  // rows [0, unsolved_rows()) wait for their correction
+  // Completes the stopped back substitution of the x solve_tail corrected; returns the first row changed (n if
+  // none).
+  int finish_back_substitution(Eigen::VectorXd& x);
   // The block of H^{-1} at the given rows/columns, E^T H^{-1} E = Y^T Y with Y = U^{-T} E (E: their unit
   // columns). Y is zero above the first row asked for, so the forward substitution starts there: the newest
   // state's covariance of a time-ordered batch costs the last few panels, not a solve over all n unknowns.
@@ -70,6 +79,9 @@ class EnvelopeCholesky {
   template <typename Matrix>
   void forward_substitute(Matrix& x, std::size_t first_panel, int top) const;
   void back_substitute(Eigen::Ref<Eigen::MatrixXd> x) const;  // U x = y in place (all n rows)
+  // The correction's back substitution over panels before `end`, upwards while rows >= pending carry anything;
+  // carry_ holds the right side. Stops above stop_row (see solve_tail). Returns the first row changed.
+  int substitute_correction(Eigen::VectorXd& x, std::size_t end, int pending, int c0, double tolerance, int stop_row);
 
   int n_ = 0;
   double tail_flops_ = 0.0;
@@ -79,6 +91,10 @@ class EnvelopeCholesky {
   std::vector<int> failed_;
   Eigen::VectorXd forward_;  // solve_tail: U^{-T} b of the last call
   Eigen::VectorXd carry_;    // solve_tail: the correction's right side, rows from the lowest still carried
+  int unsolved_ = 0;         // a stopped back substitution: rows [0, unsolved_) not corrected yet,
+  int carried_from_ = 0;     // their right side in carry_ from this row on (zero above it)
+  int stopped_c0_ = 0;       // and the c0 and tolerance of the solve_tail that stopped
+  double stopped_tolerance_ = 0.0;
 };
 
 }  // namespace slamlens::solve

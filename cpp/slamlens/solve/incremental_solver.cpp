@@ -399,6 +399,8 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     const int c0 = first_changed_ == kUnchanged && factor_.refactor_start(n_) == n_
                        ? n_
                        : factor_.refactor_start(std::min(first_changed_, n_));
+    // A kept-back back substitution runs on the panels it was stopped on.
+    if (factor_.unsolved_rows() > c0) complete_back_substitution();
     assemble_tail(c0);
     if (!factor_.compute_tail(tail_, c0, options.rank_tolerance)) {
       std::vector<cost::VariableId> owners;
@@ -410,13 +412,15 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     }
     first_changed_ = kUnchanged;
     const double tolerance = options.estimate_tolerance * options.relinearize_threshold;
-    const int first_solved = factor_.solve_tail(g_, c0, tolerance, x_);
+    const bool tail_only = options.defer_estimates && !options.resolve;
+    // Deferring, the back substitution stops above the tail's first state: nothing written now needs more.
+    const int stop_row = tail_only && c0 < n_ ? columns_[block_of_column(c0)].offset : 0;
+    const int first_solved = factor_.solve_tail(g_, c0, tolerance, x_, stop_row);
     stats.refactored_columns = n_ - c0;
     stats.refactored_flops = factor_.tail_flops();
     stats.solved_rows = n_ - first_solved;
     stats.columns = n_;
     if (!options.resolve) tail_column_ = c0;
-    const bool tail_only = options.defer_estimates && !options.resolve;
     // A re-solve also writes what the first step kept back (its solution, corrected by this step).
     apply(problem, deferred_ ? std::min(first_solved, deferred_from_) : first_solved, tolerance, tail_only);
     if (!options.resolve) tail_landmarks_.swap(rebuilt_);  // sorted by apply()
@@ -495,6 +499,16 @@ void IncrementalSolver::write_deferred_inputs(cost::Problem& problem) {
   }
   std::sort(inputs_.begin(), inputs_.end());
   inputs_.erase(std::unique(inputs_.begin(), inputs_.end()), inputs_.end());
+  if (factor_.back_substitution_pending()) {
+    // Any estimate outside the tail may be one the stopped back substitution has still to correct.
+    const bool outside = std::any_of(inputs_.begin(), inputs_.end(), [&](cost::VariableId id) {
+      const auto it = variables_.find(id);
+      if (it == variables_.end()) return false;
+      if (it->second.reduced >= 0) return columns_[it->second.reduced].offset + it->second.dim <= tail_column_;
+      return !std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
+    });
+    if (outside) complete_back_substitution();
+  }
   written_ids_.clear();
   written_values_.clear();
   for (cost::VariableId id : inputs_) {
@@ -509,8 +523,13 @@ void IncrementalSolver::write_deferred_inputs(cost::Problem& problem) {
   commit_staged(problem);
 }
 
+void IncrementalSolver::complete_back_substitution() {
+  deferred_from_ = std::min(deferred_from_, factor_.finish_back_substitution(x_));
+}
+
 void IncrementalSolver::finish(cost::Problem& problem) {
   if (!deferred_) return;
+  complete_back_substitution();
   written_ids_.clear();
   written_values_.clear();
   if (problem.instance_id() == problem_id_) {

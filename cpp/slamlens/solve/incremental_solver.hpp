@@ -155,6 +155,8 @@ class IncrementalSolver {
                                   IncrementalStepStats& stats);
   // Whether a variable's estimate is one a deferring first step kept back (not written since).
   bool deferred(cost::VariableId id, const VariableState& s) const;
+  // Completes the back substitution a deferring first step stopped (the kept-back estimates start earlier then).
+  void complete_back_substitution();
   // Writes the kept-back estimates of the variables the re-solve is about to linearize at (todo_'s residuals and
   // the rebuilt landmarks with their views), from the first step's solution.
   void write_deferred_inputs(cost::Problem& problem);
