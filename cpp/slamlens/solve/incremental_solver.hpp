@@ -18,6 +18,9 @@
 //     their landmarks' other observers touch. From the first changed column c on the factor is recomputed
 //     (EnvelopeCholesky::compute_tail); the panels before c's stay, and so do the forward substitution's rows.
 //     The back substitution runs over the whole factor (O(its entries), no relinearization).
+//   - A frame's two steps (the re-solve after the chi-square gate): the first writes only what it changed (its
+//     tail), stopping its back substitution there; the re-solve carries the rest with its own correction, or
+//     finish() completes it, so the work over the whole run is done once per frame (IncrementalOptions).
 // A threshold far below any offset relinearizes every residual at every step: each step is then the Gauss-Newton
 // step of Solver::gauss_newton_step at the current values (the same system, summed in another order).
 #include <algorithm>
