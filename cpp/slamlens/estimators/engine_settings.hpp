@@ -99,7 +99,8 @@ struct EngineSettings {
   // 0 = every residual linearized anew and the whole system refactorized at every frame.
   double relinearize_threshold = 0.0;
   // batch, incremental: the step before the chi-square gate writes only the estimates the gate and the re-solve
-  // read (IncrementalOptions::defer_estimates); false: every step writes every estimate (the same values).
+  // read (IncrementalOptions::defer_estimates); false: every step writes every estimate (the same values to
+  // round-off).
   bool defer_estimates = true;
   double pixel_sigma = 0.0;
   int min_landmark_frames = 2;

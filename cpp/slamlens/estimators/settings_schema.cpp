@@ -178,7 +178,7 @@ std::vector<SettingSpec> make_schema() {
       boolean("defer_estimates", &E::defer_estimates, kBatch,
               "batch's incremental step: the step before the chi-square gate writes only the estimates of what "
               "it changed (the gate reads the newest views), the others once the frame's steps are done, from "
-              "the same solution; false: every step writes every estimate (the same values, once more per re-solve)"),
+              "the same solution; false: every step writes every estimate (the same values to round-off)"),
       number("pixel_sigma", &E::pixel_sigma, closed(0, 1e6), kEverywhere,
              "measurement sigma [px]; 0 = the stream's (1 px if the stream is noise-free)"),
       integer("min_landmark_frames", &E::min_landmark_frames, closed(1, kMaxStates), kStateLandmarks,

@@ -420,6 +420,8 @@ IncrementalStepStats IncrementalSolver::step(cost::Problem& problem, const Incre
     stats.refactored_flops = factor_.tail_flops();
     stats.solved_rows = n_ - first_solved;
     stats.columns = n_;
+    // Only a deferring first step leaves rows without their correction (a re-solve that changed nothing carries none).
+    if (!tail_only && factor_.back_substitution_pending()) complete_back_substitution();
     if (!options.resolve) tail_column_ = c0;
     // A re-solve also writes what the first step kept back (its solution, corrected by this step).
     apply(problem, deferred_ ? std::min(first_solved, deferred_from_) : first_solved, tolerance, tail_only);

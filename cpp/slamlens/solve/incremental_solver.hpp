@@ -59,8 +59,9 @@ struct IncrementalOptions {
   bool resolve = false;
   // A first step writes only the tail's estimates (all the gate reads, and with the estimates the re-solve
   // linearizes at, written on demand, all it reads) and keeps the others in its solution until the re-solve or
-  // finish() writes them: the same values, but the estimates over the whole run written once per frame instead
-  // of once per step. false: every step writes every estimate.
+  // finish() writes them: the same values (to round-off: the back substitution above the tail is summed with the
+  // re-solve's), but the work over the whole run done once per frame instead of once per step. false: every step
+  // back-substitutes and writes every estimate.
   bool defer_estimates = false;
 };
 
@@ -187,17 +188,18 @@ class IncrementalSolver {
   EnvelopeCholesky factor_;
   Eigen::SparseMatrix<double> tail_;
   cost::ResidualLinearizer linearizer_;
-  // Scratch, kept between steps.
-  std::vector<cost::ResidualId> changed_, removed_, todo_;
-  std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
+  // The frame's tail and what its first step kept back.
   std::vector<cost::VariableId> rebuilt_;         // landmarks rebuilt since the last apply()
   std::vector<cost::VariableId> tail_landmarks_;  // those the frame's first step rebuilt, sorted
   int tail_column_ = 0;                           // the frame's first step's first refactorized column
-  bool deferred_ = false;    // that step kept back the estimates outside its tail (finish() writes them)
-  int deferred_from_ = 0;    // its first solved column: what it kept back starts there
-  double threshold_ = 0.0;   // the relinearization threshold of the last step
+  bool deferred_ = false;   // that step kept back the estimates outside its tail (finish() writes them)
+  int deferred_from_ = 0;   // the first column solved for them
+  double threshold_ = 0.0;  // the relinearization threshold of the last step
   std::vector<cost::VariableId> over_threshold_;  // written with an offset above the threshold
-  std::vector<cost::VariableId> inputs_;
+  // Scratch, kept between steps.
+  std::vector<cost::ResidualId> changed_, removed_, todo_;
+  std::vector<cost::VariableId> dirty_landmarks_, undetermined_;
+  std::vector<cost::VariableId> inputs_;  // write_deferred_inputs: the variables the re-solve linearizes at
   std::vector<cost::VariableId> written_ids_;
   std::vector<double> written_values_;
   std::vector<std::tuple<cost::VariableId, std::size_t, int>> sorted_;  // (id, offset into written_values_, size)
