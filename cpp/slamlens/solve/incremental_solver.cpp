@@ -454,10 +454,7 @@ void IncrementalSolver::relinearize_over_threshold(const cost::Problem& problem,
       s.listed = false;
       continue;
     }
-    const bool in_tail = s.reduced >= 0
-                             ? columns_[s.reduced].offset + s.dim > tail_column_
-                             : std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
-    if (options.resolve && !in_tail) {
+    if (options.resolve && !in_tail(id, s)) {
       over_threshold_[kept++] = id;  // at the next frame's first step
       continue;
     }
@@ -470,15 +467,16 @@ void IncrementalSolver::relinearize_over_threshold(const cost::Problem& problem,
   over_threshold_.resize(kept);
 }
 
+bool IncrementalSolver::in_tail(cost::VariableId id, const VariableState& s) const {
+  return s.reduced >= 0 ? columns_[s.reduced].offset + s.dim > tail_column_
+                        : std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
+}
+
 bool IncrementalSolver::deferred(cost::VariableId id, const VariableState& s) const {
-  if (!deferred_) return false;
-  if (s.reduced >= 0) {
-    const Column& col = columns_[s.reduced];
-    return col.offset + col.dim > deferred_from_ && col.offset + col.dim <= tail_column_;
-  }
+  if (!deferred_ || in_tail(id, s)) return false;
+  if (s.reduced >= 0) return columns_[s.reduced].offset + s.dim > deferred_from_;
   const auto it = landmarks_.find(id);
-  return it != landmarks_.end() && it->second.in_system && it->second.reach > deferred_from_ &&
-         !std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
+  return it != landmarks_.end() && it->second.in_system && it->second.reach > deferred_from_;
 }
 
 void IncrementalSolver::write_deferred_inputs(cost::Problem& problem) {
@@ -505,9 +503,7 @@ void IncrementalSolver::write_deferred_inputs(cost::Problem& problem) {
     // Any estimate outside the tail may be one the stopped back substitution has still to correct.
     const bool outside = std::any_of(inputs_.begin(), inputs_.end(), [&](cost::VariableId id) {
       const auto it = variables_.find(id);
-      if (it == variables_.end()) return false;
-      if (it->second.reduced >= 0) return columns_[it->second.reduced].offset + it->second.dim <= tail_column_;
-      return !std::binary_search(tail_landmarks_.begin(), tail_landmarks_.end(), id);
+      return it != variables_.end() && !in_tail(id, it->second);
     });
     if (outside) complete_back_substitution();
   }

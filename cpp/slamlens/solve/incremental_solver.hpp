@@ -157,6 +157,9 @@ class IncrementalSolver {
   // of the frame's tail) and queues their residuals in todo_.
   void relinearize_over_threshold(const cost::Problem& problem, const IncrementalOptions& options,
                                   IncrementalStepStats& stats);
+  // Whether a variable is in the frame's tail: a state of a column from the first step's first refactorized one
+  // on, or a landmark that step rebuilt.
+  bool in_tail(cost::VariableId id, const VariableState& s) const;
   // Whether a variable's estimate is one a deferring first step kept back (not written since).
   bool deferred(cost::VariableId id, const VariableState& s) const;
   // Completes the back substitution a deferring first step stopped (the kept-back estimates start earlier then).
