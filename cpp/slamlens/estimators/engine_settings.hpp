@@ -132,6 +132,11 @@ struct EngineSettings {
     return batch && marginalize == Marginalize::None && relinearize_threshold > 0.0 && !until_converged() &&
            !levenberg_marquardt();
   }
+  // State landmarks anchored by inverse depth and re-anchored when the anchor leaves: where reanchor_in_prior,
+  // max_reanchored, delayed_marginalization and kept_poses_s apply.
+  bool reanchors_landmarks() const {
+    return landmarks == Landmarks::State && landmark_model == LandmarkModel::InverseDepth && reanchor;
+  }
   cost::LossFunction loss() const { return {robust_loss, robust_scale}; }
 
   // Chi-square gate of one observation with `rows` whitened rows: gating_chi2 is given for a 2-dof (mono)

@@ -159,7 +159,7 @@ FrameResult RunningCost::finish(FrameResult result, std::chrono::steady_clock::t
   // diverged estimate keeps a landmark or two that fit it and refuses every other track.
   constexpr int kRefusedPerUsed = 9;
   const bool hovering = result.tracks_low_parallax > 0 && 2 * result.tracks_low_parallax >= tracks_in_frame_;
-  const bool contradicted = result.tracks_refused >= kRefusedPerUsed * std::max(result.landmarks_used, 1);
+  const bool contradicted = result.tracks_refused >= kRefusedPerUsed * result.landmarks_used;
   const bool images_told_something = (result.landmarks_used > 0 && !contradicted) || hovering;
   frames_without_landmarks_ = images_told_something || frame_ == 0 ? 0 : frames_without_landmarks_ + 1;
   tracks_refused_while_lost_ = frames_without_landmarks_ == 0 ? 0 : tracks_refused_while_lost_ + result.tracks_refused;

@@ -23,9 +23,9 @@ namespace slamlens::estimators {
 // Delaying costs the states' own unknowns for a frame, marginalizing now 3 per staying landmark in the prior.
 bool RunningCost::delaying_pays(const std::vector<cost::VariableId>& states,
                                 const std::vector<cost::VariableId>& leaving_landmarks) const {
-  const bool applies = settings_.landmarks == Landmarks::State &&
-                       settings_.landmark_model == LandmarkModel::InverseDepth && settings_.reanchor;
-  if (!applies || !settings_.delayed_marginalization || settings_.drop_shared_observations) return false;
+  if (!settings_.reanchors_landmarks() || !settings_.delayed_marginalization || settings_.drop_shared_observations) {
+    return false;
+  }
   const std::set<cost::VariableId> leaving(leaving_landmarks.begin(), leaving_landmarks.end());
   std::set<cost::VariableId> staying;
   int state_unknowns = 0;

@@ -26,8 +26,7 @@
 namespace slamlens::estimators {
 
 bool RunningCost::keeps_poses() const {
-  return settings_.kept_poses_s > 0.0 && settings_.landmarks == Landmarks::State &&
-         settings_.landmark_model == LandmarkModel::InverseDepth && settings_.reanchor &&
+  return settings_.kept_poses_s > 0.0 && settings_.reanchors_landmarks() &&
          settings_.marginalize == Marginalize::Oldest && settings_.horizon_s > 0.0 &&
          !settings_.drop_shared_observations;
 }

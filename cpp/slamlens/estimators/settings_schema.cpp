@@ -40,15 +40,11 @@ const SettingCondition kMsckf{"landmarks=msckf", [](S s) { return s.landmarks ==
 const SettingCondition kInverseDepth{"landmarks=state with landmark_model=inverse_depth", [](S s) {
   return s.landmarks == Landmarks::State && s.landmark_model == LandmarkModel::InverseDepth;
 }};
-const SettingCondition kReanchor{"landmarks=state with landmark_model=inverse_depth and reanchor=true", [](S s) {
-  return s.landmarks == Landmarks::State && s.landmark_model == LandmarkModel::InverseDepth && s.reanchor;
-}};
-const SettingCondition kKeptPoses{"landmarks=state with landmark_model=inverse_depth, reanchor=true and horizon_s > 0",
-                                  [](S s) {
-                                    return s.landmarks == Landmarks::State &&
-                                           s.landmark_model == LandmarkModel::InverseDepth && s.reanchor &&
-                                           s.marginalize == Marginalize::Oldest && s.horizon_s > 0.0;
-                                  }};
+const SettingCondition kReanchor{"landmarks=state with landmark_model=inverse_depth and reanchor=true",
+                                 [](S s) { return s.reanchors_landmarks(); }};
+const SettingCondition kKeptPoses{
+    "landmarks=state with landmark_model=inverse_depth, reanchor=true, marginalize=oldest and horizon_s > 0",
+    [](S s) { return s.reanchors_landmarks() && s.marginalize == Marginalize::Oldest && s.horizon_s > 0.0; }};
 const SettingCondition kConverged{"gauss_newton=converged", [](S s) { return s.until_converged(); }};
 const SettingCondition kConvergedOrBatch{"gauss_newton=converged or batch=true", [](S s) {
   return s.until_converged() || (s.batch && s.marginalize == Marginalize::None);
